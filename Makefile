@@ -1,0 +1,35 @@
+# depth_denoise: `make demo` runs the default pipeline, `make test` runs the tests.
+# Both set up .venv first (once; again only when pyproject.toml changes).
+
+PYTHON ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+STAMP := $(VENV)/.installed
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
+# Kedro telemetry never sends anything (the committed .telemetry file says so too).
+export KEDRO_DISABLE_TELEMETRY := true
+
+.PHONY: setup demo test bench clean
+
+setup: $(STAMP)
+
+$(STAMP): pyproject.toml
+	@# Open3D needs libusb-1.0 at import time
+	@ldconfig -p | grep -q 'libusb-1.0.so.0' || { $(SUDO) apt-get update -qq && $(SUDO) apt-get install -y -qq libusb-1.0-0; }
+	@[ -x $(BIN)/python ] || $(PYTHON) -m venv $(VENV)
+	@# torch is pinned to 2.13.0 in pyproject.toml: the CPU build, not a multi-GB CUDA one
+	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	@touch $@
+
+demo: setup
+	$(BIN)/kedro run
+
+test: setup
+	$(BIN)/python -m pytest
+
+bench: setup
+	$(BIN)/python bench/align.py
+
+clean:
+	rm -rf $(VENV)

@@ -1,0 +1,96 @@
+"""Benchmark of the align stage on full-size pairs (1920x1080 LQ, 1920x1200 HQ), one core.
+
+Prints the median milliseconds per pair of the alignment itself and with the raw file read,
+then runs the whole stage (read, align, write the zarr store) in a fresh process on 5 and on
+20 pairs and prints its throughput and peak memory, which must not grow with the frame count.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from depth_denoise.frames import RawFrames, write_frame_store
+from depth_denoise.frames.align import Alignment
+from depth_denoise.pipelines.dataset.nodes import align_frames
+from depth_denoise.rig.cameras import rig_cameras, rig_extrinsic
+
+CONF = Path(__file__).resolve().parents[1] / "conf" / "base"
+REPEATS = 15
+COUNTS = (5, 20)
+
+
+def parameters(name: str) -> dict:
+    return yaml.safe_load((CONF / f"parameters_{name}.yml").read_text())[name]
+
+
+def one_core() -> None:
+    os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+
+
+def peak_memory_mb() -> float:
+    """This process's peak resident memory (VmHWM; unlike ru_maxrss it is not inherited)."""
+    status = Path("/proc/self/status").read_text()
+    return int(next(line for line in status.splitlines() if line.startswith("VmHWM")).split()[1]) / 1024
+
+
+def stage(raw: Path) -> None:
+    """Child process: the align stage as `kedro run` runs it with one worker."""
+    one_core()
+    with tempfile.TemporaryDirectory() as tmp:
+        start = time.perf_counter()
+        stream = align_frames(RawFrames(raw), None, None, parameters("rig"), parameters("dataset")["align"], 1)
+        write_frame_store(Path(tmp) / "frames.zarr", stream)
+        seconds = time.perf_counter() - start
+    print(seconds, peak_memory_mb())
+
+
+def main() -> None:
+    from depth_denoise.rig.simulated import SimulatedRig  # Open3D: kept out of the stage's memory
+
+    one_core()
+    rig = parameters("rig")
+    simulate = {**parameters("simulate"), "resolution_scale": 1.0, "num_frames": 1}
+    pair = SimulatedRig.from_params(simulate, rig).render(0)
+    lq, hq = rig_cameras(rig)
+    alignment = Alignment(lq=lq, hq=hq, T_lq_from_hq=rig_extrinsic(rig))
+    with tempfile.TemporaryDirectory() as tmp:
+        folders = {count: RawFrames(Path(tmp) / f"frames_{count}") for count in COUNTS}
+        folders[COUNTS[0]].save("00000", pair)
+        source = folders[COUNTS[0]].path("00000")
+        for count, frames in folders.items():  # hard links: the same pair, many frames
+            frames.folder.mkdir(exist_ok=True)
+            for index in range(count):
+                if not frames.path(f"{index:05d}").exists():
+                    os.link(source, frames.path(f"{index:05d}"))
+        compute, with_read = [], []
+        for _ in range(REPEATS):
+            start = time.perf_counter()
+            alignment.align(pair)
+            compute.append(time.perf_counter() - start)
+            start = time.perf_counter()
+            alignment.align_file(source)
+            with_read.append(time.perf_counter() - start)
+        print(f"align stage, LQ {lq.width}x{lq.height}, HQ {hq.width}x{hq.height}, one core, {REPEATS} runs")
+        print(f"  alignment per pair:      median {1e3 * np.median(compute):6.1f} ms (min {1e3 * min(compute):.1f})")
+        print(f"  with the raw .npz read:  median {1e3 * np.median(with_read):6.1f} ms")
+        for count, frames in folders.items():
+            result = subprocess.run([sys.executable, __file__, "--stage", str(frames.folder)],
+                                    capture_output=True, text=True, check=True)
+            seconds, peak = map(float, result.stdout.split()[-2:])
+            print(f"  whole stage on {count:2d} pairs (read, align, write zarr): "
+                  f"{1e3 * seconds / count:6.1f} ms/pair, peak memory {peak:.0f} MB")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) == 3 and sys.argv[1] == "--stage":
+        stage(Path(sys.argv[2]))
+    else:
+        main()

@@ -1,0 +1,33 @@
+# Datasets of the pipelines, named as in DESIGN.md; layers show in kedro-viz.
+
+raw_frames:
+  type: depth_denoise.datasets.RawFramesDataset
+  path: data/01_raw/frames
+  metadata:
+    kedro-viz:
+      layer: raw
+
+recorded_rig:  # the cameras a frame source recorded; absent until one ran
+  type: depth_denoise.datasets.OptionalDataset
+  dataset:
+    type: yaml.YAMLDataset
+    filepath: data/01_raw/rig.yml
+  metadata:
+    kedro-viz:
+      layer: raw
+
+extrinsic:  # the calibration result; absent until calibration ran (rig.extrinsic is used then)
+  type: depth_denoise.datasets.OptionalDataset
+  dataset:
+    type: json.JSONDataset
+    filepath: data/02_aligned/extrinsic.json
+  metadata:
+    kedro-viz:
+      layer: intermediate
+
+aligned_frames:
+  type: depth_denoise.datasets.FrameStoreDataset
+  filepath: data/02_aligned/frames.zarr
+  metadata:
+    kedro-viz:
+      layer: intermediate

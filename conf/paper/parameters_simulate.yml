@@ -1,0 +1,4 @@
+# The paper's scale: 1024 full-size frame pairs.
+simulate:
+  num_frames: 1024
+  resolution_scale: 1.0

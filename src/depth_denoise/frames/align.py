@@ -1,0 +1,49 @@
+"""The align stage: each HQ frame unprojected, moved by the extrinsic, reprojected into LQ."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from depth_denoise.frames.raw import RawPair, load_raw_pair
+from depth_denoise.frames.store import Frame
+from depth_denoise.geometry import Camera, warp
+
+OUTPUT_MODES = ("full", "overlap")
+
+
+@dataclass(frozen=True)
+class Alignment:
+    """How to align pairs: cameras, the HQ → LQ extrinsic (4x4, metres) and the output crop
+    `box = (u0, v0, width, height)` in LQ pixels (the full image when None)."""
+
+    lq: Camera
+    hq: Camera
+    T_lq_from_hq: np.ndarray
+    box: tuple[int, int, int, int] | None = None
+
+    @property
+    def output_camera(self) -> Camera:
+        """The LQ camera of the aligned frames (cropped when a box is set)."""
+        return self.lq if self.box is None else self.lq.cropped(self.box)
+
+    def align(self, pair: RawPair) -> Frame:
+        """Aligned frame: LQ images (cropped) with the HQ depth and rgb rendered in the LQ view."""
+        camera = self.output_camera
+        hq_depth, hq_rgb = warp(pair.hq_depth, self.hq, camera, self.T_lq_from_hq, pair.hq_rgb)
+        u0, v0 = (0, 0) if self.box is None else self.box[:2]
+        rows, cols = slice(v0, v0 + camera.height), slice(u0, u0 + camera.width)
+        return Frame(
+            lq_rgb=np.ascontiguousarray(pair.lq_rgb[rows, cols]),
+            lq_depth=np.ascontiguousarray(pair.lq_depth[rows, cols]),
+            hq_rgb=hq_rgb,
+            hq_depth=hq_depth,
+        )
+
+    def align_file(self, path: Path) -> Frame:
+        """Load, check against the cameras, and align the raw pair at `path`."""
+        pair = load_raw_pair(path)
+        pair.check_cameras(self.lq, self.hq, str(path))
+        return self.align(pair)

@@ -1,0 +1,141 @@
+"""Raw frame pairs on disk: `data/01_raw/frames/<frame_id>.npz` (DESIGN.md data contract)."""
+
+from __future__ import annotations
+
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Iterable
+
+import numpy as np
+from tqdm.auto import tqdm
+
+from depth_denoise.files import partial_folder, replace_folder, save_npz_atomic
+from depth_denoise.geometry import Camera
+
+RAW_KEYS = ("lq_rgb", "lq_depth", "hq_rgb", "hq_depth")
+ORIGINAL_KEYS = {"rs_rgb": "lq_rgb", "rs_depth": "lq_depth", "zv_rgb": "hq_rgb", "zv_depth": "hq_depth"}
+
+
+@dataclass(frozen=True)
+class RawPair:
+    """One LQ/HQ capture: rgb (H,W,3) uint8, depth (H,W) float32 mm with NaN for invalid."""
+
+    lq_rgb: np.ndarray
+    lq_depth: np.ndarray
+    hq_rgb: np.ndarray
+    hq_depth: np.ndarray
+
+    def check_cameras(self, lq: Camera, hq: Camera, source: str) -> None:
+        """Raise naming `source` when an image's shape disagrees with its camera."""
+        for name, camera in (("lq", lq), ("hq", hq)):
+            for kind in ("rgb", "depth"):
+                shape = getattr(self, f"{name}_{kind}").shape[:2]
+                if shape != camera.shape:
+                    raise ValueError(
+                        f"{source}: {name}_{kind} is {shape[1]}x{shape[0]} but rig.{name} is "
+                        f"{camera.width}x{camera.height} (width x height)"
+                    )
+
+
+def _depth_mm(depth: np.ndarray, source: str, key: str) -> np.ndarray:
+    """(H,W) float32 mm with NaN for invalid (raw captures may use 0)."""
+    if depth.ndim != 2:
+        raise ValueError(f"{source}: {key} must be (H,W), got shape {depth.shape}")
+    depth = depth.astype(np.float32)
+    depth[~(depth > 0)] = np.nan
+    return depth
+
+
+def _rgb(rgb: np.ndarray, source: str, key: str) -> np.ndarray:
+    if rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.dtype != np.uint8:
+        raise ValueError(f"{source}: {key} must be (H,W,3) uint8, got shape {rgb.shape} {rgb.dtype}")
+    return rgb
+
+
+def _pair(arrays: dict[str, np.ndarray], source: str) -> RawPair:
+    for kind in ("lq", "hq"):
+        rgb, depth = arrays[f"{kind}_rgb"], arrays[f"{kind}_depth"]
+        if rgb.shape[:2] != depth.shape[:2]:
+            raise ValueError(f"{source}: {kind}_rgb is {rgb.shape[:2]} but {kind}_depth is {depth.shape[:2]}")
+    return RawPair(
+        lq_rgb=_rgb(arrays["lq_rgb"], source, "lq_rgb"),
+        lq_depth=_depth_mm(arrays["lq_depth"], source, "lq_depth"),
+        hq_rgb=_rgb(arrays["hq_rgb"], source, "hq_rgb"),
+        hq_depth=_depth_mm(arrays["hq_depth"], source, "hq_depth"),
+    )
+
+
+def _read_npz(path: Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
+    try:
+        with np.load(path) as npz:
+            arrays = {key: npz[key] for key in npz.files}
+    except (OSError, EOFError, ValueError, zipfile.BadZipFile) as error:
+        raise ValueError(f"{path}: not a readable .npz file ({error})") from None
+    missing = [key for key in keys if key not in arrays]
+    if missing:
+        raise ValueError(f"{path}: missing key(s) {', '.join(missing)} (has {', '.join(arrays) or 'none'})")
+    return arrays
+
+
+def load_raw_pair(path: Path) -> RawPair:
+    """Read a raw pair; depth 0 or NaN becomes NaN, depth in mm."""
+    return _pair(_read_npz(Path(path), RAW_KEYS), str(path))
+
+
+def load_original_pair(path: Path) -> RawPair:
+    """Read a file of the original project (`rs_rgb, rs_depth, zv_rgb, zv_depth`, BGR colors)."""
+    arrays = _read_npz(Path(path), tuple(ORIGINAL_KEYS))
+    renamed = {ours: arrays[theirs] for theirs, ours in ORIGINAL_KEYS.items()}
+    for key in ("lq_rgb", "hq_rgb"):
+        renamed[key] = np.ascontiguousarray(_rgb(renamed[key], str(path), key)[..., ::-1])
+    return _pair(renamed, str(path))
+
+
+def save_raw_pair(path: Path, pair: RawPair) -> None:
+    """Write a raw pair in the data contract's keys, atomically."""
+    save_npz_atomic(path, {key: getattr(pair, key) for key in RAW_KEYS})
+
+
+@dataclass(frozen=True)
+class RawFrames:
+    """The raw pairs of a folder, by frame id (file stem), loaded one at a time."""
+
+    folder: Path
+
+    @property
+    def frame_ids(self) -> list[str]:
+        """Sorted ids of the folder's `<id>.npz` files (hidden temporaries skipped)."""
+        if not self.folder.is_dir():
+            return []
+        return sorted(p.stem for p in self.folder.glob("*.npz") if not p.name.startswith("."))
+
+    def path(self, frame_id: str) -> Path:
+        return self.folder / f"{frame_id}.npz"
+
+    def load(self, frame_id: str) -> RawPair:
+        return load_raw_pair(self.path(frame_id))
+
+    def save(self, frame_id: str, pair: RawPair) -> None:
+        save_raw_pair(self.path(frame_id), pair)
+
+
+@dataclass
+class RawPairStream:
+    """Raw pairs to be written in `frame_ids` order, produced lazily (one in memory at a time)."""
+
+    frame_ids: list[str]
+    pairs: Iterable[RawPair]
+
+
+def write_raw_frames(folder: Path, stream: RawPairStream) -> None:
+    """Write the stream's pairs as the folder's whole content: into a hidden sibling folder
+    first, swapped in only once every pair is written."""
+    folder = Path(folder)
+    partial = partial_folder(folder)
+    partial.mkdir()
+    written = RawFrames(partial)
+    pairs = tqdm(stream.pairs, total=len(stream.frame_ids), desc=folder.name, unit="pair")
+    for frame_id, pair in zip(stream.frame_ids, pairs, strict=True):
+        written.save(frame_id, pair)
+    replace_folder(partial, folder)

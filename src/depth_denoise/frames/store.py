@@ -1,0 +1,137 @@
+"""Frame stores: zarr v3 groups of aligned frame pairs, one chunk per frame (DESIGN.md).
+
+Arrays `lq_rgb (N,H,W,3) uint8`, `lq_depth (N,H,W) float32`, `hq_rgb`, `hq_depth` (HQ aligned into
+the LQ view, mm, NaN invalid) and optionally `mask (N,H,W) bool`; group attrs `frame_ids`,
+`lq_camera` and `extrinsic`. A store is written under a temporary name and renamed when complete,
+so a killed run never leaves a store that looks finished.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterable, Iterator
+
+import numpy as np
+import zarr
+from tqdm.auto import tqdm
+
+from depth_denoise.files import partial_folder, replace_folder
+from depth_denoise.geometry import Camera
+
+logger = logging.getLogger(__name__)
+
+DEPTH_KEYS = ("lq_depth", "hq_depth")
+RGB_KEYS = ("lq_rgb", "hq_rgb")
+
+
+@dataclass(frozen=True)
+class Frame:
+    """One aligned pair in the LQ view: rgb (H,W,3) uint8, depth (H,W) float32 mm, mask (H,W) bool."""
+
+    lq_rgb: np.ndarray
+    lq_depth: np.ndarray
+    hq_rgb: np.ndarray
+    hq_depth: np.ndarray
+    mask: np.ndarray | None = None
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The frame's arrays by store key (mask only when present)."""
+        arrays = {key: getattr(self, key) for key in (*RGB_KEYS, *DEPTH_KEYS)}
+        if self.mask is not None:
+            arrays["mask"] = self.mask
+        return arrays
+
+
+@dataclass
+class FrameStream:
+    """Frames to be written in `frame_ids` order, produced lazily (one in memory at a time)."""
+
+    frame_ids: list[str]
+    lq_camera: Camera
+    extrinsic: np.ndarray
+    frames: Iterable[Frame]
+    with_mask: bool = False
+    attrs: dict[str, Any] = field(default_factory=dict)
+
+
+def _create_arrays(group: zarr.Group, count: int, camera: Camera, with_mask: bool) -> dict[str, zarr.Array]:
+    height, width = camera.shape
+    specs = {key: ((count, height, width, 3), "uint8", 0) for key in RGB_KEYS}
+    specs |= {key: ((count, height, width), "float32", np.nan) for key in DEPTH_KEYS}
+    if with_mask:
+        specs["mask"] = ((count, height, width), "bool", False)
+    return {
+        key: group.create_array(key, shape=shape, chunks=(1, *shape[1:]), dtype=dtype, fill_value=fill)
+        for key, (shape, dtype, fill) in specs.items()
+    }
+
+
+def write_frame_store(path: Path, stream: FrameStream) -> None:
+    """Write every frame of `stream` to the store at `path`, replacing it only once complete."""
+    path = Path(path)
+    partial = partial_folder(path)
+    group = zarr.open_group(partial, mode="w", zarr_format=3)
+    arrays = _create_arrays(group, len(stream.frame_ids), stream.lq_camera, stream.with_mask)
+    written = 0
+    frames = tqdm(stream.frames, total=len(stream.frame_ids), desc=path.name, unit="frame")
+    for index, frame in enumerate(frames):
+        if index >= len(stream.frame_ids):
+            raise ValueError(f"{path}: the stream yields more frames than its {len(stream.frame_ids)} ids")
+        for key, values in frame.arrays().items():
+            expected = arrays[key].shape[1:]
+            if values.shape != expected:
+                raise ValueError(f"{path}: frame {stream.frame_ids[index]} {key} has shape {values.shape}, "
+                                 f"the store expects {expected}")
+            arrays[key][index] = values
+        written += 1
+    if written != len(stream.frame_ids):
+        raise ValueError(f"{path}: the stream yielded {written} frames for {len(stream.frame_ids)} ids")
+    group.attrs.update({
+        "frame_ids": list(stream.frame_ids),
+        "lq_camera": stream.lq_camera.to_dict(),
+        "extrinsic": np.asarray(stream.extrinsic, dtype=float).tolist(),
+        **stream.attrs,
+    })
+    replace_folder(partial, path)
+    logger.info("Wrote %d frames to %s", written, path)
+
+
+class FrameStore:
+    """A finished frame store opened read-only; frames are read lazily, one chunk each."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = Path(path)
+        if not (self.path / "zarr.json").is_file():
+            raise FileNotFoundError(f"{self.path}: no frame store here (has its stage run?)")
+        self._group = zarr.open_group(self.path, mode="r")
+        attrs = self._group.attrs.asdict()
+        missing = [key for key in ("frame_ids", "lq_camera", "extrinsic") if key not in attrs]
+        if missing:
+            raise ValueError(f"{self.path}: frame store attrs lack {', '.join(missing)}")
+        self.attrs = attrs
+        self.frame_ids: list[str] = list(attrs["frame_ids"])
+        self.lq_camera = Camera.from_dict(attrs["lq_camera"], f"{self.path} lq_camera")
+        self.extrinsic = np.asarray(attrs["extrinsic"], dtype=np.float64)
+        self.has_mask = "mask" in self._group
+
+    def __len__(self) -> int:
+        return len(self.frame_ids)
+
+    def __getitem__(self, index: int) -> Frame:
+        if not -len(self) <= index < len(self):
+            raise IndexError(f"{self.path}: frame index {index} out of range for {len(self)} frames")
+        arrays = {key: self._group[key][index] for key in (*RGB_KEYS, *DEPTH_KEYS)}
+        mask = self._group["mask"][index] if self.has_mask else None
+        return Frame(**arrays, mask=mask)
+
+    def __iter__(self) -> Iterator[Frame]:
+        return (self[index] for index in range(len(self)))
+
+    def index(self, frame_id: str) -> int:
+        """Position of `frame_id` in the store."""
+        try:
+            return self.frame_ids.index(frame_id)
+        except ValueError:
+            raise KeyError(f"{self.path}: no frame {frame_id!r}") from None

@@ -1,0 +1,199 @@
+"""Unprojection, rigid transforms and z-buffered reprojection (paper eqs. 1-3), vectorized.
+
+Point arrays are (N,3) float64 in metres and colors (N,3) uint8. The functions here return both
+column-major (each coordinate contiguous), which keeps every step a contiguous pass over memory;
+numpy and Open3D accept either layout.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+from depth_denoise.geometry.camera import Camera
+
+MM_PER_M = 1000.0
+
+
+def valid_depth(depth: np.ndarray) -> np.ndarray:
+    """Bool array of depth's shape: finite, positive depth (0 and NaN both mean invalid)."""
+    return np.isfinite(depth) & (depth > 0)
+
+
+@lru_cache(maxsize=4)
+def pixel_rays(camera: Camera) -> np.ndarray:
+    """(3, H*W) ray of every pixel, row-major, scaled to z = 1: (x/z, y/z, 1)."""
+    x = (np.arange(camera.width) - camera.cx) / camera.fx
+    y = (np.arange(camera.height) - camera.cy) / camera.fy
+    return np.stack([np.tile(x, camera.height), np.repeat(y, camera.width), np.ones(camera.width * camera.height)])
+
+
+def unproject(
+    depth: np.ndarray, camera: Camera, rgb: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """Lift valid pixels to 3D camera coordinates (x = (u - cx) z / fx, y = (v - cy) z / fy).
+
+    depth: (H,W) in mm (0 or NaN invalid); rgb: optional (H,W,3) uint8.
+    Returns points (N,3) float64 in metres and colors (N,3) uint8 (None without rgb), one row per
+    valid pixel in row-major order, so `np.flatnonzero(valid_depth(depth))` gives their pixels.
+    """
+    if depth.shape != camera.shape:
+        raise ValueError(f"depth has shape {depth.shape}, camera expects {camera.shape}")
+    flat = depth.reshape(-1)
+    valid = valid_depth(flat)
+    rays = pixel_rays(camera)
+    points = np.empty((3, np.count_nonzero(valid)))
+    z = points[2]
+    z[:] = flat[valid]
+    z /= MM_PER_M
+    np.multiply(rays[0, valid], z, out=points[0])
+    np.multiply(rays[1, valid], z, out=points[1])
+    if rgb is None:
+        return points.T, None
+    flat_rgb = _check_rgb(rgb, depth.shape).reshape(-1, 3)
+    return points.T, np.stack([flat_rgb[:, channel][valid] for channel in range(3)]).T
+
+
+def transform(points: np.ndarray, T: np.ndarray) -> np.ndarray:
+    """Apply the 4x4 rigid transform T to points (N,3); same units as T's translation."""
+    moved = T[:3, :3] @ points.T
+    moved += T[:3, 3:4]
+    return moved.T
+
+
+def reproject(
+    points: np.ndarray,
+    colors: np.ndarray | None,
+    camera: Camera,
+    T: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """Render points (N,3) in metres into `camera` with a z-buffer: the nearest point wins a pixel.
+
+    T: optional 4x4 transform from the points' frame to the camera's, fused into the projection
+    (the same as `reproject(transform(points, T), colors, camera)`).
+    Returns depth (H,W) float32 in mm, NaN where no point lands, and with colors (N,3) uint8 the
+    rgb (H,W,3) uint8 of the winning points (0 elsewhere), else None.
+    """
+    pose = np.eye(4) if T is None else T
+    image = (MM_PER_M * camera.matrix @ pose[:3, :3]) @ points.T
+    image += MM_PER_M * camera.matrix @ pose[:3, 3:4]
+    packed = None if colors is None else _pack_rgb(colors)
+    return _rasterize(image.astype(np.float32), camera, packed)
+
+
+@lru_cache(maxsize=2)
+def _warp_rays(source: Camera, target: Camera, T_bytes: bytes) -> tuple[np.ndarray, np.ndarray]:
+    """K_target R applied to every source pixel's ray (3, H*W) float32, and K_target t in mm (3,)."""
+    T = np.frombuffer(T_bytes).reshape(4, 4)
+    rays = (target.matrix @ T[:3, :3] @ pixel_rays(source)).astype(np.float32)
+    return rays, (MM_PER_M * target.matrix @ T[:3, 3]).astype(np.float32)
+
+
+def warp(
+    depth: np.ndarray, source: Camera, target: Camera, T: np.ndarray, rgb: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """Unproject depth (H,W) mm seen by `source`, move it by the 4x4 T (source → target frame,
+    metres) and reproject into `target`: `reproject(*unproject(depth, source, rgb), target, T=T)`
+    in one float32 pass, with the per-pixel rays cached. Returns target depth (mm, NaN) and rgb."""
+    if depth.shape != source.shape:
+        raise ValueError(f"depth has shape {depth.shape}, camera expects {source.shape}")
+    rays, offset = _warp_rays(source, target, np.ascontiguousarray(T, dtype=np.float64).tobytes())
+    flat = depth.reshape(-1)
+    z = np.where(valid_depth(flat), flat, np.float32(np.nan)).astype(np.float32, copy=False)
+    image = rays * z
+    image += offset[:, None]
+    payload = None if rgb is None else _pack_rgb(_check_rgb(rgb, depth.shape).reshape(-1, 3))
+    return _rasterize(image, target, payload)
+
+
+def _check_rgb(rgb: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    if rgb.shape != (*shape, 3):
+        raise ValueError(f"rgb has shape {rgb.shape}, depth has shape {shape}")
+    return rgb
+
+
+def _pack_rgb(colors: np.ndarray) -> np.ndarray:
+    """(N,3) uint8 → (N,) uint32 holding r | g << 8 | b << 16 (little-endian byte order)."""
+    packed = np.zeros(colors.shape[0], dtype=np.uint32)
+    channels = packed.view(np.uint8).reshape(-1, 4)
+    for channel in range(3):
+        channels[:, channel] = colors[:, channel]
+    return packed
+
+
+def _unpack_rgb(packed: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """(H*W,) uint32 from `_pack_rgb` → (H,W,3) uint8."""
+    channels = packed.view(np.uint8).reshape(*shape, 4)
+    rgb = np.empty((*shape, 3), dtype=np.uint8)
+    for channel in range(3):
+        rgb[..., channel] = channels[..., channel]
+    return rgb
+
+
+_EMPTY = np.uint64(0xFFFF_FFFF_FFFF_FFFF)
+
+
+def _rasterize(
+    image: np.ndarray, camera: Camera, payload: np.ndarray | None
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """Z-buffer homogeneous image coordinates (3,N) float32 = (u z, v z, z), z in mm (overwritten;
+    NaN rows are dropped), carrying a packed color (N,) uint32 per point.
+
+    Each point's key is its depth's float32 bits (monotonic for positive floats) above its 32-bit
+    color, so one `np.minimum.at` keeps the nearest point and its color together (ties go to the
+    smaller color: deterministic). Points outside the image go to one extra, discarded pixel.
+    Returns depth (H,W) float32 mm (NaN where empty) and rgb (H,W,3) uint8 or None.
+    """
+    num_pixels = camera.height * camera.width
+    if num_pixels >= 2**24:
+        raise ValueError(f"a {camera.width}x{camera.height} image is too large to rasterize in float32")
+    u, v, z = image
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u /= z
+        v /= z
+    np.rint(u, out=u)
+    np.rint(v, out=v)
+    inside = (z > 0) & (u >= 0) & (u < camera.width) & (v >= 0) & (v < camera.height)
+    v *= camera.width
+    v += u
+    np.copyto(v, num_pixels, where=~inside)
+    pixels = v.astype(np.intp)
+    keys = z.view(np.uint32).astype(np.uint64)
+    keys <<= np.uint64(32)
+    if payload is not None:
+        keys |= payload
+    zbuffer = np.full(num_pixels + 1, _EMPTY)
+    np.minimum.at(zbuffer, pixels, keys)
+    zbuffer = zbuffer[:num_pixels]
+    empty = zbuffer == _EMPTY
+    depth = (zbuffer >> np.uint64(32)).astype(np.uint32).view(np.float32).reshape(camera.shape)
+    depth.reshape(-1)[empty] = np.nan
+    if payload is None:
+        return depth, None
+    colors = zbuffer.astype(np.uint32)
+    colors[empty] = 0
+    return depth, _unpack_rgb(colors, camera.shape)
+
+
+def overlap_box(
+    source: Camera, target: Camera, T: np.ndarray, depth_range_m: tuple[float, float]
+) -> tuple[int, int, int, int]:
+    """The pixels `(u0, v0, width, height)` of `target` that `source` also sees at every depth in
+    `depth_range_m` (metres): the box inside the source image's corners projected through T."""
+    near, far = depth_range_m
+    if not 0 < near <= far:
+        raise ValueError(f"overlap depth range must satisfy 0 < near <= far, got {depth_range_m}")
+    corners = np.array([[-0.5, -0.5], [source.width - 0.5, -0.5], [-0.5, source.height - 0.5],
+                        [source.width - 0.5, source.height - 0.5]])
+    rays = np.column_stack([(corners[:, 0] - source.cx) / source.fx, (corners[:, 1] - source.cy) / source.fy,
+                            np.ones(4)])
+    image = target.matrix @ transform(np.concatenate([rays * near, rays * far]), T).T
+    u, v = image[:2] / image[2]
+    left, right = max(u[[0, 2, 4, 6]].max(), -0.5), min(u[[1, 3, 5, 7]].min(), target.width - 0.5)
+    top, bottom = max(v[[0, 1, 4, 5]].max(), -0.5), min(v[[2, 3, 6, 7]].min(), target.height - 0.5)
+    u0, v0 = int(np.ceil(left + 0.5)), int(np.ceil(top + 0.5))
+    u1, v1 = int(np.floor(right + 0.5)), int(np.floor(bottom + 0.5))
+    if u1 <= u0 or v1 <= v0:
+        raise ValueError("the two cameras' views do not overlap at the configured depth range")
+    return u0, v0, u1 - u0, v1 - v0

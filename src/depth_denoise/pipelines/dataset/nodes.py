@@ -1,0 +1,39 @@
+"""Nodes of the dataset pipeline."""
+
+from __future__ import annotations
+
+import logging
+from typing import Any
+
+from depth_denoise.frames import FrameStream, RawFrames
+from depth_denoise.frames.align import OUTPUT_MODES, Alignment
+from depth_denoise.geometry import overlap_box
+from depth_denoise.parallel import ordered_map, resolve_workers
+from depth_denoise.rig.cameras import rig_cameras, rig_extrinsic
+
+logger = logging.getLogger(__name__)
+
+
+def align_frames(
+    raw_frames: RawFrames,
+    extrinsic: dict[str, Any] | None,
+    recorded_rig: dict[str, Any] | None,
+    rig: dict[str, Any],
+    align: dict[str, Any],
+    workers: int | None,
+) -> FrameStream:
+    """Align every raw pair's HQ frame into the LQ view (streamed to the frame store)."""
+    frame_ids = raw_frames.frame_ids
+    if not frame_ids:
+        raise ValueError(f"{raw_frames.folder}: no raw frame pairs (<frame_id>.npz) to align")
+    lq, hq = rig_cameras(rig, recorded_rig)
+    T = rig_extrinsic(rig, extrinsic)
+    logger.info("Extrinsic from %s", "data/02_aligned/extrinsic.json" if extrinsic else "parameter rig.extrinsic")
+    mode = align.get("output", "full")
+    if mode not in OUTPUT_MODES:
+        raise ValueError(f"parameter dataset.align.output must be one of {OUTPUT_MODES}, got {mode!r}")
+    box = overlap_box(hq, lq, T, tuple(align["overlap_depth_range_m"])) if mode == "overlap" else None
+    alignment = Alignment(lq=lq, hq=hq, T_lq_from_hq=T, box=box)
+    paths = [raw_frames.path(frame_id) for frame_id in frame_ids]
+    frames = ordered_map(alignment.align_file, paths, resolve_workers(workers))
+    return FrameStream(frame_ids=frame_ids, lq_camera=alignment.output_camera, extrinsic=T, frames=frames)

@@ -1,0 +1,19 @@
+"""Wiring of the dataset pipeline."""
+
+from kedro.pipeline import Node, Pipeline
+
+from depth_denoise.pipelines.dataset.nodes import align_frames
+
+
+def create_pipeline(**kwargs) -> Pipeline:  # noqa: ANN003 - Kedro's signature
+    return Pipeline(
+        [
+            Node(
+                align_frames,
+                inputs=["raw_frames", "extrinsic", "recorded_rig", "params:rig", "params:dataset.align",
+                        "params:dataset.workers"],
+                outputs="aligned_frames",
+                name="align",
+            ),
+        ]
+    )

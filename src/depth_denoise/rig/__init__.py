@@ -1,0 +1,1 @@
+"""Frame sources (the simulated rig; real cameras later) and the rig's cameras."""

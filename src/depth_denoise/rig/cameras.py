@@ -1,0 +1,39 @@
+"""The rig's cameras and extrinsic, from parameters or from what a frame source recorded."""
+
+from __future__ import annotations
+
+from typing import Any, Mapping
+
+import numpy as np
+
+from depth_denoise.geometry import Camera, validate_extrinsic
+
+
+def rig_cameras(
+    rig: Mapping[str, Any], recorded: Mapping[str, Any] | None = None
+) -> tuple[Camera, Camera]:
+    """(lq, hq) cameras: from `data/01_raw/rig.yml` (`recorded`) when a frame source wrote it,
+    else from the `rig` parameters."""
+    if recorded:
+        return (Camera.from_dict(_section(recorded, "lq", "data/01_raw/rig.yml"), "data/01_raw/rig.yml lq"),
+                Camera.from_dict(_section(recorded, "hq", "data/01_raw/rig.yml"), "data/01_raw/rig.yml hq"))
+    return (Camera.from_dict(_section(rig, "lq", "parameters rig"), "rig.lq"),
+            Camera.from_dict(_section(rig, "hq", "parameters rig"), "rig.hq"))
+
+
+def rig_extrinsic(rig: Mapping[str, Any], calibration: Mapping[str, Any] | None = None) -> np.ndarray:
+    """The HQ → LQ extrinsic (4x4, metres): `T_lq_from_hq` of `data/02_aligned/extrinsic.json`
+    when calibration has run, else the `rig.extrinsic` parameter."""
+    if calibration:
+        if "T_lq_from_hq" not in calibration:
+            raise ValueError("data/02_aligned/extrinsic.json has no key T_lq_from_hq")
+        return validate_extrinsic(calibration["T_lq_from_hq"], "data/02_aligned/extrinsic.json T_lq_from_hq")
+    if "extrinsic" not in rig:
+        raise ValueError("parameter rig.extrinsic is missing (and no calibration result exists)")
+    return validate_extrinsic(rig["extrinsic"], "parameter rig.extrinsic")
+
+
+def _section(values: Mapping[str, Any], key: str, source: str) -> Mapping[str, Any]:
+    if not isinstance(values.get(key), Mapping):
+        raise ValueError(f"{source} has no camera section {key!r}")
+    return values[key]

@@ -1,0 +1,126 @@
+import numpy as np
+import open3d as o3d
+import pytest
+
+from depth_denoise.geometry import Camera, overlap_box, reproject, transform, unproject, valid_depth, warp
+
+CAMERA = Camera(width=64, height=48, fx=60.0, fy=62.0, cx=31.3, cy=23.6)
+
+
+def random_depth(rng: np.random.Generator, camera: Camera = CAMERA, invalid: float = 0.2) -> np.ndarray:
+    depth = rng.uniform(400, 1500, camera.shape).astype(np.float32)
+    depth[rng.random(camera.shape) < invalid / 2] = np.nan
+    depth[rng.random(camera.shape) < invalid / 2] = 0
+    return depth
+
+
+def test_identity_round_trip_reproduces_every_valid_depth_exactly():
+    rng = np.random.default_rng(0)
+    depth = random_depth(rng)
+    rgb = rng.integers(0, 256, (*CAMERA.shape, 3), dtype=np.uint8)
+    points, colors = unproject(depth, CAMERA, rgb)
+    assert points.shape == (np.count_nonzero(valid_depth(depth)), 3)
+    back, back_rgb = reproject(points, colors, CAMERA)
+    valid = valid_depth(depth)
+    np.testing.assert_array_equal(back[valid], depth[valid])
+    assert np.isnan(back[~valid]).all()
+    np.testing.assert_array_equal(back_rgb[valid], rgb[valid])
+    assert (back_rgb[~valid] == 0).all()
+
+
+def test_unprojection_follows_the_pinhole_equations():
+    depth = np.full(CAMERA.shape, np.nan, dtype=np.float32)
+    depth[10, 20] = 800.0
+    points, _ = unproject(depth, CAMERA)
+    np.testing.assert_allclose(points, [[(20 - 31.3) * 0.8 / 60.0, (10 - 23.6) * 0.8 / 62.0, 0.8]])
+
+
+def test_known_rigid_motion_moves_a_plane_to_the_predicted_pixels():
+    depth = np.full(CAMERA.shape, 1000.0, dtype=np.float32)  # fronto-parallel plane at 1 m
+    points, _ = unproject(depth, CAMERA)
+    T = np.eye(4)
+    T[:3, 3] = [0.05, -0.02, 0.25]  # move 5 cm right, 2 cm up, 25 cm away
+    moved, _ = reproject(transform(points, T), None, CAMERA)
+    # a pixel (u, v) at 1 m lands at u' = fx (x + 0.05) / 1.25 + cx, with depth 1250 mm
+    u, v = 20, 30
+    x, y = (u - CAMERA.cx) / CAMERA.fx, (v - CAMERA.cy) / CAMERA.fy
+    u_new = round(CAMERA.fx * (x + 0.05) / 1.25 + CAMERA.cx)
+    v_new = round(CAMERA.fy * (y - 0.02) / 1.25 + CAMERA.cy)
+    assert moved[v_new, u_new] == pytest.approx(1250.0)
+    assert np.nanmin(moved) == pytest.approx(1250.0) and np.nanmax(moved) == pytest.approx(1250.0)
+    # the plane shrinks by 1/1.25 about the shifted centre: it no longer fills the image
+    assert 0.5 < np.isfinite(moved).mean() < 0.75
+
+
+def test_fused_transform_equals_transform_then_reproject(extrinsic):
+    rng = np.random.default_rng(1)
+    depth = random_depth(rng)
+    points, _ = unproject(depth, CAMERA)
+    fused, _ = reproject(points, None, CAMERA, T=extrinsic)
+    separate, _ = reproject(transform(points, extrinsic), None, CAMERA)
+    np.testing.assert_array_equal(np.isfinite(fused), np.isfinite(separate))
+    np.testing.assert_allclose(fused, separate, rtol=1e-6)
+
+
+def test_nearest_point_wins_a_pixel_whatever_the_order():
+    near, far = [0.01, 0.0, 0.5], [0.02, 0.0, 1.0]  # both land on the same pixel
+    for points, colors in (([near, far], [[255, 0, 0], [0, 0, 255]]), ([far, near], [[0, 0, 255], [255, 0, 0]])):
+        depth, rgb = reproject(np.array(points), np.array(colors, dtype=np.uint8), CAMERA)
+        assert np.count_nonzero(np.isfinite(depth)) == 1
+        assert np.nanmin(depth) == pytest.approx(500.0)
+        assert rgb[np.isfinite(depth)].tolist() == [[255, 0, 0]]
+
+
+def test_points_behind_or_outside_the_camera_are_dropped():
+    points = np.array([[0.0, 0.0, -1.0], [10.0, 0.0, 1.0], [0.0, 0.0, 0.0], [np.nan, 0.0, 1.0]])
+    depth, _ = reproject(points, None, CAMERA)
+    assert np.isnan(depth).all()
+
+
+def test_unprojection_agrees_with_open3d():
+    rng = np.random.default_rng(2)
+    depth = random_depth(rng)
+    rgb = rng.integers(0, 256, (*CAMERA.shape, 3), dtype=np.uint8)
+    intrinsic = o3d.camera.PinholeCameraIntrinsic(CAMERA.width, CAMERA.height, CAMERA.fx, CAMERA.fy, CAMERA.cx,
+                                                  CAMERA.cy)
+    rgbd = o3d.geometry.RGBDImage.create_from_color_and_depth(
+        o3d.geometry.Image(rgb), o3d.geometry.Image(np.nan_to_num(depth)), depth_scale=1000.0, depth_trunc=10.0,
+        convert_rgb_to_intensity=False)
+    cloud = o3d.geometry.PointCloud.create_from_rgbd_image(rgbd, intrinsic)
+    points, colors = unproject(depth, CAMERA, rgb)
+    np.testing.assert_allclose(points, np.asarray(cloud.points), rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(colors / 255.0, np.asarray(cloud.colors), atol=1e-6)
+
+
+def test_warp_matches_unproject_then_reproject(rig_params, extrinsic):
+    lq = Camera.from_dict(rig_params["lq"]).scaled(0.1)
+    hq = Camera.from_dict(rig_params["hq"]).scaled(0.1)
+    rows, cols = np.mgrid[: hq.height, : hq.width]
+    depth = (700 + 0.5 * cols + 0.3 * rows).astype(np.float32)  # a slanted plane
+    depth[5:9, 10:30] = np.nan
+    rgb = np.random.default_rng(3).integers(0, 256, (*hq.shape, 3), dtype=np.uint8)
+    expected_depth, expected_rgb = reproject(*unproject(depth, hq, rgb), lq, T=extrinsic)
+    depth_out, rgb_out = warp(depth, hq, lq, extrinsic, rgb)
+    same = np.isfinite(depth_out) == np.isfinite(expected_depth)
+    assert same.mean() > 0.995  # float32 may round a point on a pixel border the other way
+    both = np.isfinite(depth_out) & np.isfinite(expected_depth)
+    close = np.abs(depth_out[both] - expected_depth[both]) < 0.01
+    assert close.mean() > 0.99
+    assert (rgb_out[both][close] == expected_rgb[both][close]).all(axis=1).mean() > 0.99
+
+
+def test_overlap_box_is_seen_by_both_cameras(rig_params, extrinsic):
+    lq = Camera.from_dict(rig_params["lq"]).scaled(0.25)
+    hq = Camera.from_dict(rig_params["hq"]).scaled(0.25)
+    u0, v0, width, height = overlap_box(hq, lq, extrinsic, (0.5, 1.0))
+    assert 0 <= u0 and u0 + width <= lq.width and 0 <= v0 and v0 + height <= lq.height
+    for depth_mm in (500.0, 750.0, 1000.0):  # an HQ plane at each depth covers the whole box
+        seen, _ = warp(np.full(hq.shape, depth_mm, dtype=np.float32), hq, lq, extrinsic)
+        assert np.isfinite(seen[v0 : v0 + height, u0 : u0 + width]).mean() > 0.99
+    with pytest.raises(ValueError, match="near <= far"):
+        overlap_box(hq, lq, extrinsic, (1.0, 0.5))
+
+
+def test_shape_mismatch_is_an_error():
+    with pytest.raises(ValueError, match="camera expects"):
+        unproject(np.ones((10, 10), dtype=np.float32), CAMERA)

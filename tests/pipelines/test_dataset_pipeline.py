@@ -1,0 +1,107 @@
+"""End-to-end runs of the simulate and dataset pipelines in real Kedro sessions on a project copy."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from kedro.framework.session import KedroSession
+from kedro.framework.startup import bootstrap_project
+
+from depth_denoise.frames import FrameStore, RawFrames
+from depth_denoise.geometry import Camera, overlap_box
+
+TINY = {"num_frames": 3, "resolution_scale": 0.1, "workers": 1}
+NOISE_FREE = {"lq_noise": {"subpixel": 0.0, "dropout": 0.0}, "hq_noise": {"sigma_mm": 0.0}}
+
+
+def run(project: Path, pipeline: str, params: dict | None = None) -> None:
+    bootstrap_project(project)
+    with KedroSession.create(project_path=project, runtime_params=params or {}) as session:
+        session.run(pipeline_name=pipeline)
+
+
+def aligned(project: Path) -> FrameStore:
+    return FrameStore(project / "data" / "02_aligned" / "frames.zarr")
+
+
+def test_simulate_then_dataset_aligns_hq_onto_lq(project):
+    # at 480x270 a pixel spans ~2 mm of slanted table: resampling error stays below 1 mm
+    simulate = {**TINY, **NOISE_FREE, "resolution_scale": 0.25}
+    run(project, "__default__", {"simulate": simulate, "dataset": {"workers": 1}})
+    recorded = yaml.safe_load((project / "data" / "01_raw" / "rig.yml").read_text())
+    store = aligned(project)
+    assert store.frame_ids == ["00000", "00001", "00002"]
+    assert store.lq_camera == Camera.from_dict(recorded["lq"])
+    errors = []
+    for frame in store:
+        both = np.isfinite(frame.lq_depth) & np.isfinite(frame.hq_depth)
+        assert both.mean() > 0.1  # the HQ view covers a good part of the LQ image
+        errors.append(np.abs(frame.lq_depth[both] - frame.hq_depth[both]))
+    errors = np.concatenate(errors)
+    # noise-free views of one scene agree through the extrinsic, but where one camera sees a
+    # surface the other does not (occlusion edges, background seen through gaps)
+    assert np.median(errors) < 1.0
+    assert np.mean(errors < 5.0) > 0.9
+
+
+def test_calibration_result_is_used_over_the_rig_parameter(project, rig_params):
+    run(project, "simulate", {"simulate": {**TINY, **NOISE_FREE}})
+    moved = np.array(rig_params["extrinsic"])
+    moved[0, 3] += 0.05  # 5 cm off
+    (project / "data" / "02_aligned" / "extrinsic.json").write_text(json.dumps({"T_lq_from_hq": moved.tolist()}))
+    run(project, "dataset", {"dataset": {"workers": 1}})
+    store = aligned(project)
+    np.testing.assert_allclose(store.extrinsic, moved)
+    frame = store[0]
+    both = np.isfinite(frame.lq_depth) & np.isfinite(frame.hq_depth)
+    assert np.mean(np.abs(frame.lq_depth[both] - frame.hq_depth[both]) > 5.0) > 0.05  # misaligned now
+
+
+def test_overlap_mode_crops_and_parallel_workers_give_the_same_store(project, rig_params):
+    run(project, "simulate", {"simulate": TINY})
+    overlap = {"output": "overlap", "overlap_depth_range_m": [0.5, 1.0]}
+    run(project, "dataset", {"dataset": {"workers": 2, "align": overlap}})
+    parallel = aligned(project)
+    recorded = yaml.safe_load((project / "data" / "01_raw" / "rig.yml").read_text())
+    lq, hq = Camera.from_dict(recorded["lq"]), Camera.from_dict(recorded["hq"])
+    box = overlap_box(hq, lq, np.array(rig_params["extrinsic"]), (0.5, 1.0))
+    assert parallel.lq_camera == lq.cropped(box)
+    first = parallel[0]
+    run(project, "dataset", {"dataset": {"workers": 1, "align": overlap}})
+    serial = aligned(project)[0]
+    for key, values in first.arrays().items():
+        np.testing.assert_array_equal(values, getattr(serial, key))
+    raw = RawFrames(project / "data" / "01_raw" / "frames").load("00000")
+    u0, v0, width, height = box
+    np.testing.assert_array_equal(first.lq_rgb, raw.lq_rgb[v0 : v0 + height, u0 : u0 + width])
+
+
+def test_no_raw_frames_is_a_clear_error(project):
+    with pytest.raises(ValueError, match=r"01_raw/frames: no raw frame pairs"):
+        run(project, "dataset")
+
+
+@pytest.mark.parametrize(("params", "message"), [
+    ({"rig": {"extrinsic": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 2, 0], [0, 0, 0, 1]]}},
+     "parameter rig.extrinsic rotation is not orthonormal"),
+    ({"rig": {"lq": {"fx": float("nan")}}}, "rig.lq: camera fx must be a finite number"),
+    ({"dataset": {"align": {"output": "cropped"}}}, "dataset.align.output must be one of"),
+    ({"dataset": {"workers": 0}}, "dataset.workers must be a positive integer"),
+])
+def test_bad_parameters_name_the_parameter(project, params, message):
+    run(project, "simulate", {"simulate": TINY})
+    (project / "data" / "01_raw" / "rig.yml").unlink()  # cameras come from the parameters
+    with pytest.raises(Exception, match=message):
+        run(project, "dataset", params)
+
+
+def test_frames_that_disagree_with_the_rig_name_the_file(project):
+    run(project, "simulate", {"simulate": TINY})
+    (project / "data" / "01_raw" / "rig.yml").unlink()  # full-size rig parameters, tiny frames
+    with pytest.raises(Exception, match=r"00000.npz: lq_rgb is 192x108 but rig.lq is 1920x1080"):
+        run(project, "dataset", {"dataset": {"workers": 1}})
+    assert not (project / "data" / "02_aligned" / "frames.zarr").exists()
