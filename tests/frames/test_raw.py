@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from depth_denoise.cli import import_original, main
+from depth_denoise.commands import import_original, main
 from depth_denoise.frames import RawFrames, RawPair, load_raw_pair, save_raw_pair
 from depth_denoise.geometry import Camera
 

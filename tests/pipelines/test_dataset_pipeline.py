@@ -3,6 +3,9 @@
 from __future__ import annotations
 
 import json
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -105,3 +108,15 @@ def test_frames_that_disagree_with_the_rig_name_the_file(project):
     with pytest.raises(Exception, match=r"00000.npz: lq_rgb is 192x108 but rig.lq is 1920x1080"):
         run(project, "dataset", {"dataset": {"workers": 1}})
     assert not (project / "data" / "02_aligned" / "frames.zarr").exists()
+
+
+def test_kedro_command_line_runs_the_pipelines(project):
+    """`kedro run` itself, as a user types it, in the project folder."""
+    kedro = Path(sys.executable).with_name("kedro")
+    params = "simulate.num_frames=2,simulate.resolution_scale=0.1,simulate.workers=1,dataset.workers=1"
+    env = {**os.environ, "KEDRO_DISABLE_TELEMETRY": "true"}
+    result = subprocess.run([str(kedro), "run", "--params", params], cwd=project, env=env, capture_output=True,
+                            text=True, timeout=300)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert aligned(project).frame_ids == ["00000", "00001"]
+    assert "tool.kedro_telemetry" not in (project / "pyproject.toml").read_text()

@@ -1,4 +1,4 @@
-"""The `depth-denoise` command: tools around the Kedro pipelines."""
+"""The `depth-denoise` command (tools around the pipelines; `kedro` runs the pipelines)."""
 
 from __future__ import annotations
 
