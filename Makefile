@@ -30,6 +30,7 @@ test: setup
 
 bench: setup
 	$(BIN)/python bench/align.py
+	$(BIN)/python bench/simulate.py
 
 clean:
 	rm -rf $(VENV)

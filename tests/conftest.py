@@ -34,6 +34,12 @@ def simulate_params() -> dict:
 
 
 @pytest.fixture
+def board_params() -> dict:
+    """conf/base ChArUco board geometry."""
+    return _parameters("dataset")["dataset"]["calibration"]["board"]
+
+
+@pytest.fixture
 def extrinsic(rig_params: dict) -> np.ndarray:
     return np.array(rig_params["extrinsic"], dtype=float)
 

@@ -31,3 +31,24 @@ aligned_frames:
   metadata:
     kedro-viz:
       layer: intermediate
+
+calibration_frames:
+  type: depth_denoise.datasets.RawFramesDataset
+  path: data/01_raw/calibration
+  metadata:
+    kedro-viz:
+      layer: raw
+
+ground_truth:  # simulated rig only; no stage reads it but the evaluation
+  type: depth_denoise.datasets.NpzFolderDataset
+  path: data/01_raw/ground_truth
+  metadata:
+    kedro-viz:
+      layer: raw
+
+true_extrinsic:  # saved after ground_truth, into its folder
+  type: json.JSONDataset
+  filepath: data/01_raw/ground_truth/extrinsic.json
+  metadata:
+    kedro-viz:
+      layer: raw

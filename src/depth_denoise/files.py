@@ -5,9 +5,12 @@ from __future__ import annotations
 import os
 import shutil
 import tempfile
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Iterable
 
 import numpy as np
+from tqdm.auto import tqdm
 
 
 def save_npz_atomic(path: Path, arrays: dict[str, np.ndarray]) -> None:
@@ -41,3 +44,23 @@ def replace_folder(partial: Path, path: Path) -> None:
         path.rename(previous)
     partial.rename(path)
     shutil.rmtree(previous, ignore_errors=True)
+
+
+@dataclass
+class NpzStream:
+    """Arrays to be written as `<name>.npz`, one dict per name, produced lazily."""
+
+    names: list[str]
+    items: Iterable[dict[str, np.ndarray]]
+
+
+def write_npz_folder(folder: Path, stream: NpzStream) -> None:
+    """Write the stream as the folder's whole content: into a hidden sibling folder first,
+    swapped in only once every file is written."""
+    folder = Path(folder)
+    partial = partial_folder(folder)
+    partial.mkdir()
+    items = tqdm(stream.items, total=len(stream.names), desc=folder.name, unit="file")
+    for name, arrays in zip(stream.names, items, strict=True):
+        save_npz_atomic(partial / f"{name}.npz", arrays)
+    replace_folder(partial, folder)

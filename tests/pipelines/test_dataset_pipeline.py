@@ -17,8 +17,13 @@ from kedro.framework.startup import bootstrap_project
 from depth_denoise.frames import FrameStore, RawFrames
 from depth_denoise.geometry import Camera, overlap_box
 
-TINY = {"num_frames": 3, "resolution_scale": 0.1, "workers": 1}
-NOISE_FREE = {"lq_noise": {"subpixel": 0.0, "dropout": 0.0}, "hq_noise": {"sigma_mm": 0.0}}
+TINY = {"num_frames": 3, "num_calibration_frames": 1, "resolution_scale": 0.1, "workers": 1}
+NOISE_FREE = {
+    "lq_noise": {"subpixel": 0.0, "waviness_px": 0.0, "dropout": 0.0, "projector_shadow_dropout": 0.0,
+                 "multipath_mm": 0.0, "material_bias_mm": {m: [0.0, 0.0] for m in (
+                     "default", "cardboard", "metal", "wood", "ceramic", "plastic", "fruit", "foam")}},
+    "hq_noise": {"sigma_mm": 0.0, "dropout": 0.0},
+}
 
 
 def run(project: Path, pipeline: str, params: dict | None = None) -> None:
@@ -47,8 +52,27 @@ def test_simulate_then_dataset_aligns_hq_onto_lq(project):
     errors = np.concatenate(errors)
     # noise-free views of one scene agree through the extrinsic, but where one camera sees a
     # surface the other does not (occlusion edges, background seen through gaps)
-    assert np.median(errors) < 1.0
-    assert np.mean(errors < 5.0) > 0.9
+    assert np.median(errors) < 1.5  # 1 mm depth units and 1/32 px disparity steps remain
+    assert np.mean(errors < 5.0) > 0.85
+
+
+def test_simulate_writes_the_data_contract_and_workers_do_not_change_the_bytes(project):
+    run(project, "simulate", {"simulate": {**TINY, "workers": 2}})
+    raw = project / "data" / "01_raw"
+    parallel = {path.name: dict(np.load(path)) for path in sorted((raw / "frames").glob("*.npz"))}
+    assert sorted(parallel) == ["00000.npz", "00001.npz", "00002.npz"]
+    assert sorted(p.name for p in (raw / "calibration").glob("*.npz")) == ["calib_000.npz"]
+    truth = dict(np.load(raw / "ground_truth" / "00000.npz"))
+    assert truth["lq_depth"].shape == truth["mask"].shape == truth["object_ids"].shape == (108, 192)
+    assert truth["mask"].dtype == bool and len(truth["object_names"]) >= 1
+    true_extrinsic = json.loads((raw / "ground_truth" / "extrinsic.json").read_text())["T_lq_from_hq"]
+    np.testing.assert_allclose(true_extrinsic, yaml.safe_load((project / "conf" / "base" / "parameters_rig.yml")
+                                                              .read_text())["rig"]["extrinsic"])
+    run(project, "simulate", {"simulate": TINY})
+    for name, arrays in parallel.items():
+        again = np.load(raw / "frames" / name)
+        for key, values in arrays.items():
+            np.testing.assert_array_equal(values, again[key])
 
 
 def test_calibration_result_is_used_over_the_rig_parameter(project, rig_params):

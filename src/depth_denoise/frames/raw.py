@@ -5,12 +5,10 @@ from __future__ import annotations
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterable
 
 import numpy as np
-from tqdm.auto import tqdm
 
-from depth_denoise.files import partial_folder, replace_folder, save_npz_atomic
+from depth_denoise.files import save_npz_atomic
 from depth_denoise.geometry import Camera
 
 RAW_KEYS = ("lq_rgb", "lq_depth", "hq_rgb", "hq_depth")
@@ -25,6 +23,10 @@ class RawPair:
     lq_depth: np.ndarray
     hq_rgb: np.ndarray
     hq_depth: np.ndarray
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The pair by data-contract key."""
+        return {key: getattr(self, key) for key in RAW_KEYS}
 
     def check_cameras(self, lq: Camera, hq: Camera, source: str) -> None:
         """Raise naming `source` when an image's shape disagrees with its camera."""
@@ -94,7 +96,7 @@ def load_original_pair(path: Path) -> RawPair:
 
 def save_raw_pair(path: Path, pair: RawPair) -> None:
     """Write a raw pair in the data contract's keys, atomically."""
-    save_npz_atomic(path, {key: getattr(pair, key) for key in RAW_KEYS})
+    save_npz_atomic(path, pair.arrays())
 
 
 @dataclass(frozen=True)
@@ -118,24 +120,3 @@ class RawFrames:
 
     def save(self, frame_id: str, pair: RawPair) -> None:
         save_raw_pair(self.path(frame_id), pair)
-
-
-@dataclass
-class RawPairStream:
-    """Raw pairs to be written in `frame_ids` order, produced lazily (one in memory at a time)."""
-
-    frame_ids: list[str]
-    pairs: Iterable[RawPair]
-
-
-def write_raw_frames(folder: Path, stream: RawPairStream) -> None:
-    """Write the stream's pairs as the folder's whole content: into a hidden sibling folder
-    first, swapped in only once every pair is written."""
-    folder = Path(folder)
-    partial = partial_folder(folder)
-    partial.mkdir()
-    written = RawFrames(partial)
-    pairs = tqdm(stream.pairs, total=len(stream.frame_ids), desc=folder.name, unit="pair")
-    for frame_id, pair in zip(stream.frame_ids, pairs, strict=True):
-        written.save(frame_id, pair)
-    replace_folder(partial, folder)

@@ -1,21 +1,28 @@
-"""A simulated LQ/HQ rig: example frame pairs of YCB table-top scenes with simple sensor noise.
+"""The simulated LQ/HQ rig: the default data source, and the ground truth a real rig never gives.
 
-This renders geometrically exact pairs (both cameras see the same scene through the true
-extrinsic) with per-pixel Gaussian depth noise: LQ as active stereo (RMS = z² σ_subpixel /
-(f baseline), Intel's "Tuning depth cameras for best performance"), quantized to 1 mm, with
-random dropouts; HQ sub-millimetre. It is the demo's and the tests' data source.
+A scene is a textured table, a wall 1.5-2 m away and 1-4 YCB objects resting on the table
+(upright or on a side), seen by the rig from 0.5-1 m, looking down at 40-60°. The LQ camera
+(RealSense D435, depth aligned to color) and the HQ camera (Zivid One+) are mounted side by side
+with the true extrinsic `T_lq_from_hq`; each renders through its sensor model (`sensors.py`).
+Every frame is seeded by (simulate.seed, stream, index), so the same parameters give the same
+bytes whatever the number of workers, and ground truth renders the very scene of its frame.
 """
 
 from __future__ import annotations
 
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import Any, Mapping
 
+import cv2
 import numpy as np
 
 from depth_denoise.frames import RawPair
 from depth_denoise.geometry import Camera, validate_extrinsic
-from depth_denoise.rig.scene import Placement, Scene, shade, ycb_mesh, ycb_radius
+from depth_denoise.rig.scene import FIRST_OBJECT, RESTING_ROTATIONS, Board, Placement, Scene, shade, ycb_mesh
+from depth_denoise.rig.sensors import StereoModel, StructuredLightModel
+
+STREAM_SCENE, STREAM_NOISE, STREAM_CALIBRATION, STREAM_WALL = 0, 1, 2, 3  # random streams of a frame
 
 
 def look_at(eye: np.ndarray, target: np.ndarray) -> np.ndarray:
@@ -31,95 +38,213 @@ def look_at(eye: np.ndarray, target: np.ndarray) -> np.ndarray:
     return pose
 
 
+def rotation(axis: int, angle: float) -> np.ndarray:
+    """3x3 rotation by `angle` radians about coordinate axis 0, 1 or 2."""
+    c, s = np.cos(angle), np.sin(angle)
+    i, j = [k for k in range(3) if k != axis]
+    R = np.eye(3)
+    R[i, i], R[i, j], R[j, i], R[j, j] = c, -s, s, c
+    return R
+
+
+def charuco_board(board: Mapping[str, Any]) -> cv2.aruco.CharucoBoard:
+    """The OpenCV ChArUco board of `dataset.calibration.board`."""
+    dictionary = cv2.aruco.getPredefinedDictionary(getattr(cv2.aruco, board["dictionary"]))
+    return cv2.aruco.CharucoBoard((board["squares_x"], board["squares_y"]), board["square_m"], board["marker_m"],
+                                  dictionary)
+
+
+@dataclass(frozen=True)
+class View:
+    """The rig's pose for one frame: LQ and HQ camera poses (4x4 world-from-camera), the rig's
+    eye (the light comes from its direction) and the aimed table point."""
+
+    lq: np.ndarray
+    hq: np.ndarray
+    eye: np.ndarray
+    target: np.ndarray
+
+
 @dataclass(frozen=True)
 class SimulatedRig:
-    """The simulate parameters, resolved; `render(index)` gives frame `index` of the run."""
+    """The simulate parameters, resolved and checked."""
 
     lq: Camera
     hq: Camera
     T_lq_from_hq: np.ndarray
+    stereo: StereoModel
+    structured_light: StructuredLightModel
     params: Mapping[str, Any]
+    board: Mapping[str, Any]
 
     @classmethod
-    def from_params(cls, simulate: Mapping[str, Any], rig: Mapping[str, Any]) -> SimulatedRig:
-        """Cameras from `rig` scaled by `simulate.resolution_scale`; checks every parameter."""
+    def from_params(cls, simulate: Mapping[str, Any], rig: Mapping[str, Any],
+                    board: Mapping[str, Any] | None = None) -> SimulatedRig:
+        """Cameras from `rig` scaled by `simulate.resolution_scale`; raises naming a bad parameter."""
         scale = simulate["resolution_scale"]
-        if not isinstance(scale, (int, float)) or not scale > 0:
+        if isinstance(scale, bool) or not isinstance(scale, (int, float)) or not scale > 0:
             raise ValueError(f"parameter simulate.resolution_scale must be positive, got {scale!r}")
-        if simulate["num_frames"] < 1:
-            raise ValueError(f"parameter simulate.num_frames must be at least 1, got {simulate['num_frames']}")
+        for key in ("num_frames", "num_calibration_frames"):
+            if not isinstance(simulate[key], int) or simulate[key] < 0:
+                raise ValueError(f"parameter simulate.{key} must be a non-negative integer, got {simulate[key]!r}")
         low, high = simulate["objects_per_scene"]
-        if not 1 <= low <= high:
-            raise ValueError(f"parameter simulate.objects_per_scene must be [min, max] with 1 <= min <= max, "
-                             f"got {simulate['objects_per_scene']}")
+        if not 1 <= low <= high <= len(simulate["objects"]):
+            raise ValueError("parameter simulate.objects_per_scene must be [min, max] with 1 <= min <= max <= "
+                             f"the number of simulate.objects, got {simulate['objects_per_scene']}")
+        for key in ("placement_radius_m", "texture_frequency"):
+            if not simulate[key] > 0:
+                raise ValueError(f"parameter simulate.{key} must be positive, got {simulate[key]}")
         for name in simulate["objects"]:
             ycb_mesh(name)
         lq = Camera.from_dict(rig["lq"], "rig.lq").scaled(scale)
         hq = Camera.from_dict(rig["hq"], "rig.hq").scaled(scale)
-        return cls(lq, hq, validate_extrinsic(rig["extrinsic"], "parameter rig.extrinsic"), dict(simulate))
+        if simulate.get("true_extrinsic") is not None:
+            T = validate_extrinsic(simulate["true_extrinsic"], "parameter simulate.true_extrinsic")
+        else:
+            T = validate_extrinsic(rig["extrinsic"], "parameter rig.extrinsic")
+        return cls(lq, hq, T, StereoModel.from_params(simulate["lq_noise"]),
+                   StructuredLightModel.from_params(simulate["hq_noise"]), dict(simulate), dict(board or {}))
+
+    # --- frame ids -------------------------------------------------------------------------
+
+    @property
+    def frame_ids(self) -> list[str]:
+        """Ids of frames 0, 1, ...: zero-padded indices."""
+        return [f"{index:05d}" for index in range(self.params["num_frames"])]
+
+    @property
+    def calibration_ids(self) -> list[str]:
+        return [f"calib_{index:03d}" for index in range(self.params["num_calibration_frames"])]
 
     def recorded_rig(self) -> dict[str, Any]:
         """What goes to `data/01_raw/rig.yml`: the cameras as simulated."""
         return {"lq": self.lq.to_dict(), "hq": self.hq.to_dict()}
 
-    def _placements(self, rng: np.random.Generator) -> list[Placement]:
+    # --- scenes ----------------------------------------------------------------------------
+
+    def _view(self, rng: np.random.Generator) -> View:
+        p = self.params
+        distance = rng.uniform(*p["distance_m"])
+        tilt = np.radians(rng.uniform(*p["tilt_deg"]))
+        azimuth = np.radians(rng.uniform(-1.0, 1.0) * p["azimuth_deg"])
+        eye = distance * np.array([np.sin(azimuth) * np.cos(tilt), -np.cos(azimuth) * np.cos(tilt), np.sin(tilt)])
+        target = np.zeros(3)
+        rig_pose = look_at(eye, target)
+        # the rig aims the point between its two cameras at the target
+        lq = rig_pose @ np.linalg.inv(self._midpoint())
+        return View(lq=lq, hq=lq @ self.T_lq_from_hq, eye=eye, target=target)
+
+    def _midpoint(self) -> np.ndarray:
+        T = np.eye(4)
+        T[:3, 3] = self.T_lq_from_hq[:3, 3] / 2
+        return T
+
+    def _in_both_views(self, point: np.ndarray, view: View, margin: float) -> bool:
+        for camera, pose in ((self.lq, view.lq), (self.hq, view.hq)):
+            x, y, z = np.linalg.inv(pose)[:3] @ np.append(point, 1.0)
+            u, v = camera.fx * x / z + camera.cx, camera.fy * y / z + camera.cy
+            if not (z > 0 and margin * camera.width <= u <= (1 - margin) * camera.width
+                    and margin * camera.height <= v <= (1 - margin) * camera.height):
+                return False
+        return True
+
+    def _placements(self, rng: np.random.Generator, view: View) -> list[Placement]:
         p = self.params
         count = int(rng.integers(p["objects_per_scene"][0], p["objects_per_scene"][1] + 1))
         names = rng.choice(p["objects"], size=count, replace=False)
+        candidates = []
+        for name in names:
+            on_side = rng.random() < p["on_side_probability"]
+            resting = int(rng.integers(1, len(RESTING_ROTATIONS))) if on_side else 0
+            candidates.append((str(name), resting))
         placed: list[Placement] = []
-        for name in sorted(names, key=ycb_radius, reverse=True):  # the largest is hardest to fit
+        for name, resting in sorted(candidates, key=lambda c: -Placement(c[0], 0, 0, 0, c[1]).radius):
             for _ in range(p["placement_tries"]):
-                x, y = rng.uniform(-p["placement_radius_m"], p["placement_radius_m"], 2)
-                clear = all(np.hypot(x - q.x, y - q.y) > ycb_radius(name) + ycb_radius(q.name) for q in placed)
-                if clear:
-                    placed.append(Placement(str(name), float(x), float(y), float(rng.uniform(0, 2 * np.pi))))
+                x, y = view.target[:2] + rng.uniform(-p["placement_radius_m"], p["placement_radius_m"], 2)
+                candidate = Placement(name, float(x), float(y), float(rng.uniform(0, 2 * np.pi)), resting)
+                clear = all(np.hypot(x - q.x, y - q.y) > candidate.radius + q.radius for q in placed)
+                if clear and self._in_both_views(np.array([x, y, 0.03]), view, p["view_margin"]):
+                    placed.append(candidate)
                     break
             else:
-                raise ValueError(f"could not place {name} without overlap in {p['placement_tries']} tries: "
-                                 "raise simulate.placement_radius_m or lower simulate.objects_per_scene")
+                raise ValueError(f"could not place {name} without overlap inside both views in "
+                                 f"{p['placement_tries']} tries: raise simulate.placement_radius_m or lower "
+                                 "simulate.objects_per_scene")
         return placed
 
-    @property
-    def frame_ids(self) -> list[str]:
-        """Ids of the frames `render(0)`, `render(1)`, ...: zero-padded indices."""
-        return [f"{index:05d}" for index in range(self.params["num_frames"])]
+    def scene(self, index: int) -> tuple[Scene, View]:
+        """The scene and rig pose of frame `index`."""
+        rng = np.random.default_rng([self.params["seed"], STREAM_SCENE, index])
+        view = self._view(rng)
+        wall_y = float(rng.uniform(*self.params["wall_distance_m"]))
+        return Scene(self._placements(rng, view), wall_y), view
+
+    # --- rendering -------------------------------------------------------------------------
+
+    def _lq_view(self, scene: Scene, view: View, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        hits = scene.cast(self.lq, view.lq)
+        rgb = shade(hits, scene, view.eye - view.target, self.params["texture_frequency"])
+        return rgb, self.stereo.render(scene, hits, view.lq, self.params["resolution_scale"], rng)
+
+    def _hq_view(self, scene: Scene, view: View, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        hits = scene.cast(self.hq, view.hq)
+        rgb = shade(hits, scene, view.eye - view.target, self.params["texture_frequency"])
+        return rgb, self.structured_light.render(scene, hits, view.hq, rng)
+
+    def _pair(self, scene: Scene, view: View, key: list[int]) -> RawPair:
+        """Both cameras' views, rendered in two threads (numpy and Open3D release the GIL), each
+        with its own random stream `key + [camera]`, so the bytes do not depend on timing."""
+        with ThreadPoolExecutor(max_workers=2) as pool:
+            lq = pool.submit(self._lq_view, scene, view, np.random.default_rng([*key, 0]))
+            hq = pool.submit(self._hq_view, scene, view, np.random.default_rng([*key, 1]))
+            (lq_rgb, lq_depth), (hq_rgb, hq_depth) = lq.result(), hq.result()
+        return RawPair(lq_rgb=lq_rgb, lq_depth=lq_depth, hq_rgb=hq_rgb, hq_depth=hq_depth)
 
     def render(self, index: int) -> RawPair:
-        """Frame `index`; seeded by (simulate.seed, index), so the same
-        parameters give the same bytes whatever the number of workers."""
-        p = self.params
-        rng = np.random.default_rng([p["seed"], index])
-        placements = self._placements(rng)
+        """Raw pair of frame `index`."""
+        scene, view = self.scene(index)
+        return self._pair(scene, view, [self.params["seed"], STREAM_NOISE, index])
+
+    def ground_truth(self, index: int) -> dict[str, np.ndarray]:
+        """Frame `index`'s truth in the LQ view: noise-free `lq_depth` (mm, NaN: nothing), object
+        `mask`, per-pixel `object_ids` (0: none, k: the k-th object of `object_names`)."""
+        scene, view = self.scene(index)
+        hits = scene.cast(self.lq, view.lq)
+        objects = hits.labels >= FIRST_OBJECT
+        return {
+            "lq_depth": np.where(np.isfinite(hits.depth), hits.depth, np.nan).astype(np.float32),
+            "mask": objects,
+            "object_ids": np.where(objects, hits.labels - FIRST_OBJECT + 1, 0).astype(np.int16),
+            "object_names": np.array([placement.name for placement in scene.placements]),
+        }
+
+    def render_calibration(self, index: int) -> RawPair:
+        """Calibration capture `index`: the ChArUco board of `dataset.calibration.board` held in
+        front of the rig at a varied pose, seen by both cameras through their noise models."""
+        p, board = self.params["calibration"], self.board
+        rng = np.random.default_rng([self.params["seed"], STREAM_CALIBRATION, index])
+        view = self._view(rng)
+        rig_pose = view.lq @ self._midpoint()
         distance = rng.uniform(*p["distance_m"])
-        tilt = np.radians(rng.uniform(*p["tilt_deg"]))
-        azimuth = rng.uniform(-np.pi, np.pi) * p["azimuth_range"]
-        eye = distance * np.array([np.sin(azimuth) * np.cos(tilt), -np.cos(azimuth) * np.cos(tilt), np.sin(tilt)])
-        rig_pose = look_at(eye, np.zeros(3))
-        midpoint = np.eye(4)
-        midpoint[:3, 3] = -self.T_lq_from_hq[:3, 3] / 2  # aim the point between the two cameras
-        lq_pose = rig_pose @ midpoint
-        hq_pose = lq_pose @ self.T_lq_from_hq
-        wall_y = float(rng.uniform(*p["wall_distance_m"]))
-        scene = Scene(placements, wall_y)
-        views = {}
-        for name, camera, pose in (("lq", self.lq, lq_pose), ("hq", self.hq, hq_pose)):
-            hits = scene.cast(camera, pose)
-            views[name] = (shade(hits, placements, eye, p["texture_frequency"]), hits.depth)
-        lq_rgb, lq_depth = views["lq"]
-        hq_rgb, hq_depth = views["hq"]
-        return RawPair(lq_rgb=lq_rgb, lq_depth=self._lq_noise(lq_depth, rng), hq_rgb=hq_rgb,
-                       hq_depth=self._hq_noise(hq_depth, rng))
+        R = rig_pose[:3, :3] @ rotation(0, np.radians(rng.uniform(-1, 1) * p["tilt_deg"])) \
+            @ rotation(1, np.radians(rng.uniform(-1, 1) * p["tilt_deg"])) \
+            @ rotation(2, np.radians(rng.uniform(-1, 1) * p["roll_deg"]))
+        pose = np.eye(4)
+        pose[:3, :3] = R
+        pose[:3, 3] = rig_pose[:3, 3] + distance * rig_pose[:3, 2]
+        size = (board["squares_x"] * board["square_m"], board["squares_y"] * board["square_m"])
+        pixels_per_m = p["texture_px_per_m"]
+        image = charuco_board(board).generateImage((round(size[0] * pixels_per_m), round(size[1] * pixels_per_m)))
+        wall_y = float(rng.uniform(*self.params["wall_distance_m"]))
+        scene = Scene([], wall_y, Board(pose=pose, size=size, image=image), table=False)
+        return self._pair(scene, view, [self.params["seed"], STREAM_CALIBRATION, index])
 
-    def _lq_noise(self, depth: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        """Active-stereo depth noise: RMS z² σ_subpixel / (f baseline), 1 mm steps, dropouts."""
-        noise = self.params["lq_noise"]
-        z_m = depth / 1000.0
-        rms_mm = 1000.0 * z_m**2 * noise["subpixel"] / (noise["focal_px"] * noise["baseline_m"])
-        noisy = np.round(depth + rms_mm * rng.standard_normal(depth.shape)).astype(np.float32)
-        noisy[rng.random(depth.shape) < noise["dropout"]] = np.nan
-        return noisy
-
-    def _hq_noise(self, depth: np.ndarray, rng: np.random.Generator) -> np.ndarray:
-        """Structured-light noise: Gaussian with `hq_noise.sigma_mm`."""
-        sigma = self.params["hq_noise"]["sigma_mm"]
-        return (depth + sigma * rng.standard_normal(depth.shape)).astype(np.float32)
+    def render_wall(self, distance_m: float, index: int = 0) -> tuple[RawPair, np.ndarray, np.ndarray]:
+        """The rig facing a flat wall `distance_m` away, as Intel measures depth RMS: the raw pair
+        and the true LQ and HQ depth (mm) of that wall."""
+        rig_pose = look_at(np.array([0.0, 0.0, 1.0]), np.array([0.0, distance_m, 1.0]))
+        lq = rig_pose @ np.linalg.inv(self._midpoint())
+        view = View(lq=lq, hq=lq @ self.T_lq_from_hq, eye=rig_pose[:3, 3], target=np.array([0.0, distance_m, 1.0]))
+        scene = Scene([], distance_m, table=False)
+        pair = self._pair(scene, view, [self.params["seed"], STREAM_WALL, index])
+        return pair, scene.cast(self.lq, view.lq).depth, scene.cast(self.hq, view.hq).depth
