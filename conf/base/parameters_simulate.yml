@@ -31,7 +31,8 @@ simulate:
   objects_per_scene: [1, 4]  # each object alone and with up to three more
   on_side_probability: 0.3  # an object lies on a side instead of standing upright
   placement_radius_m: 0.15  # objects rest within this distance of the table point the rig aims at
-  placement_tries: 200
+  placement_tries: 50  # draws of a scene's objects before giving up
+  position_tries: 50  # positions tried per object in a draw
   view_margin: 0.1  # object centres stay this fraction of the image inside both views
   distance_m: [0.5, 1.0]  # rig to the aimed table point
   tilt_deg: [40.0, 60.0]  # rig looking down at the table

@@ -111,6 +111,6 @@ def test_bad_intrinsics_are_named(simulate_params, rig_params):
 
 
 def test_objects_that_cannot_be_placed_fail_clearly(simulate_params, rig_params):
-    crowded = {"objects_per_scene": [4, 4], "placement_radius_m": 0.01, "placement_tries": 5}
-    with pytest.raises(ValueError, match="could not place .* in 5 tries"):
+    crowded = {"objects_per_scene": [4, 4], "placement_radius_m": 0.01, "placement_tries": 5, "position_tries": 3}
+    with pytest.raises(ValueError, match="could not place objects without overlap inside both views in 5 tries"):
         rig_with(simulate_params, rig_params, **crowded).render(0)

@@ -11,7 +11,7 @@ bytes whatever the number of workers, and ground truth renders the very scene of
 from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Mapping
 
 import cv2
@@ -19,7 +19,7 @@ import numpy as np
 
 from depth_denoise.frames import RawPair
 from depth_denoise.geometry import Camera, validate_extrinsic
-from depth_denoise.rig.scene import FIRST_OBJECT, RESTING_ROTATIONS, Board, Placement, Scene, shade, ycb_mesh
+from depth_denoise.rig.scene import FIRST_OBJECT, Board, Placement, Scene, shade, ycb_mesh
 from depth_denoise.rig.sensors import StereoModel, StructuredLightModel
 
 STREAM_SCENE, STREAM_NOISE, STREAM_CALIBRATION, STREAM_WALL = 0, 1, 2, 3  # random streams of a frame
@@ -149,27 +149,33 @@ class SimulatedRig:
         return True
 
     def _placements(self, rng: np.random.Generator, view: View) -> list[Placement]:
+        """1-4 objects resting without overlap inside both views; a draw that does not fit is
+        drawn again (a close rig sees little table), up to `simulate.placement_tries` times."""
+        p = self.params
+        for _ in range(p["placement_tries"]):
+            placed = self._try_placements(rng, view)
+            if placed is not None:
+                return placed
+        raise ValueError(f"could not place objects without overlap inside both views in {p['placement_tries']} "
+                         "tries: raise simulate.placement_radius_m or lower simulate.objects_per_scene")
+
+    def _try_placements(self, rng: np.random.Generator, view: View) -> list[Placement] | None:
         p = self.params
         count = int(rng.integers(p["objects_per_scene"][0], p["objects_per_scene"][1] + 1))
-        names = rng.choice(p["objects"], size=count, replace=False)
         candidates = []
-        for name in names:
+        for name in rng.choice(p["objects"], size=count, replace=False):
             on_side = rng.random() < p["on_side_probability"]
-            resting = int(rng.integers(1, len(RESTING_ROTATIONS))) if on_side else 0
-            candidates.append((str(name), resting))
+            candidates.append(Placement(str(name), 0.0, 0.0, 0.0, int(rng.integers(1, 3)) if on_side else 0))
         placed: list[Placement] = []
-        for name, resting in sorted(candidates, key=lambda c: -Placement(c[0], 0, 0, 0, c[1]).radius):
-            for _ in range(p["placement_tries"]):
+        for candidate in sorted(candidates, key=lambda c: -c.radius):  # the largest is hardest to fit
+            for _ in range(p["position_tries"]):
                 x, y = view.target[:2] + rng.uniform(-p["placement_radius_m"], p["placement_radius_m"], 2)
-                candidate = Placement(name, float(x), float(y), float(rng.uniform(0, 2 * np.pi)), resting)
                 clear = all(np.hypot(x - q.x, y - q.y) > candidate.radius + q.radius for q in placed)
                 if clear and self._in_both_views(np.array([x, y, 0.03]), view, p["view_margin"]):
-                    placed.append(candidate)
+                    placed.append(replace(candidate, x=float(x), y=float(y), yaw=float(rng.uniform(0, 2 * np.pi))))
                     break
             else:
-                raise ValueError(f"could not place {name} without overlap inside both views in "
-                                 f"{p['placement_tries']} tries: raise simulate.placement_radius_m or lower "
-                                 "simulate.objects_per_scene")
+                return None
         return placed
 
     def scene(self, index: int) -> tuple[Scene, View]:
