@@ -28,6 +28,15 @@ def save_npz_atomic(path: Path, arrays: dict[str, np.ndarray]) -> None:
         raise
 
 
+def npz_names(folder: Path) -> list[str]:
+    """Sorted stems of the folder's `<name>.npz` files (hidden temporaries skipped; none when
+    the folder is absent)."""
+    folder = Path(folder)
+    if not folder.is_dir():
+        return []
+    return sorted(path.stem for path in folder.glob("*.npz") if not path.name.startswith("."))
+
+
 def partial_folder(path: Path) -> Path:
     """A hidden sibling (removed if left over)  of `path` to build its replacement in."""
     partial = path.with_name(f".{path.name}.partial")

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 from kedro.io import AbstractDataset
 
-from depth_denoise.files import NpzStream, write_npz_folder
+from depth_denoise.files import NpzStream, npz_names, write_npz_folder
 
 
 class NpzFolder:
@@ -19,7 +19,7 @@ class NpzFolder:
 
     @property
     def names(self) -> list[str]:
-        return sorted(p.stem for p in self.folder.glob("*.npz") if not p.name.startswith("."))
+        return npz_names(self.folder)
 
     def load(self, name: str) -> dict[str, np.ndarray]:
         with np.load(self.folder / f"{name}.npz") as npz:
@@ -40,7 +40,7 @@ class NpzFolderDataset(AbstractDataset[NpzStream, NpzFolder]):
         write_npz_folder(self._path, data)
 
     def _exists(self) -> bool:
-        return bool(NpzFolder(self._path).names)
+        return bool(npz_names(self._path))
 
     def _describe(self) -> dict[str, Any]:
         return {"path": str(self._path)}

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from depth_denoise.files import save_npz_atomic
+from depth_denoise.files import npz_names, save_npz_atomic
 from depth_denoise.geometry import Camera
 
 RAW_KEYS = ("lq_rgb", "lq_depth", "hq_rgb", "hq_depth")
@@ -108,9 +108,7 @@ class RawFrames:
     @property
     def frame_ids(self) -> list[str]:
         """Sorted ids of the folder's `<id>.npz` files (hidden temporaries skipped)."""
-        if not self.folder.is_dir():
-            return []
-        return sorted(p.stem for p in self.folder.glob("*.npz") if not p.name.startswith("."))
+        return npz_names(self.folder)
 
     def path(self, frame_id: str) -> Path:
         return self.folder / f"{frame_id}.npz"
