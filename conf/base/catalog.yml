@@ -16,7 +16,7 @@ recorded_rig:  # the cameras a frame source recorded; absent until one ran
     kedro-viz:
       layer: raw
 
-extrinsic:  # the calibration result; absent until calibration ran (rig.extrinsic is used then)
+extrinsic:  # the calibration result; the align stage falls back to rig.extrinsic while it is absent
   type: depth_denoise.datasets.OptionalDataset
   dataset:
     type: json.JSONDataset
@@ -24,6 +24,13 @@ extrinsic:  # the calibration result; absent until calibration ran (rig.extrinsi
   metadata:
     kedro-viz:
       layer: intermediate
+
+calibration_residuals_plot:
+  type: matplotlib.MatplotlibDataset
+  filepath: data/08_reporting/calibration_residuals.png
+  metadata:
+    kedro-viz:
+      layer: reporting
 
 aligned_frames:
   type: depth_denoise.datasets.FrameStoreDataset

@@ -44,6 +44,7 @@ simulate:
     tilt_deg: 25.0  # about the board's x and y axes, each up to this far
     roll_deg: 15.0
     texture_px_per_m: 4000
+    supersampling: 3  # color rendered at 3x and area-averaged: sharp, sub-pixel-true corners
   lq_noise:  # RealSense D435, active stereo: see sensors.py for each term's source
     depth_imager: {width: 1280, height: 720, fx: 640.0, fy: 640.0, cx: 639.5, cy: 359.5}
     depth_imager_offset_m: [0.015, 0.0, 0.0]  # left IR imager beside the color camera

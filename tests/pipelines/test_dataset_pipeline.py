@@ -17,7 +17,7 @@ from kedro.framework.startup import bootstrap_project
 from depth_denoise.frames import FrameStore, RawFrames
 from depth_denoise.geometry import Camera, overlap_box
 
-TINY = {"num_frames": 3, "num_calibration_frames": 1, "resolution_scale": 0.1, "workers": 1}
+TINY = {"num_frames": 3, "num_calibration_frames": 0, "resolution_scale": 0.1, "workers": 1}
 NOISE_FREE = {
     "lq_noise": {"subpixel": 0.0, "waviness_px": 0.0, "dropout": 0.0, "projector_shadow_dropout": 0.0,
                  "multipath_mm": 0.0, "material_bias_mm": {m: [0.0, 0.0] for m in (
@@ -26,10 +26,10 @@ NOISE_FREE = {
 }
 
 
-def run(project: Path, pipeline: str, params: dict | None = None) -> None:
+def run(project: Path, pipeline: str, params: dict | None = None, nodes: list[str] | None = None) -> None:
     bootstrap_project(project)
     with KedroSession.create(project_path=project, runtime_params=params or {}) as session:
-        session.run(pipeline_name=pipeline)
+        session.run(pipeline_name=pipeline, node_names=nodes)
 
 
 def aligned(project: Path) -> FrameStore:
@@ -38,8 +38,11 @@ def aligned(project: Path) -> FrameStore:
 
 def test_simulate_then_dataset_aligns_hq_onto_lq(project):
     # at 480x270 a pixel spans ~2 mm of slanted table: resampling error stays below 1 mm
-    simulate = {**TINY, **NOISE_FREE, "resolution_scale": 0.25}
+    simulate = {**TINY, **NOISE_FREE, "resolution_scale": 0.25, "num_calibration_frames": 3}
     run(project, "__default__", {"simulate": simulate, "dataset": {"workers": 1}})
+    calibration = json.loads((project / "data" / "02_aligned" / "extrinsic.json").read_text())
+    assert calibration["method"] == "board_pose" and calibration["num_frames"] == 3
+    assert (project / "data" / "08_reporting" / "calibration_residuals.png").stat().st_size > 0
     recorded = yaml.safe_load((project / "data" / "01_raw" / "rig.yml").read_text())
     store = aligned(project)
     assert store.frame_ids == ["00000", "00001", "00002"]
@@ -57,7 +60,7 @@ def test_simulate_then_dataset_aligns_hq_onto_lq(project):
 
 
 def test_simulate_writes_the_data_contract_and_workers_do_not_change_the_bytes(project):
-    run(project, "simulate", {"simulate": {**TINY, "workers": 2}})
+    run(project, "simulate", {"simulate": {**TINY, "workers": 2, "num_calibration_frames": 1}})
     raw = project / "data" / "01_raw"
     parallel = {path.name: dict(np.load(path)) for path in sorted((raw / "frames").glob("*.npz"))}
     assert sorted(parallel) == ["00000.npz", "00001.npz", "00002.npz"]
@@ -80,7 +83,7 @@ def test_calibration_result_is_used_over_the_rig_parameter(project, rig_params):
     moved = np.array(rig_params["extrinsic"])
     moved[0, 3] += 0.05  # 5 cm off
     (project / "data" / "02_aligned" / "extrinsic.json").write_text(json.dumps({"T_lq_from_hq": moved.tolist()}))
-    run(project, "dataset", {"dataset": {"workers": 1}})
+    run(project, "dataset", {"dataset": {"workers": 1}}, nodes=["align"])
     store = aligned(project)
     np.testing.assert_allclose(store.extrinsic, moved)
     frame = store[0]
@@ -105,6 +108,16 @@ def test_overlap_mode_crops_and_parallel_workers_give_the_same_store(project, ri
     raw = RawFrames(project / "data" / "01_raw" / "frames").load("00000")
     u0, v0, width, height = box
     np.testing.assert_array_equal(first.lq_rgb, raw.lq_rgb[v0 : v0 + height, u0 : u0 + width])
+
+
+def test_without_calibration_captures_the_rig_extrinsic_is_passed_on(project, rig_params, caplog):
+    run(project, "simulate", {"simulate": TINY})
+    run(project, "dataset", {"dataset": {"workers": 1}})
+    calibration = json.loads((project / "data" / "02_aligned" / "extrinsic.json").read_text())
+    assert calibration["method"] == "rig.extrinsic" and calibration["num_frames"] == 0
+    np.testing.assert_allclose(calibration["T_lq_from_hq"], rig_params["extrinsic"])
+    assert "No calibration captures" in caplog.text
+    np.testing.assert_allclose(aligned(project).extrinsic, rig_params["extrinsic"])
 
 
 def test_no_raw_frames_is_a_clear_error(project):
@@ -137,7 +150,8 @@ def test_frames_that_disagree_with_the_rig_name_the_file(project):
 def test_kedro_command_line_runs_the_pipelines(project):
     """`kedro run` itself, as a user types it, in the project folder."""
     kedro = Path(sys.executable).with_name("kedro")
-    params = "simulate.num_frames=2,simulate.resolution_scale=0.1,simulate.workers=1,dataset.workers=1"
+    params = ("simulate.num_frames=2,simulate.num_calibration_frames=0,simulate.resolution_scale=0.1,"
+              "simulate.workers=1,dataset.workers=1")
     env = {**os.environ, "KEDRO_DISABLE_TELEMETRY": "true"}
     result = subprocess.run([str(kedro), "run", "--params", params], cwd=project, env=env, capture_output=True,
                             text=True, timeout=300)

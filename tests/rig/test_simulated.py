@@ -5,7 +5,8 @@ import pytest
 from depth_denoise.frames.align import Alignment
 from depth_denoise.geometry import valid_depth, warp
 from depth_denoise.rig.scene import ycb_mesh, ycb_names
-from depth_denoise.rig.simulated import SimulatedRig, charuco_board, look_at
+from depth_denoise.calibration import charuco_board
+from depth_denoise.rig.simulated import SimulatedRig, look_at
 
 QUIET = {"subpixel": 0.0, "waviness_px": 0.0, "dropout": 0.0, "projector_shadow_dropout": 0.0,
          "multipath_mm": 0.0, "grazing_deg": [89.0, 90.0], "disparity_step_px": 1e-6, "depth_unit_mm": 1e-6,

@@ -1,4 +1,4 @@
-"""Pure-numpy camera geometry: pinhole cameras, unproject / transform / reproject, rigid checks."""
+"""Pure-numpy camera geometry: pinhole cameras, unproject / transform / reproject, rigid fits."""
 
 from depth_denoise.geometry.camera import Camera
 from depth_denoise.geometry.projection import (
@@ -10,13 +10,25 @@ from depth_denoise.geometry.projection import (
     valid_depth,
     warp,
 )
-from depth_denoise.geometry.rigid import validate_extrinsic
+from depth_denoise.geometry.rigid import (
+    fit_rigid,
+    fit_rigid_robust,
+    mean_rigid,
+    rigid_residuals,
+    rotation_angle_deg,
+    validate_extrinsic,
+)
 
 __all__ = [
     "Camera",
+    "fit_rigid",
+    "fit_rigid_robust",
+    "mean_rigid",
     "overlap_box",
     "pixel_rays",
     "reproject",
+    "rigid_residuals",
+    "rotation_angle_deg",
     "transform",
     "unproject",
     "valid_depth",

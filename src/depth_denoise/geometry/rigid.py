@@ -23,3 +23,67 @@ def validate_extrinsic(T: object, name: str = "extrinsic") -> np.ndarray:
     if np.linalg.det(rotation) < 0:
         raise ValueError(f"{name} rotation has determinant -1: a reflection, not a rotation")
     return matrix
+
+
+def fit_rigid(source: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """The 4x4 rigid T minimising sum |T source_i - target_i|² over points (N,3), N >= 3
+    (Arun et al. 1987 / Kabsch via SVD; the sign fix keeps det R = +1, never a reflection)."""
+    if source.shape != target.shape or source.ndim != 2 or source.shape[1] != 3 or source.shape[0] < 3:
+        raise ValueError(f"need two (N,3) point sets with N >= 3, got {source.shape} and {target.shape}")
+    source_mean, target_mean = source.mean(axis=0), target.mean(axis=0)
+    covariance = (source - source_mean).T @ (target - target_mean)
+    u, _, vt = np.linalg.svd(covariance)
+    sign = np.sign(np.linalg.det(vt.T @ u.T)) or 1.0
+    rotation = vt.T @ np.diag([1.0, 1.0, sign]) @ u.T
+    T = np.eye(4)
+    T[:3, :3] = rotation
+    T[:3, 3] = target_mean - rotation @ source_mean
+    return T
+
+
+def rigid_residuals(T: np.ndarray, source: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """(N,) distances |T source_i - target_i| in the points' units."""
+    return np.linalg.norm(source @ T[:3, :3].T + T[:3, 3] - target, axis=1)
+
+
+def fit_rigid_robust(
+    source: np.ndarray, target: np.ndarray, threshold: float, iterations: int, rng: np.random.Generator
+) -> tuple[np.ndarray, np.ndarray]:
+    """RANSAC over minimal 3-point samples, then least squares on the inliers, repeated until the
+    inlier set is stable. threshold: inlier distance (points' units). Returns T and the inlier
+    mask (N,)."""
+    count = source.shape[0]
+    if count < 3:
+        raise ValueError(f"need at least 3 correspondences, got {count}")
+    best = np.zeros(count, dtype=bool)
+    for _ in range(iterations):
+        sample = rng.choice(count, size=3, replace=False)
+        if np.linalg.matrix_rank(source[sample] - source[sample].mean(axis=0), tol=1e-9) < 2:
+            continue  # collinear: no unique rotation
+        inliers = rigid_residuals(fit_rigid(source[sample], target[sample]), source, target) < threshold
+        if inliers.sum() > best.sum():
+            best = inliers
+    if best.sum() < 3:
+        raise ValueError(f"no 3 correspondences agree within {threshold}: the data is not one rigid motion")
+    for _ in range(10):
+        T = fit_rigid(source[best], target[best])
+        inliers = rigid_residuals(T, source, target) < threshold
+        if np.array_equal(inliers, best) or inliers.sum() < 3:
+            break
+        best = inliers
+    return T, best
+
+
+def rotation_angle_deg(R: np.ndarray) -> float:
+    """The angle (degrees) of the 3x3 rotation R."""
+    return float(np.degrees(np.arccos(np.clip((np.trace(R) - 1) / 2, -1.0, 1.0))))
+
+
+def mean_rigid(transforms: list[np.ndarray]) -> np.ndarray:
+    """The mean of 4x4 rigid transforms: the chordal mean rotation (SVD projection of the summed
+    rotations) and the mean translation."""
+    u, _, vt = np.linalg.svd(sum(T[:3, :3] for T in transforms))
+    mean = np.eye(4)
+    mean[:3, :3] = u @ np.diag([1.0, 1.0, np.sign(np.linalg.det(u @ vt))]) @ vt
+    mean[:3, 3] = np.mean([T[:3, 3] for T in transforms], axis=0)
+    return mean

@@ -17,9 +17,10 @@ from typing import Any, Mapping
 import cv2
 import numpy as np
 
+from depth_denoise.calibration.charuco import charuco_board
 from depth_denoise.frames import RawPair
 from depth_denoise.geometry import Camera, validate_extrinsic
-from depth_denoise.rig.scene import FIRST_OBJECT, Board, Placement, Scene, shade, ycb_mesh
+from depth_denoise.rig.scene import FIRST_OBJECT, Board, Hits, Placement, Scene, shade, ycb_mesh
 from depth_denoise.rig.sensors import StereoModel, StructuredLightModel
 
 STREAM_SCENE, STREAM_NOISE, STREAM_CALIBRATION, STREAM_WALL = 0, 1, 2, 3  # random streams of a frame
@@ -45,13 +46,6 @@ def rotation(axis: int, angle: float) -> np.ndarray:
     R = np.eye(3)
     R[i, i], R[i, j], R[j, i], R[j, j] = c, -s, s, c
     return R
-
-
-def charuco_board(board: Mapping[str, Any]) -> cv2.aruco.CharucoBoard:
-    """The OpenCV ChArUco board of `dataset.calibration.board`."""
-    dictionary = cv2.aruco.getPredefinedDictionary(getattr(cv2.aruco, board["dictionary"]))
-    return cv2.aruco.CharucoBoard((board["squares_x"], board["squares_y"]), board["square_m"], board["marker_m"],
-                                  dictionary)
 
 
 @dataclass(frozen=True)
@@ -187,22 +181,34 @@ class SimulatedRig:
 
     # --- rendering -------------------------------------------------------------------------
 
-    def _lq_view(self, scene: Scene, view: View, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    def _color(self, scene: Scene, view: View, camera: Camera, pose: np.ndarray, hits: Hits,
+               supersampling: int) -> np.ndarray:
+        """The camera's RGB image; with supersampling k > 1 rendered at k times the resolution and
+        area-averaged, as a sensor integrates over its pixels (sharp edges for sub-pixel work)."""
+        light, frequency = view.eye - view.target, self.params["texture_frequency"]
+        if supersampling <= 1:
+            return shade(hits, scene, light, frequency)
+        fine = shade(scene.cast(camera.scaled(supersampling), pose), scene, light, frequency)
+        return cv2.resize(fine, (camera.width, camera.height), interpolation=cv2.INTER_AREA)
+
+    def _lq_view(self, scene: Scene, view: View, rng: np.random.Generator,
+                 supersampling: int) -> tuple[np.ndarray, np.ndarray]:
         hits = scene.cast(self.lq, view.lq)
-        rgb = shade(hits, scene, view.eye - view.target, self.params["texture_frequency"])
+        rgb = self._color(scene, view, self.lq, view.lq, hits, supersampling)
         return rgb, self.stereo.render(scene, hits, view.lq, self.params["resolution_scale"], rng)
 
-    def _hq_view(self, scene: Scene, view: View, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    def _hq_view(self, scene: Scene, view: View, rng: np.random.Generator,
+                 supersampling: int) -> tuple[np.ndarray, np.ndarray]:
         hits = scene.cast(self.hq, view.hq)
-        rgb = shade(hits, scene, view.eye - view.target, self.params["texture_frequency"])
+        rgb = self._color(scene, view, self.hq, view.hq, hits, supersampling)
         return rgb, self.structured_light.render(scene, hits, view.hq, rng)
 
-    def _pair(self, scene: Scene, view: View, key: list[int]) -> RawPair:
+    def _pair(self, scene: Scene, view: View, key: list[int], supersampling: int = 1) -> RawPair:
         """Both cameras' views, rendered in two threads (numpy and Open3D release the GIL), each
         with its own random stream `key + [camera]`, so the bytes do not depend on timing."""
         with ThreadPoolExecutor(max_workers=2) as pool:
-            lq = pool.submit(self._lq_view, scene, view, np.random.default_rng([*key, 0]))
-            hq = pool.submit(self._hq_view, scene, view, np.random.default_rng([*key, 1]))
+            lq = pool.submit(self._lq_view, scene, view, np.random.default_rng([*key, 0]), supersampling)
+            hq = pool.submit(self._hq_view, scene, view, np.random.default_rng([*key, 1]), supersampling)
             (lq_rgb, lq_depth), (hq_rgb, hq_depth) = lq.result(), hq.result()
         return RawPair(lq_rgb=lq_rgb, lq_depth=lq_depth, hq_rgb=hq_rgb, hq_depth=hq_depth)
 
@@ -243,7 +249,7 @@ class SimulatedRig:
         image = charuco_board(board).generateImage((round(size[0] * pixels_per_m), round(size[1] * pixels_per_m)))
         wall_y = float(rng.uniform(*self.params["wall_distance_m"]))
         scene = Scene([], wall_y, Board(pose=pose, size=size, image=image), table=False)
-        return self._pair(scene, view, [self.params["seed"], STREAM_CALIBRATION, index])
+        return self._pair(scene, view, [self.params["seed"], STREAM_CALIBRATION, index], p["supersampling"])
 
     def render_wall(self, distance_m: float, index: int = 0) -> tuple[RawPair, np.ndarray, np.ndarray]:
         """The rig facing a flat wall `distance_m` away, as Intel measures depth RMS: the raw pair

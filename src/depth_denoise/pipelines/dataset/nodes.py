@@ -5,6 +5,10 @@ from __future__ import annotations
 import logging
 from typing import Any
 
+from matplotlib.figure import Figure
+
+from depth_denoise.calibration import calibrate
+from depth_denoise.calibration.plots import residual_figure
 from depth_denoise.frames import FrameStream, RawFrames
 from depth_denoise.frames.align import OUTPUT_MODES, Alignment
 from depth_denoise.geometry import overlap_box
@@ -12,6 +16,28 @@ from depth_denoise.parallel import ordered_map, resolve_workers
 from depth_denoise.rig.cameras import rig_cameras, rig_extrinsic
 
 logger = logging.getLogger(__name__)
+
+
+def calibrate_extrinsic(
+    calibration_frames: RawFrames,
+    recorded_rig: dict[str, Any] | None,
+    rig: dict[str, Any],
+    calibration: dict[str, Any],
+) -> tuple[dict[str, Any], Figure]:
+    """The HQ → LQ extrinsic from the ChArUco captures, or `rig.extrinsic` when there are none;
+    and a figure of the corner residuals."""
+    frame_ids = calibration_frames.frame_ids
+    if not frame_ids:
+        logger.info("No calibration captures in %s: passing parameter rig.extrinsic on", calibration_frames.folder)
+        T = rig_extrinsic(rig)
+        return {"T_lq_from_hq": T.tolist(), "method": "rig.extrinsic", "rmse_mm": None, "num_points": 0,
+                "num_frames": 0}, residual_figure(None)
+    lq, hq = rig_cameras(rig, recorded_rig)
+    captures = ((frame_id, calibration_frames.load(frame_id)) for frame_id in frame_ids)
+    result = calibrate(captures, lq, hq, calibration["board"], calibration)
+    logger.info("Extrinsic by %s from %d captures: corner RMSE %.2f mm", result.method, result.num_frames,
+                result.rmse_mm or float("nan"))
+    return result.to_json(), residual_figure(result)
 
 
 def align_frames(
@@ -28,7 +54,8 @@ def align_frames(
         raise ValueError(f"{raw_frames.folder}: no raw frame pairs (<frame_id>.npz) to align")
     lq, hq = rig_cameras(rig, recorded_rig)
     T = rig_extrinsic(rig, extrinsic)
-    logger.info("Extrinsic from %s", "data/02_aligned/extrinsic.json" if extrinsic else "parameter rig.extrinsic")
+    source = f"data/02_aligned/extrinsic.json ({extrinsic.get('method')})" if extrinsic else "parameter rig.extrinsic"
+    logger.info("Aligning %d pairs with the extrinsic from %s", len(frame_ids), source)
     mode = align.get("output", "full")
     if mode not in OUTPUT_MODES:
         raise ValueError(f"parameter dataset.align.output must be one of {OUTPUT_MODES}, got {mode!r}")

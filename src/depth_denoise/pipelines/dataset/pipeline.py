@@ -2,12 +2,18 @@
 
 from kedro.pipeline import Node, Pipeline
 
-from depth_denoise.pipelines.dataset.nodes import align_frames
+from depth_denoise.pipelines.dataset.nodes import align_frames, calibrate_extrinsic
 
 
 def create_pipeline(**kwargs) -> Pipeline:  # noqa: ANN003 - Kedro's signature
     return Pipeline(
         [
+            Node(
+                calibrate_extrinsic,
+                inputs=["calibration_frames", "recorded_rig", "params:rig", "params:dataset.calibration"],
+                outputs=["extrinsic", "calibration_residuals_plot"],
+                name="calibrate",
+            ),
             Node(
                 align_frames,
                 inputs=["raw_frames", "extrinsic", "recorded_rig", "params:rig", "params:dataset.align",
