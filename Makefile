@@ -31,6 +31,7 @@ test: setup
 bench: setup
 	$(BIN)/python bench/align.py
 	$(BIN)/python bench/simulate.py
+	$(BIN)/python bench/calibration.py
 
 clean:
 	rm -rf $(VENV)

@@ -60,6 +60,10 @@ def test_too_few_or_inconsistent_points_fail_clearly():
 def test_mean_and_angle_of_rigid_transforms():
     rng = np.random.default_rng(4)
     T = random_rigid(rng)
+    for degrees in (1e-5, 0.05, 30.0, 179.0):
+        angle = np.radians(degrees)
+        about_z = np.array([[np.cos(angle), -np.sin(angle), 0], [np.sin(angle), np.cos(angle), 0], [0, 0, 1]])
+        assert rotation_angle_deg(about_z) == pytest.approx(degrees, rel=1e-6)
     assert rotation_angle_deg(T[:3, :3] @ T[:3, :3].T) == pytest.approx(0.0, abs=1e-6)
     np.testing.assert_allclose(mean_rigid([T, T, T]), T, atol=1e-12)
     residual = rigid_residuals(T, np.zeros((1, 3)), T[:3, 3][None])

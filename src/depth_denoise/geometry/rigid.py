@@ -75,8 +75,10 @@ def fit_rigid_robust(
 
 
 def rotation_angle_deg(R: np.ndarray) -> float:
-    """The angle (degrees) of the 3x3 rotation R."""
-    return float(np.degrees(np.arccos(np.clip((np.trace(R) - 1) / 2, -1.0, 1.0))))
+    """The angle (degrees) of the 3x3 rotation R: atan2(2 sin θ, 2 cos θ), accurate for tiny angles
+    (arccos of the trace is not)."""
+    sine = np.linalg.norm([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+    return float(np.degrees(np.arctan2(sine, np.trace(R) - 1)))
 
 
 def mean_rigid(transforms: list[np.ndarray]) -> np.ndarray:

@@ -1,0 +1,49 @@
+"""Benchmark of the extrinsic calibration on the simulated rig's ChArUco captures.
+
+For each method (and with ICP refinement), prints the rotation and translation error against the
+rig's true extrinsic, the corner RMSE and the time. Usage:
+python bench/calibration.py [resolution_scale ...]   (default: 0.25 0.5; conf/base is 0.25)
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from depth_denoise.calibration import calibrate
+from depth_denoise.geometry import rotation_angle_deg
+from depth_denoise.rig.simulated import SimulatedRig
+
+CONF = Path(__file__).resolve().parents[1] / "conf" / "base"
+
+
+def parameters(name: str) -> dict:
+    return yaml.safe_load((CONF / f"parameters_{name}.yml").read_text())[name]
+
+
+def main() -> None:
+    scales = [float(arg) for arg in sys.argv[1:]] or [0.25, 0.5]
+    simulate, rig_params, calibration = parameters("simulate"), parameters("rig"), parameters("dataset")["calibration"]
+    for scale in scales:
+        rig = SimulatedRig.from_params({**simulate, "resolution_scale": scale}, rig_params, calibration["board"])
+        captures = [(frame_id, rig.render_calibration(k)) for k, frame_id in enumerate(rig.calibration_ids)]
+        print(f"{len(captures)} captures, LQ {rig.lq.width}x{rig.lq.height}, HQ {rig.hq.width}x{rig.hq.height}")
+        for method in ("board_pose", "depth_points"):
+            for icp in (False, True):
+                params = {**calibration, "method": method, "icp": {**calibration["icp"], "enabled": icp}}
+                start = time.perf_counter()
+                result = calibrate(captures, rig.lq, rig.hq, calibration["board"], params)
+                seconds = time.perf_counter() - start
+                error = np.linalg.inv(rig.T_lq_from_hq) @ result.T_lq_from_hq
+                refined = "" if not icp else (" + ICP " + ("kept" if result.icp["accepted"] else "rejected"))
+                print(f"  {method + refined:<28} rotation error {rotation_angle_deg(error[:3, :3]):.4f} deg, "
+                      f"translation error {1000 * np.linalg.norm(error[:3, 3]):.3f} mm, corner RMSE "
+                      f"{result.rmse_mm:.2f} mm over {result.num_points} points, {seconds:.2f} s")
+
+
+if __name__ == "__main__":
+    main()
