@@ -32,6 +32,7 @@ bench: setup
 	$(BIN)/python bench/align.py
 	$(BIN)/python bench/simulate.py
 	$(BIN)/python bench/calibration.py
+	$(BIN)/python bench/masking.py
 
 clean:
 	rm -rf $(VENV)

@@ -59,3 +59,19 @@ true_extrinsic:  # saved after ground_truth, into its folder
   metadata:
     kedro-viz:
       layer: raw
+
+masked_frames:
+  type: depth_denoise.datasets.FrameStoreDataset
+  filepath: data/03_masked/frames.zarr
+  metadata:
+    kedro-viz:
+      layer: primary
+
+mask_overlays:  # PNGs of the first few masked frames
+  type: partitions.PartitionedDataset
+  path: data/08_reporting/masks
+  dataset: matplotlib.MatplotlibDataset
+  filename_suffix: .png
+  metadata:
+    kedro-viz:
+      layer: reporting

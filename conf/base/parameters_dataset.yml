@@ -22,3 +22,27 @@ dataset:
   align:
     output: full  # full: the whole LQ image; overlap: cropped to what both cameras see
     overlap_depth_range_m: [0.5, 1.0]  # the overlap crop must be seen by both at these depths
+  mask_overlays: 4  # PNGs of the first frames' masks in data/08_reporting/masks
+  mask:  # object masks in point-cloud space; counts are voxels of voxel_m (resolution-independent)
+    voxel_m: 0.003  # clustering grid; labels go back to every point
+    plane_distance_m: 0.005  # RANSAC inlier distance of the support plane (Open3D segment_plane)
+    plane_iterations: 500
+    min_height_m: 0.003  # the objects: points this far above the plane ...
+    max_height_m: 0.4  # ... up to this height
+    box_min_m: null  # optional crop box in the LQ camera frame, [x, y, z] metres
+    box_max_m: null
+    background_points_m: []  # optional hand-picked background points, as in the paper
+    background_distance_m: 0.02  # surfaces this close to one of them are background
+    normal_neighbours: 20
+    region_neighbours: 20  # region growing (the paper: 20 neighbours, 7.5 degrees)
+    region_angle_deg: 7.5
+    region_min_points: 20
+    support_distance_m: 0.004  # a surface whose median height is below this is the support
+    dbscan_eps_m: 0.01  # DBSCAN (the paper: eps 1 cm)
+    dbscan_min_points: 10
+    keep_within_m: 0.3  # clusters this close to a kept one are kept too (the paper: 0.15 m, for
+                        # compositions tighter than the simulated ones)
+    min_cluster_points: 100  # smaller clusters are outliers
+    lq_dbscan_eps_m: 0.01  # DBSCAN of the LQ cloud inside the HQ mask
+    lq_dbscan_min_points: 10
+    seed: 0

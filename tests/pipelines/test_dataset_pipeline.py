@@ -43,6 +43,14 @@ def test_simulate_then_dataset_aligns_hq_onto_lq(project):
     calibration = json.loads((project / "data" / "02_aligned" / "extrinsic.json").read_text())
     assert calibration["method"] == "board_pose" and calibration["num_frames"] == 3
     assert (project / "data" / "08_reporting" / "calibration_residuals.png").stat().st_size > 0
+    masked = FrameStore(project / "data" / "03_masked" / "frames.zarr")
+    assert masked.frame_ids == ["00000", "00001", "00002"] and masked.has_mask
+    assert sorted(p.name for p in (project / "data" / "08_reporting" / "masks").iterdir()) == [
+        "00000.png", "00001.png", "00002.png"]
+    for index in range(3):
+        truth = np.load(project / "data" / "01_raw" / "ground_truth" / f"{index:05d}.npz")["mask"]
+        mask = masked[index].mask
+        assert (mask & truth).sum() / (mask | truth).sum() > 0.5  # the objects, roughly
     recorded = yaml.safe_load((project / "data" / "01_raw" / "rig.yml").read_text())
     store = aligned(project)
     assert store.frame_ids == ["00000", "00001", "00002"]

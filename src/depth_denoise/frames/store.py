@@ -2,7 +2,8 @@
 
 Arrays `lq_rgb (N,H,W,3) uint8`, `lq_depth (N,H,W) float32`, `hq_rgb`, `hq_depth` (HQ aligned into
 the LQ view, mm, NaN invalid) and optionally `mask (N,H,W) bool`; group attrs `frame_ids`,
-`lq_camera` and `extrinsic`. A store is written under a temporary name and renamed when complete,
+`lq_camera` and `extrinsic`, and with masks `empty_frames` (ids whose mask is all false: no
+object found, left out of training). A store is written under a temporary name and renamed when complete,
 so a killed run never leaves a store that looks finished.
 """
 
@@ -74,17 +75,21 @@ def write_frame_store(path: Path, stream: FrameStream) -> None:
     partial = partial_folder(path)
     group = zarr.open_group(partial, mode="w", zarr_format=3)
     arrays = _create_arrays(group, len(stream.frame_ids), stream.lq_camera, stream.with_mask)
-    written = 0
+    written, empty = 0, []
     frames = tqdm(stream.frames, total=len(stream.frame_ids), desc=path.name, unit="frame")
     for index, frame in enumerate(frames):
         if index >= len(stream.frame_ids):
             raise ValueError(f"{path}: the stream yields more frames than its {len(stream.frame_ids)} ids")
+        if stream.with_mask and frame.mask is None:
+            raise ValueError(f"{path}: frame {stream.frame_ids[index]} has no mask for a masked store")
         for key, values in frame.arrays().items():
             expected = arrays[key].shape[1:]
             if values.shape != expected:
                 raise ValueError(f"{path}: frame {stream.frame_ids[index]} {key} has shape {values.shape}, "
                                  f"the store expects {expected}")
             arrays[key][index] = values
+        if stream.with_mask and not frame.mask.any():
+            empty.append(stream.frame_ids[index])
         written += 1
     if written != len(stream.frame_ids):
         raise ValueError(f"{path}: the stream yielded {written} frames for {len(stream.frame_ids)} ids")
@@ -92,6 +97,7 @@ def write_frame_store(path: Path, stream: FrameStream) -> None:
         "frame_ids": list(stream.frame_ids),
         "lq_camera": stream.lq_camera.to_dict(),
         "extrinsic": np.asarray(stream.extrinsic, dtype=float).tolist(),
+        **({"empty_frames": empty} if stream.with_mask else {}),
         **stream.attrs,
     })
     replace_folder(partial, path)

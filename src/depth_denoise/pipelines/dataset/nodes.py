@@ -9,9 +9,11 @@ from matplotlib.figure import Figure
 
 from depth_denoise.calibration import calibrate
 from depth_denoise.calibration.plots import residual_figure
-from depth_denoise.frames import FrameStream, RawFrames
+from depth_denoise.frames import FrameStore, FrameStream, RawFrames
 from depth_denoise.frames.align import OUTPUT_MODES, Alignment
 from depth_denoise.geometry import overlap_box
+from depth_denoise.masking import FrameMasker, MaskParams
+from depth_denoise.masking.plots import mask_figure
 from depth_denoise.parallel import ordered_map, resolve_workers
 from depth_denoise.rig.cameras import rig_cameras, rig_extrinsic
 
@@ -64,3 +66,25 @@ def align_frames(
     paths = [raw_frames.path(frame_id) for frame_id in frame_ids]
     frames = ordered_map(alignment.align_file, paths, resolve_workers(workers))
     return FrameStream(frame_ids=frame_ids, lq_camera=alignment.output_camera, extrinsic=T, frames=frames)
+
+
+def mask_frames(aligned_frames: FrameStore, mask: dict[str, Any], workers: int | None) -> FrameStream:
+    """Find the objects of every aligned frame (streamed to the masked frame store); a frame
+    without any is kept with an empty mask, flagged in `empty_frames` and logged."""
+    params = MaskParams.from_params(mask)
+    ids = aligned_frames.frame_ids
+    masked = ordered_map(FrameMasker(aligned_frames.path, params), range(len(ids)), resolve_workers(workers))
+
+    def logged():
+        for frame_id, frame in zip(ids, masked):
+            if not frame.mask.any():
+                logger.warning("Frame %s: no object found, its mask is empty (left out of training)", frame_id)
+            yield frame
+
+    return FrameStream(frame_ids=ids, lq_camera=aligned_frames.lq_camera, extrinsic=aligned_frames.extrinsic,
+                       frames=logged(), with_mask=True)
+
+
+def mask_overlays(masked_frames: FrameStore, count: int) -> dict[str, Figure]:
+    """Figures of the first `count` masked frames, by frame id."""
+    return {frame_id: mask_figure(masked_frames[k], frame_id) for k, frame_id in enumerate(masked_frames.frame_ids[:count])}

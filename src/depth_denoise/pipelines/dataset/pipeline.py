@@ -2,7 +2,7 @@
 
 from kedro.pipeline import Node, Pipeline
 
-from depth_denoise.pipelines.dataset.nodes import align_frames, calibrate_extrinsic
+from depth_denoise.pipelines.dataset.nodes import align_frames, calibrate_extrinsic, mask_frames, mask_overlays
 
 
 def create_pipeline(**kwargs) -> Pipeline:  # noqa: ANN003 - Kedro's signature
@@ -21,5 +21,9 @@ def create_pipeline(**kwargs) -> Pipeline:  # noqa: ANN003 - Kedro's signature
                 outputs="aligned_frames",
                 name="align",
             ),
+            Node(mask_frames, inputs=["aligned_frames", "params:dataset.mask", "params:dataset.workers"],
+                 outputs="masked_frames", name="mask"),
+            Node(mask_overlays, inputs=["masked_frames", "params:dataset.mask_overlays"], outputs="mask_overlays",
+                 name="mask_overlays"),
         ]
     )

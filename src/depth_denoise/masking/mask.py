@@ -1,0 +1,213 @@
+"""The object mask of an aligned frame (paper §Masking), without hand-picked points.
+
+1. The aligned HQ cloud (in the LQ camera frame) is cropped to the space above the support
+   plane, found by RANSAC (Open3D `segment_plane`), and inside an optional box.
+2. Normals (Open3D) and normal-based region growing split it into smooth surfaces.
+3. Surfaces lying on the plane, or near configured background points, are rejected (fragments
+   too small to form a surface, on sharply curved parts, only when they lie on the plane).
+4. DBSCAN (Open3D `cluster_dbscan`) keeps the largest cluster and those within `keep_within_m`
+   of kept ones; small clusters are outliers.
+5. The kept HQ points give the HQ mask (enclosed holes filled); DBSCAN on the LQ cloud inside it
+   gives the LQ mask: every pixel the LQ depth does not contradict (kept LQ points, and pixels
+   without LQ depth, which the network is to fill); the mask is their intersection.
+
+Clustering runs on a voxel grid (`voxel_m`) and labels go back to every point, so point counts
+are physical (voxels of surface), not pixels: the thresholds hold at any resolution.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields, replace
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+import open3d as o3d
+from scipy.ndimage import binary_fill_holes
+from scipy.spatial import cKDTree
+
+from depth_denoise.frames.store import Frame, FrameStore
+from depth_denoise.geometry import Camera, unproject, valid_depth
+from depth_denoise.masking.region_growing import region_growing
+
+
+@dataclass(frozen=True)
+class MaskParams:
+    """`dataset.mask` parameters (lengths in metres, counts in voxels)."""
+
+    voxel_m: float
+    plane_distance_m: float
+    plane_iterations: int
+    min_height_m: float
+    max_height_m: float
+    box_min_m: tuple[float, float, float] | None
+    box_max_m: tuple[float, float, float] | None
+    background_points_m: tuple[tuple[float, float, float], ...]
+    background_distance_m: float
+    normal_neighbours: int
+    region_neighbours: int
+    region_angle_deg: float
+    region_min_points: int
+    support_distance_m: float
+    dbscan_eps_m: float
+    dbscan_min_points: int
+    keep_within_m: float
+    min_cluster_points: int
+    lq_dbscan_eps_m: float
+    lq_dbscan_min_points: int
+    seed: int
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any]) -> MaskParams:
+        """From `dataset.mask`; raises naming a missing or bad parameter."""
+        names = [f.name for f in fields(cls)]
+        missing = [name for name in names if name not in params]
+        if missing:
+            raise ValueError(f"parameters dataset.mask.{', dataset.mask.'.join(missing)} are missing")
+        values = {name: params[name] for name in names}
+        for name in ("voxel_m", "plane_distance_m", "dbscan_eps_m", "lq_dbscan_eps_m", "region_angle_deg"):
+            if not values[name] > 0:
+                raise ValueError(f"parameter dataset.mask.{name} must be positive, got {values[name]}")
+        if not values["min_height_m"] < values["max_height_m"]:
+            raise ValueError("parameters dataset.mask.min_height_m must be below dataset.mask.max_height_m")
+        for name in ("box_min_m", "box_max_m"):
+            values[name] = None if values[name] is None else tuple(values[name])
+        values["background_points_m"] = tuple(tuple(p) for p in values["background_points_m"] or ())
+        return cls(**values)
+
+
+def _cloud(points: np.ndarray) -> o3d.geometry.PointCloud:
+    return o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.ascontiguousarray(points, dtype=np.float64)))
+
+
+def voxelize(points: np.ndarray, voxel: float) -> tuple[np.ndarray, np.ndarray]:
+    """Centroids (M,3) of the occupied voxels and each point's voxel (N,)."""
+    keys = np.floor(points / voxel).astype(np.int64)
+    _, inverse, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
+    inverse = inverse.reshape(-1)
+    centroids = np.stack([np.bincount(inverse, weights=points[:, k]) for k in range(3)], axis=1)
+    return centroids / counts[:, None], inverse
+
+
+def support_plane(points: np.ndarray, params: MaskParams) -> np.ndarray:
+    """The largest plane (a, b, c, d), unit normal facing the camera at the origin (d > 0)."""
+    o3d.utility.random.seed(params.seed)
+    plane, _ = _cloud(points).voxel_down_sample(2 * params.voxel_m).segment_plane(
+        params.plane_distance_m, 3, params.plane_iterations)
+    plane = np.asarray(plane, dtype=np.float64)
+    plane /= np.linalg.norm(plane[:3])
+    return plane if plane[3] > 0 else -plane
+
+
+def keep_near_largest(points: np.ndarray, labels: np.ndarray, min_points: int, within: float) -> np.ndarray:
+    """Bool (N,): points of the largest cluster, and of clusters of at least `min_points` within
+    `within` of a kept one (grown until nothing more joins). Label -1 is noise."""
+    sizes = np.bincount(labels[labels >= 0]) if (labels >= 0).any() else np.zeros(0, dtype=int)
+    candidates = [c for c in np.argsort(-sizes) if sizes[c] >= min_points]
+    if not candidates:
+        return np.zeros(labels.shape, dtype=bool)
+    kept = [candidates.pop(0)]
+    grown = True
+    while grown and candidates:
+        grown = False
+        tree = cKDTree(points[np.isin(labels, kept)])
+        for cluster in list(candidates):
+            if np.isfinite(tree.query(points[labels == cluster], distance_upper_bound=within)[0]).any():
+                kept.append(cluster)
+                candidates.remove(cluster)
+                grown = True
+    return np.isin(labels, kept)
+
+
+def dbscan(points: np.ndarray, eps: float, min_points: int) -> np.ndarray:
+    """Open3D DBSCAN labels (N,), -1 for noise."""
+    if points.shape[0] == 0:
+        return np.zeros(0, dtype=int)
+    return np.asarray(_cloud(points).cluster_dbscan(eps, min_points))
+
+
+def hq_object_points(points: np.ndarray, params: MaskParams) -> np.ndarray:
+    """Bool (N,): the aligned HQ points (N,3) metres that belong to objects (steps 1-4)."""
+    if points.shape[0] < 3:
+        return np.zeros(points.shape[0], dtype=bool)
+    plane = support_plane(points, params)
+    height = points @ plane[:3] + plane[3]
+    crop = (height > params.min_height_m) & (height < params.max_height_m)
+    if params.box_min_m is not None:
+        crop &= (points >= params.box_min_m).all(axis=1)
+    if params.box_max_m is not None:
+        crop &= (points <= params.box_max_m).all(axis=1)
+    chosen = np.flatnonzero(crop)
+    if chosen.size < params.region_min_points:
+        return np.zeros(points.shape[0], dtype=bool)
+    centroids, voxel_of = voxelize(points[chosen], params.voxel_m)
+
+    cloud = _cloud(centroids)
+    cloud.estimate_normals(o3d.geometry.KDTreeSearchParamKNN(params.normal_neighbours))
+    regions = region_growing(centroids, np.asarray(cloud.normals), params.region_neighbours, params.region_angle_deg,
+                             params.region_min_points, max_distance=3 * params.voxel_m)
+    voxel_height = centroids @ plane[:3] + plane[3]
+    # fragments too small to be a region (sharply curved parts, noise) are judged voxel by voxel
+    accepted = (regions >= 0) | (voxel_height >= params.support_distance_m)
+    for region in np.unique(regions[regions >= 0]):
+        members = regions == region
+        if np.median(voxel_height[members]) < params.support_distance_m:
+            accepted[members] = False  # a part of the support
+    if params.background_points_m:
+        near_background = cKDTree(np.array(params.background_points_m)).query(
+            centroids, distance_upper_bound=params.background_distance_m)[0]
+        for region in np.unique(regions[np.isfinite(near_background) & accepted]):
+            accepted[regions == region] = False
+
+    labels = np.full(len(centroids), -1)
+    labels[accepted] = dbscan(centroids[accepted], params.dbscan_eps_m, params.dbscan_min_points)
+    kept_voxels = keep_near_largest(centroids, labels, params.min_cluster_points, params.keep_within_m)
+    objects = np.zeros(points.shape[0], dtype=bool)
+    objects[chosen] = kept_voxels[voxel_of]
+    return objects
+
+
+def lq_object_points(points: np.ndarray, params: MaskParams) -> np.ndarray:
+    """Bool (N,): LQ points (N,3) inside the HQ mask that DBSCAN keeps (flying pixels and
+    stray depth dropped)."""
+    if points.shape[0] == 0:
+        return np.zeros(0, dtype=bool)
+    centroids, voxel_of = voxelize(points, params.voxel_m)
+    labels = dbscan(centroids, params.lq_dbscan_eps_m, params.lq_dbscan_min_points)
+    kept = keep_near_largest(centroids, labels, params.min_cluster_points, params.keep_within_m)
+    return kept[voxel_of]
+
+
+def object_mask(frame: Frame, camera: Camera, params: MaskParams) -> np.ndarray:
+    """(H,W) bool: the objects of an aligned frame, by the HQ cloud refined with the LQ cloud."""
+    hq_valid = valid_depth(frame.hq_depth)
+    hq_points, _ = unproject(frame.hq_depth, camera)
+    hq_mask = np.zeros(camera.shape, dtype=bool)
+    hq_mask[hq_valid] = hq_object_points(hq_points, params)
+    hq_mask = binary_fill_holes(hq_mask)
+
+    inside = hq_mask & valid_depth(frame.lq_depth)
+    lq_depth = np.where(inside, frame.lq_depth, np.nan).astype(np.float32)
+    lq_points, _ = unproject(lq_depth, camera)
+    contradicted = inside.copy()
+    contradicted[inside] = ~lq_object_points(lq_points, params)
+    return hq_mask & ~contradicted
+
+
+class FrameMasker:
+    """Masks frame `index` of an aligned frame store, opening the store once per process (so it
+    can run in worker processes, which receive only the path)."""
+
+    def __init__(self, store: Path, params: MaskParams) -> None:
+        self.store_path = Path(store)
+        self.params = params
+        self._store: FrameStore | None = None
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {"store_path": self.store_path, "params": self.params, "_store": None}
+
+    def __call__(self, index: int) -> Frame:
+        if self._store is None:
+            self._store = FrameStore(self.store_path)
+        frame = self._store[index]
+        return replace(frame, mask=object_mask(frame, self._store.lq_camera, self.params))

@@ -1,0 +1,120 @@
+"""Masking on synthetic scenes of primitives on a table, ray cast with Open3D."""
+
+import numpy as np
+import open3d as o3d
+import pytest
+
+from depth_denoise.frames import Frame
+from depth_denoise.geometry import Camera
+from depth_denoise.masking import MaskParams, object_mask, region_growing
+from depth_denoise.rig.simulated import look_at
+from tests.conftest import _parameters
+
+CAMERA = Camera(width=240, height=180, fx=220.0, fy=220.0, cx=119.5, cy=89.5)
+
+
+@pytest.fixture
+def params() -> MaskParams:
+    return MaskParams.from_params(_parameters("dataset")["dataset"]["mask"])
+
+
+def box(size, centre) -> o3d.t.geometry.TriangleMesh:
+    mesh = o3d.geometry.TriangleMesh.create_box(*size)
+    mesh.translate(np.array(centre) - np.array(size) / 2 * [1, 1, 0])
+    return o3d.t.geometry.TriangleMesh.from_legacy(mesh)
+
+
+def sphere(radius, centre) -> o3d.t.geometry.TriangleMesh:
+    mesh = o3d.geometry.TriangleMesh.create_sphere(radius, resolution=40).translate(centre)
+    return o3d.t.geometry.TriangleMesh.from_legacy(mesh)
+
+
+def render(meshes) -> tuple[Frame, np.ndarray]:
+    """A noise-free frame (LQ = HQ depth) of a 2 m table plus `meshes`, seen from 0.6 m looking
+    down at 50 degrees; and the per-pixel mesh labels (0 table, k the k-th mesh, -1 nothing)."""
+    scene = o3d.t.geometry.RaycastingScene()
+    table = o3d.geometry.TriangleMesh.create_box(2.0, 2.0, 0.001).translate((-1.0, -1.0, -0.001))
+    ids = [scene.add_triangles(o3d.t.geometry.TriangleMesh.from_legacy(table))]
+    ids += [scene.add_triangles(mesh) for mesh in meshes]
+    pose = look_at(np.array([0.0, -0.39, 0.46]), np.zeros(3))
+    rays = o3d.t.geometry.RaycastingScene.create_rays_pinhole(
+        o3d.core.Tensor(CAMERA.matrix + [[0, 0, 0.5], [0, 0, 0.5], [0, 0, 0]]),  # Open3D's pixel centres are at +0.5
+        o3d.core.Tensor(np.linalg.inv(pose)), CAMERA.width, CAMERA.height)
+    hit = scene.cast_rays(rays)
+    t = hit["t_hit"].numpy()
+    direction_z = (rays.numpy()[..., 3:] @ np.linalg.inv(pose)[:3, :3].T)[..., 2]
+    depth = np.where(np.isfinite(t), t * direction_z * 1000, np.nan).astype(np.float32)
+    lookup = {geometry: label for label, geometry in enumerate(ids)}
+    labels = np.vectorize(lambda g: lookup.get(g, -1))(hit["geometry_ids"].numpy())
+    rgb = np.full((*CAMERA.shape, 3), 128, np.uint8)
+    return Frame(lq_rgb=rgb, lq_depth=depth, hq_rgb=rgb, hq_depth=depth.copy()), labels
+
+
+def iou(a: np.ndarray, b: np.ndarray) -> float:
+    return (a & b).sum() / max((a | b).sum(), 1)
+
+
+def test_each_object_is_found_and_the_plane_rejected(params):
+    frame, labels = render([box((0.06, 0.06, 0.1), (-0.08, 0.0, 0.0)), sphere(0.04, (0.08, 0.02, 0.04))])
+    mask = object_mask(frame, CAMERA, params)
+    for label in (1, 2):
+        assert (mask & (labels == label)).sum() / (labels == label).sum() > 0.9
+    assert (mask & (labels == 0)).sum() < 0.05 * mask.sum()  # the table stays out
+    assert iou(mask, labels > 0) > 0.85
+
+
+def test_two_touching_objects_stay_inside_the_mask(params):
+    frame, labels = render([box((0.05, 0.05, 0.08), (0.0, 0.0, 0.0)), box((0.05, 0.05, 0.05), (0.05, 0.0, 0.0))])
+    mask = object_mask(frame, CAMERA, params)
+    for label in (1, 2):
+        assert (mask & (labels == label)).sum() / (labels == label).sum() > 0.9
+
+
+def test_a_far_outlier_blob_is_dropped(params):
+    frame, labels = render([box((0.06, 0.06, 0.08), (0.0, 0.0, 0.0)), sphere(0.008, (0.22, 0.05, 0.12))])
+    assert (labels == 2).sum() > 10  # the blob is in view ...
+    mask = object_mask(frame, CAMERA, params)
+    assert not (mask & (labels == 2)).any()  # ... but not in the mask
+    assert (mask & (labels == 1)).sum() / (labels == 1).sum() > 0.9
+
+
+def test_a_frame_without_objects_gets_an_empty_mask(params):
+    frame, _ = render([])
+    assert not object_mask(frame, CAMERA, params).any()
+
+
+def test_the_same_frame_gives_the_same_mask(params):
+    frame, _ = render([sphere(0.04, (0.0, 0.0, 0.04))])
+    np.testing.assert_array_equal(object_mask(frame, CAMERA, params), object_mask(frame, CAMERA, params))
+
+
+def test_region_growing_splits_at_a_sharp_crease_and_keeps_a_smooth_curve():
+    grid = np.stack(np.meshgrid(np.linspace(0, 0.1, 40), np.linspace(0, 0.1, 40)), -1).reshape(-1, 2)
+    floor = np.column_stack([grid, np.zeros(len(grid))])
+    wall = np.column_stack([np.zeros(len(grid)), grid[:, 1], grid[:, 0] + 0.0025])  # a 90 degree crease
+    points = np.concatenate([floor, wall])
+    normals = np.concatenate([np.tile([0, 0, 1.0], (len(grid), 1)), np.tile([1.0, 0, 0], (len(grid), 1))])
+    labels = region_growing(points, normals, neighbours=20, angle_deg=7.5, min_cluster=100)
+    assert len(set(labels[: len(grid)])) == 1 and len(set(labels[len(grid):])) == 1
+    assert labels[0] != labels[-1]
+
+    angle = np.linspace(0, np.pi, 200)  # half a cylinder of radius 5 cm: normals turn smoothly
+    height = np.linspace(0, 0.1, 30)
+    a, h = np.meshgrid(angle, height)
+    curve = np.column_stack([0.05 * np.cos(a.ravel()), 0.05 * np.sin(a.ravel()), h.ravel()])
+    curve_normals = np.column_stack([np.cos(a.ravel()), np.sin(a.ravel()), np.zeros(a.size)])
+    labels = region_growing(curve, curve_normals, neighbours=20, angle_deg=7.5, min_cluster=100)
+    assert (labels == labels[0]).all() and labels[0] >= 0
+
+    tiny = region_growing(curve[:50], curve_normals[:50], neighbours=20, angle_deg=7.5, min_cluster=100)
+    assert (tiny == -1).all()  # under min_cluster
+
+
+def test_bad_mask_parameters_are_named():
+    mask = _parameters("dataset")["dataset"]["mask"]
+    with pytest.raises(ValueError, match="dataset.mask.voxel_m must be positive"):
+        MaskParams.from_params({**mask, "voxel_m": 0})
+    with pytest.raises(ValueError, match="dataset.mask.region_angle_deg are missing"):
+        MaskParams.from_params({k: v for k, v in mask.items() if k != "region_angle_deg"})
+    with pytest.raises(ValueError, match="min_height_m must be below"):
+        MaskParams.from_params({**mask, "min_height_m": 0.5})

@@ -1,0 +1,24 @@
+import logging
+
+import numpy as np
+
+from depth_denoise.frames import FrameStore, FrameStream, write_frame_store
+from depth_denoise.pipelines.dataset.nodes import mask_frames, mask_overlays
+from tests.conftest import _parameters
+from tests.masking.test_masking import CAMERA, render, sphere
+
+
+def test_a_frame_without_objects_is_flagged_not_fatal(tmp_path, caplog):
+    with_object, _ = render([sphere(0.04, (0.0, 0.0, 0.04))])
+    without, _ = render([])
+    write_frame_store(tmp_path / "aligned.zarr", FrameStream(["a", "b"], CAMERA, np.eye(4), iter([with_object, without])))
+    mask = _parameters("dataset")["dataset"]["mask"]
+    with caplog.at_level(logging.WARNING):
+        write_frame_store(tmp_path / "masked.zarr", mask_frames(FrameStore(tmp_path / "aligned.zarr"), mask, 2))
+    masked = FrameStore(tmp_path / "masked.zarr")
+    assert masked.has_mask and masked.attrs["empty_frames"] == ["b"]
+    assert masked[0].mask.any() and not masked[1].mask.any()
+    np.testing.assert_array_equal(masked[0].hq_depth, with_object.hq_depth)  # the frame itself unchanged
+    assert "Frame b: no object found" in caplog.text
+    figures = mask_overlays(masked, 1)
+    assert list(figures) == ["a"] and figures["a"].axes
