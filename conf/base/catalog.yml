@@ -75,3 +75,26 @@ mask_overlays:  # PNGs of the first few masked frames
   metadata:
     kedro-viz:
       layer: reporting
+
+split:  # train / val / test source frame ids
+  type: json.JSONDataset
+  filepath: data/05_model_input/split.json
+  metadata:
+    kedro-viz:
+      layer: model_input
+
+augmented_frames:  # training pairs and their augmentations
+  type: depth_denoise.datasets.FrameStoreDataset
+  filepath: data/04_augmented/frames.zarr
+  metadata:
+    kedro-viz:
+      layer: feature
+
+augmentation_figures:
+  type: partitions.PartitionedDataset
+  path: data/08_reporting/augmentation
+  dataset: matplotlib.MatplotlibDataset
+  filename_suffix: .png
+  metadata:
+    kedro-viz:
+      layer: reporting

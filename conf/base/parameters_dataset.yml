@@ -46,3 +46,14 @@ dataset:
     lq_dbscan_eps_m: 0.01  # DBSCAN of the LQ cloud inside the HQ mask
     lq_dbscan_min_points: 10
     seed: 0
+  split:  # by source frame, before augmenting: no augmentation of a val or test frame trains
+    fractions: [0.8, 0.1, 0.1]  # train, val, test (the paper: 0.9, 0.05, 0.05)
+    seed: 0
+  augment:  # random rigid motions in 3D of each training pair (the paper: K = 50, 5 deg, 10 cm)
+    num_augmentations: 2  # K: each training pair gives K + 1 pairs
+    max_rotation_deg: 5.0  # about each axis, through the objects' centroid
+    max_translation_m: 0.1  # along each axis
+    min_visible_fraction: 0.5  # of the source's object pixels; else the motion is drawn again ...
+    max_tries: 10  # ... up to this many times
+    seed: 0
+  augmentation_figures: 3  # PNGs of sources beside an augmentation in data/08_reporting/augmentation

@@ -26,10 +26,11 @@ NOISE_FREE = {
 }
 
 
-def run(project: Path, pipeline: str, params: dict | None = None, nodes: list[str] | None = None) -> None:
+def run(project: Path, pipeline: str, params: dict | None = None, nodes: list[str] | None = None,
+        to_outputs: list[str] | None = None) -> None:
     bootstrap_project(project)
     with KedroSession.create(project_path=project, runtime_params=params or {}) as session:
-        session.run(pipeline_name=pipeline, node_names=nodes)
+        session.run(pipeline_name=pipeline, node_names=nodes, to_outputs=to_outputs)
 
 
 def aligned(project: Path) -> FrameStore:
@@ -39,7 +40,7 @@ def aligned(project: Path) -> FrameStore:
 def test_simulate_then_dataset_aligns_hq_onto_lq(project):
     # at 480x270 a pixel spans ~2 mm of slanted table: resampling error stays below 1 mm
     simulate = {**TINY, **NOISE_FREE, "resolution_scale": 0.25, "num_calibration_frames": 3}
-    run(project, "__default__", {"simulate": simulate, "dataset": {"workers": 1}})
+    run(project, "__default__", {"simulate": simulate, "dataset": {"workers": 1}}, to_outputs=["mask_overlays", "ground_truth"])
     calibration = json.loads((project / "data" / "02_aligned" / "extrinsic.json").read_text())
     assert calibration["method"] == "board_pose" and calibration["num_frames"] == 3
     assert (project / "data" / "08_reporting" / "calibration_residuals.png").stat().st_size > 0
@@ -86,6 +87,25 @@ def test_simulate_writes_the_data_contract_and_workers_do_not_change_the_bytes(p
             np.testing.assert_array_equal(values, again[key])
 
 
+def test_split_and_augmentation_keep_val_and_test_out_of_training(project):
+    params = {"simulate": {**TINY, "num_frames": 10, "resolution_scale": 0.25},
+              "dataset": {"workers": 2, "augment": {"num_augmentations": 2}}}
+    run(project, "__default__", params)
+    split = json.loads((project / "data" / "05_model_input" / "split.json").read_text())
+    assert (len(split["train"]), len(split["val"]), len(split["test"])) == (8, 1, 1)
+    store = FrameStore(project / "data" / "04_augmented" / "frames.zarr")
+    sources = {frame_id.split("_aug")[0] for frame_id in store.frame_ids}
+    assert sources == set(split["train"]) and len(store) == 8 * 3
+    assert not sources & (set(split["val"]) | set(split["test"]))
+    assert f"{split['train'][0]}_aug2" in store.frame_ids
+    assert sorted(p.name for p in (project / "data" / "08_reporting" / "augmentation").iterdir())
+    first = {key: values for key, values in store[1].arrays().items()}
+    run(project, "dataset", {"dataset": {"workers": 1, "augment": {"num_augmentations": 2}}})  # same seed
+    again = FrameStore(project / "data" / "04_augmented" / "frames.zarr")
+    for key, values in first.items():
+        np.testing.assert_array_equal(values, getattr(again[1], key))
+
+
 def test_calibration_result_is_used_over_the_rig_parameter(project, rig_params):
     run(project, "simulate", {"simulate": {**TINY, **NOISE_FREE}})
     moved = np.array(rig_params["extrinsic"])
@@ -102,14 +122,14 @@ def test_calibration_result_is_used_over_the_rig_parameter(project, rig_params):
 def test_overlap_mode_crops_and_parallel_workers_give_the_same_store(project, rig_params):
     run(project, "simulate", {"simulate": TINY})
     overlap = {"output": "overlap", "overlap_depth_range_m": [0.5, 1.0]}
-    run(project, "dataset", {"dataset": {"workers": 2, "align": overlap}})
+    run(project, "dataset", {"dataset": {"workers": 2, "align": overlap}}, to_outputs=["aligned_frames"])
     parallel = aligned(project)
     recorded = yaml.safe_load((project / "data" / "01_raw" / "rig.yml").read_text())
     lq, hq = Camera.from_dict(recorded["lq"]), Camera.from_dict(recorded["hq"])
     box = overlap_box(hq, lq, np.array(rig_params["extrinsic"]), (0.5, 1.0))
     assert parallel.lq_camera == lq.cropped(box)
     first = parallel[0]
-    run(project, "dataset", {"dataset": {"workers": 1, "align": overlap}})
+    run(project, "dataset", {"dataset": {"workers": 1, "align": overlap}}, to_outputs=["aligned_frames"])
     serial = aligned(project)[0]
     for key, values in first.arrays().items():
         np.testing.assert_array_equal(values, getattr(serial, key))
@@ -120,7 +140,7 @@ def test_overlap_mode_crops_and_parallel_workers_give_the_same_store(project, ri
 
 def test_without_calibration_captures_the_rig_extrinsic_is_passed_on(project, rig_params, caplog):
     run(project, "simulate", {"simulate": TINY})
-    run(project, "dataset", {"dataset": {"workers": 1}})
+    run(project, "dataset", {"dataset": {"workers": 1}}, to_outputs=["aligned_frames"])
     calibration = json.loads((project / "data" / "02_aligned" / "extrinsic.json").read_text())
     assert calibration["method"] == "rig.extrinsic" and calibration["num_frames"] == 0
     np.testing.assert_allclose(calibration["T_lq_from_hq"], rig_params["extrinsic"])
@@ -156,13 +176,13 @@ def test_frames_that_disagree_with_the_rig_name_the_file(project):
 
 
 def test_kedro_command_line_runs_the_pipelines(project):
-    """`kedro run` itself, as a user types it, in the project folder."""
+    """`kedro run` itself, as a user types it (DESIGN.md's `--to-outputs=aligned_frames`)."""
     kedro = Path(sys.executable).with_name("kedro")
     params = ("simulate.num_frames=2,simulate.num_calibration_frames=0,simulate.resolution_scale=0.1,"
               "simulate.workers=1,dataset.workers=1")
     env = {**os.environ, "KEDRO_DISABLE_TELEMETRY": "true"}
-    result = subprocess.run([str(kedro), "run", "--params", params], cwd=project, env=env, capture_output=True,
-                            text=True, timeout=300)
+    result = subprocess.run([str(kedro), "run", "--params", params, "--to-outputs", "aligned_frames"], cwd=project,
+                            env=env, capture_output=True, text=True, timeout=300)
     assert result.returncode == 0, result.stdout + result.stderr
     assert aligned(project).frame_ids == ["00000", "00001"]
     assert "tool.kedro_telemetry" not in (project / "pyproject.toml").read_text()

@@ -9,6 +9,7 @@ from depth_denoise.geometry.projection import (
     unproject,
     valid_depth,
     warp,
+    warp_within,
 )
 from depth_denoise.geometry.rigid import (
     fit_rigid,
@@ -34,4 +35,5 @@ __all__ = [
     "valid_depth",
     "validate_extrinsic",
     "warp",
+    "warp_within",
 ]

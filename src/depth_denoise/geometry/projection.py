@@ -1,6 +1,7 @@
 """Unprojection, rigid transforms and z-buffered reprojection (paper eqs. 1-3), vectorized.
 
-Point arrays are (N,3) float64 in metres and colors (N,3) uint8. The functions here return both
+Point arrays are (N,3) float64 in metres and colors (N,C) uint8, C <= 4 (RGB, or RGB and a
+mask channel: whatever travels with the points). The functions here return both
 column-major (each coordinate contiguous), which keeps every step a contiguous pass over memory;
 numpy and Open3D accept either layout.
 """
@@ -34,8 +35,8 @@ def unproject(
 ) -> tuple[np.ndarray, np.ndarray | None]:
     """Lift valid pixels to 3D camera coordinates (x = (u - cx) z / fx, y = (v - cy) z / fy).
 
-    depth: (H,W) in mm (0 or NaN invalid); rgb: optional (H,W,3) uint8.
-    Returns points (N,3) float64 in metres and colors (N,3) uint8 (None without rgb), one row per
+    depth: (H,W) in mm (0 or NaN invalid); rgb: optional (H,W,C) uint8.
+    Returns points (N,3) float64 in metres and colors (N,C) uint8 (None without rgb), one row per
     valid pixel in row-major order, so `np.flatnonzero(valid_depth(depth))` gives their pixels.
     """
     if depth.shape != camera.shape:
@@ -51,8 +52,8 @@ def unproject(
     np.multiply(rays[1, valid], z, out=points[1])
     if rgb is None:
         return points.T, None
-    flat_rgb = _check_rgb(rgb, depth.shape).reshape(-1, 3)
-    return points.T, np.stack([flat_rgb[:, channel][valid] for channel in range(3)]).T
+    flat_rgb = _check_rgb(rgb, depth.shape).reshape(-1, rgb.shape[2])
+    return points.T, np.stack([flat_rgb[:, channel][valid] for channel in range(rgb.shape[2])]).T
 
 
 def transform(points: np.ndarray, T: np.ndarray) -> np.ndarray:
@@ -72,14 +73,14 @@ def reproject(
 
     T: optional 4x4 transform from the points' frame to the camera's, fused into the projection
     (the same as `reproject(transform(points, T), colors, camera)`).
-    Returns depth (H,W) float32 in mm, NaN where no point lands, and with colors (N,3) uint8 the
-    rgb (H,W,3) uint8 of the winning points (0 elsewhere), else None.
+    Returns depth (H,W) float32 in mm, NaN where no point lands, and with colors (N,C) uint8 the
+    colors (H,W,C) uint8 of the winning points (0 elsewhere), else None.
     """
     pose = np.eye(4) if T is None else T
     image = (MM_PER_M * camera.matrix @ pose[:3, :3]) @ points.T
     image += MM_PER_M * camera.matrix @ pose[:3, 3:4]
-    packed = None if colors is None else _pack_rgb(colors)
-    return _rasterize(image.astype(np.float32), camera, packed)
+    depth, packed = _rasterize(image.astype(np.float32), camera, None if colors is None else _pack(colors))
+    return depth, None if colors is None else _unpack(packed, camera.shape, colors.shape[1])
 
 
 @lru_cache(maxsize=2)
@@ -103,30 +104,33 @@ def warp(
     z = np.where(valid_depth(flat), flat, np.float32(np.nan)).astype(np.float32, copy=False)
     image = rays * z
     image += offset[:, None]
-    payload = None if rgb is None else _pack_rgb(_check_rgb(rgb, depth.shape).reshape(-1, 3))
-    return _rasterize(image, target, payload)
+    payload = None if rgb is None else _pack(_check_rgb(rgb, depth.shape).reshape(-1, rgb.shape[2]))
+    depth, packed = _rasterize(image, target, payload)
+    return depth, None if rgb is None else _unpack(packed, target.shape, rgb.shape[2])
 
 
 def _check_rgb(rgb: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
-    if rgb.shape != (*shape, 3):
-        raise ValueError(f"rgb has shape {rgb.shape}, depth has shape {shape}")
+    if rgb.ndim != 3 or rgb.shape[:2] != shape or not 1 <= rgb.shape[2] <= 4 or rgb.dtype != np.uint8:
+        raise ValueError(f"colors must be (H,W,C<=4) uint8 matching depth {shape}, got {rgb.shape} {rgb.dtype}")
     return rgb
 
 
-def _pack_rgb(colors: np.ndarray) -> np.ndarray:
-    """(N,3) uint8 → (N,) uint32 holding r | g << 8 | b << 16 (little-endian byte order)."""
+def _pack(colors: np.ndarray) -> np.ndarray:
+    """(N,C) uint8, C <= 4 → (N,) uint32, one byte per channel (little-endian order)."""
+    if colors.ndim != 2 or not 1 <= colors.shape[1] <= 4:
+        raise ValueError(f"colors must be (N,C<=4) uint8, got shape {colors.shape}")
     packed = np.zeros(colors.shape[0], dtype=np.uint32)
     channels = packed.view(np.uint8).reshape(-1, 4)
-    for channel in range(3):
+    for channel in range(colors.shape[1]):
         channels[:, channel] = colors[:, channel]
     return packed
 
 
-def _unpack_rgb(packed: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
-    """(H*W,) uint32 from `_pack_rgb` → (H,W,3) uint8."""
+def _unpack(packed: np.ndarray, shape: tuple[int, int], count: int) -> np.ndarray:
+    """(H*W,) uint32 from `_pack` → (H,W,count) uint8."""
     channels = packed.view(np.uint8).reshape(*shape, 4)
-    rgb = np.empty((*shape, 3), dtype=np.uint8)
-    for channel in range(3):
+    rgb = np.empty((*shape, count), dtype=np.uint8)
+    for channel in range(count):
         rgb[..., channel] = channels[..., channel]
     return rgb
 
@@ -143,7 +147,8 @@ def _rasterize(
     Each point's key is its depth's float32 bits (monotonic for positive floats) above its 32-bit
     color, so one `np.minimum.at` keeps the nearest point and its color together (ties go to the
     smaller color: deterministic). Points outside the image go to one extra, discarded pixel.
-    Returns depth (H,W) float32 mm (NaN where empty) and rgb (H,W,3) uint8 or None.
+    Returns depth (H,W) float32 mm (NaN where empty) and the winners' packed colors (H*W,)
+    uint32 (0 where empty), or None.
     """
     num_pixels = camera.height * camera.width
     if num_pixels >= 2**24:
@@ -173,7 +178,7 @@ def _rasterize(
         return depth, None
     colors = zbuffer.astype(np.uint32)
     colors[empty] = 0
-    return depth, _unpack_rgb(colors, camera.shape)
+    return depth, colors
 
 
 def overlap_box(
@@ -197,3 +202,47 @@ def overlap_box(
     if u1 <= u0 or v1 <= v0:
         raise ValueError("the two cameras' views do not overlap at the configured depth range")
     return u0, v0, u1 - u0, v1 - v0
+
+
+def _nearest_neighbour_depth(depth: np.ndarray) -> np.ndarray:
+    """(H,W): the smallest finite depth among each pixel's 8 neighbours (inf where none)."""
+    height, width = depth.shape
+    padded = np.pad(np.where(np.isfinite(depth), depth, np.inf), 1, constant_values=np.inf)
+    nearest = np.full(depth.shape, np.inf, dtype=depth.dtype)
+    for dy in (-1, 0, 1):
+        for dx in (-1, 0, 1):
+            if dy or dx:
+                np.minimum(nearest, padded[1 + dy : 1 + dy + height, 1 + dx : 1 + dx + width], out=nearest)
+    return nearest
+
+
+def warp_within(
+    depth: np.ndarray, camera: Camera, T: np.ndarray, colors: np.ndarray | None = None, tolerance: float = 0.02
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """Move the surface a depth image (H,W) mm of `camera` shows by the rigid T (4x4, metres) and
+    render it in the same camera, without the holes forward splatting leaves where the surface
+    comes nearer: an empty pixel beside rendered ones is looked up backwards (its neighbours'
+    depth, through T⁻¹, into the source image) and takes that source pixel when its depth agrees
+    within `tolerance` (relative). Holes of the source itself (no depth there) stay holes."""
+    moved, moved_colors = warp(depth, camera, camera, T, colors)
+    nearest = _nearest_neighbour_depth(moved)
+    rows, cols = np.nonzero(np.isnan(moved) & np.isfinite(nearest))
+    if rows.size == 0:
+        return moved, moved_colors
+    z = nearest[rows, cols].astype(np.float64) / MM_PER_M
+    guess = np.column_stack([(cols - camera.cx) / camera.fx * z, (rows - camera.cy) / camera.fy * z, z])
+    back = transform(guess, np.linalg.inv(T))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = np.rint(camera.fx * back[:, 0] / back[:, 2] + camera.cx)
+        v = np.rint(camera.fy * back[:, 1] / back[:, 2] + camera.cy)
+    inside = (back[:, 2] > 0) & (u >= 0) & (u < camera.width) & (v >= 0) & (v < camera.height)
+    u, v = u.astype(np.intp)[inside], v.astype(np.intp)[inside]
+    rows, cols, back = rows[inside], cols[inside], back[inside]
+    source = depth[v, u].astype(np.float64) / MM_PER_M
+    agrees = valid_depth(source) & (np.abs(source - back[:, 2]) < tolerance * back[:, 2])
+    rows, cols, u, v, source = rows[agrees], cols[agrees], u[agrees], v[agrees], source[agrees]
+    point = np.column_stack([(u - camera.cx) / camera.fx * source, (v - camera.cy) / camera.fy * source, source])
+    moved[rows, cols] = (transform(point, T)[:, 2] * MM_PER_M).astype(np.float32)
+    if moved_colors is not None:
+        moved_colors[rows, cols] = colors[v, u]
+    return moved, moved_colors

@@ -7,13 +7,14 @@ from typing import Any
 
 from matplotlib.figure import Figure
 
+from depth_denoise.augmentation import AugmentParams, Augmenter, split_frame_ids
 from depth_denoise.calibration import calibrate
 from depth_denoise.calibration.plots import residual_figure
 from depth_denoise.frames import FrameStore, FrameStream, RawFrames
 from depth_denoise.frames.align import OUTPUT_MODES, Alignment
 from depth_denoise.geometry import overlap_box
 from depth_denoise.masking import FrameMasker, MaskParams
-from depth_denoise.masking.plots import mask_figure
+from depth_denoise.masking.plots import mask_figure, pair_figure
 from depth_denoise.parallel import ordered_map, resolve_workers
 from depth_denoise.rig.cameras import rig_cameras, rig_extrinsic
 
@@ -88,3 +89,46 @@ def mask_frames(aligned_frames: FrameStore, mask: dict[str, Any], workers: int |
 def mask_overlays(masked_frames: FrameStore, count: int) -> dict[str, Figure]:
     """Figures of the first `count` masked frames, by frame id."""
     return {frame_id: mask_figure(masked_frames[k], frame_id) for k, frame_id in enumerate(masked_frames.frame_ids[:count])}
+
+
+def split_frames(masked_frames: FrameStore, split: dict[str, Any]) -> dict[str, list[str]]:
+    """Train / val / test lists of source frame ids (frames with an empty mask left out)."""
+    empty = set(masked_frames.attrs.get("empty_frames", []))
+    usable = [frame_id for frame_id in masked_frames.frame_ids if frame_id not in empty]
+    result = split_frame_ids(usable, split["fractions"], split["seed"])
+    logger.info("Split %d frames (%d empty left out): train %d, val %d, test %d", len(usable), len(empty),
+                *(len(result[name]) for name in ("train", "val", "test")))
+    return result
+
+
+def augment_frames(masked_frames: FrameStore, split: dict[str, list[str]], augment: dict[str, Any],
+                   workers: int | None) -> FrameStream:
+    """Each training pair and K random rigid motions of it in 3D (streamed to the augmented
+    store as `<id>` and `<id>_aug<k>`); validation and test frames never enter it."""
+    params = AugmentParams.from_params(augment)
+    sources = [masked_frames.index(frame_id) for frame_id in split["train"]]
+    tasks = [(index, k) for index in sources for k in range(params.num_augmentations + 1)]
+    ids = [masked_frames.frame_ids[index] + (f"_aug{k}" if k else "") for index, k in tasks]
+    results = ordered_map(Augmenter(masked_frames.path, params), tasks, resolve_workers(workers))
+
+    def logged():
+        for frame_id, (frame, moved) in zip(ids, results):
+            if not moved:
+                logger.warning("%s: every draw of %d moved the objects out of view; the source is used as is",
+                               frame_id, params.max_tries)
+            yield frame
+
+    return FrameStream(frame_ids=ids, lq_camera=masked_frames.lq_camera, extrinsic=masked_frames.extrinsic,
+                       frames=logged(), with_mask=True)
+
+
+def augmentation_figures(augmented_frames: FrameStore, count: int) -> dict[str, Figure]:
+    """Figures of the first `count` training sources beside their first augmentation."""
+    sources = [frame_id for frame_id in augmented_frames.frame_ids if "_aug" not in frame_id][:count]
+    figures = {}
+    for frame_id in sources:
+        first = f"{frame_id}_aug1"
+        if first in augmented_frames.frame_ids:
+            figures[frame_id] = pair_figure(augmented_frames[augmented_frames.index(frame_id)],
+                                            augmented_frames[augmented_frames.index(first)], frame_id, first)
+    return figures

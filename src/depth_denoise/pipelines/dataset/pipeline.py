@@ -2,7 +2,15 @@
 
 from kedro.pipeline import Node, Pipeline
 
-from depth_denoise.pipelines.dataset.nodes import align_frames, calibrate_extrinsic, mask_frames, mask_overlays
+from depth_denoise.pipelines.dataset.nodes import (
+    align_frames,
+    augment_frames,
+    augmentation_figures,
+    calibrate_extrinsic,
+    mask_frames,
+    mask_overlays,
+    split_frames,
+)
 
 
 def create_pipeline(**kwargs) -> Pipeline:  # noqa: ANN003 - Kedro's signature
@@ -25,5 +33,11 @@ def create_pipeline(**kwargs) -> Pipeline:  # noqa: ANN003 - Kedro's signature
                  outputs="masked_frames", name="mask"),
             Node(mask_overlays, inputs=["masked_frames", "params:dataset.mask_overlays"], outputs="mask_overlays",
                  name="mask_overlays"),
+            Node(split_frames, inputs=["masked_frames", "params:dataset.split"], outputs="split", name="split"),
+            Node(augment_frames,
+                 inputs=["masked_frames", "split", "params:dataset.augment", "params:dataset.workers"],
+                 outputs="augmented_frames", name="augment"),
+            Node(augmentation_figures, inputs=["augmented_frames", "params:dataset.augmentation_figures"],
+                 outputs="augmentation_figures", name="augmentation_figures"),
         ]
     )

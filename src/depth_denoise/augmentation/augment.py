@@ -1,0 +1,120 @@
+"""Augmentation in 3D: random rigid motions of a frame's point clouds, reprojected into the LQ view.
+
+Image-space augmentation (crops, flips) would falsify the depth values. Instead the LQ cloud and
+the aligned HQ cloud of a pair are moved by the same random rigid transform, about the objects'
+centroid, and rendered back into the LQ camera with the z-buffer; the mask travels with the
+points (a fourth color channel).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+from depth_denoise.frames.store import Frame, FrameStore
+from depth_denoise.geometry import Camera, unproject, valid_depth, warp_within
+
+
+@dataclass(frozen=True)
+class AugmentParams:
+    """`dataset.augment`: K augmentations per training pair, their bounds, and the resampling rule."""
+
+    num_augmentations: int
+    max_rotation_deg: float  # about each axis, uniform in ±
+    max_translation_m: float  # along each axis, uniform in ±
+    min_visible_fraction: float  # of the source's object pixels, else the motion is drawn again
+    max_tries: int
+    seed: int
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any]) -> AugmentParams:
+        values = {key: params[key] for key in cls.__dataclass_fields__}
+        k = values["num_augmentations"]
+        if isinstance(k, bool) or not isinstance(k, int) or k < 0:
+            raise ValueError(f"parameter dataset.augment.num_augmentations must be an integer >= 0, got {k!r}")
+        for key in ("max_rotation_deg", "max_translation_m", "min_visible_fraction"):
+            if values[key] < 0:
+                raise ValueError(f"parameter dataset.augment.{key} must not be negative, got {values[key]}")
+        if values["max_tries"] < 1:
+            raise ValueError(f"parameter dataset.augment.max_tries must be at least 1, got {values['max_tries']}")
+        return cls(**values)
+
+
+def _rotation(angles: np.ndarray) -> np.ndarray:
+    """3x3 rotation R = Rz Ry Rx of angles (3,) radians about x, y, z."""
+    (cx, cy, cz), (sx, sy, sz) = np.cos(angles), np.sin(angles)
+    rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
+    ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+    rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+    return rz @ ry @ rx
+
+
+def sample_transform(rng: np.random.Generator, centre: np.ndarray, params: AugmentParams) -> np.ndarray:
+    """A random rigid 4x4 transform (LQ camera frame, metres): rotation by angles uniform in
+    ±max_rotation_deg about each axis through `centre` (3,), then a translation uniform in
+    ±max_translation_m along each axis."""
+    angles = np.radians(rng.uniform(-params.max_rotation_deg, params.max_rotation_deg, 3))
+    translation = rng.uniform(-params.max_translation_m, params.max_translation_m, 3)
+    T = np.eye(4)
+    T[:3, :3] = _rotation(angles)
+    T[:3, 3] = centre - T[:3, :3] @ centre + translation
+    return T
+
+
+def augment_frame(frame: Frame, camera: Camera, T: np.ndarray) -> Frame:
+    """The frame moved by the rigid T (4x4, LQ camera frame, metres): both clouds and the mask
+    reprojected into `camera` (`warp_within`: no splatting holes where the objects come nearer).
+    Pixels no point covers are empty (NaN depth, 0 rgb)."""
+    moved = {}
+    for name in ("lq", "hq"):
+        colors = np.concatenate([getattr(frame, f"{name}_rgb"), frame.mask[..., None].astype(np.uint8)], axis=2)
+        moved[name] = warp_within(getattr(frame, f"{name}_depth"), camera, T, colors)
+    (lq_depth, lq_colors), (hq_depth, hq_colors) = moved["lq"], moved["hq"]
+    return Frame(lq_rgb=np.ascontiguousarray(lq_colors[..., :3]), lq_depth=lq_depth,
+                 hq_rgb=np.ascontiguousarray(hq_colors[..., :3]), hq_depth=hq_depth,
+                 mask=(lq_colors[..., 3] > 0) | (hq_colors[..., 3] > 0))
+
+
+def objects_centre(frame: Frame, camera: Camera) -> np.ndarray:
+    """The centroid (3,) metres of the masked HQ points (LQ ones where the HQ has none)."""
+    for depth in (frame.hq_depth, frame.lq_depth):
+        inside = np.where(frame.mask & valid_depth(depth), depth, np.nan).astype(np.float32)
+        points, _ = unproject(inside, camera)
+        if len(points):
+            return points.mean(axis=0)
+    raise ValueError("the frame's mask holds no point with depth: it cannot be augmented")
+
+
+class Augmenter:
+    """Augmentation `k` (1..K) of source frame `index` of a masked store (`k = 0`: the source
+    itself); seeded by (seed, index, k), so results do not depend on the order or the workers.
+    Opens the store once per process."""
+
+    def __init__(self, store: Path, params: AugmentParams) -> None:
+        self.store_path = Path(store)
+        self.params = params
+        self._store: FrameStore | None = None
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {"store_path": self.store_path, "params": self.params, "_store": None}
+
+    def __call__(self, task: tuple[int, int]) -> tuple[Frame, bool]:
+        """(frame, True), or (the source, False) when every draw moved the objects out of view."""
+        index, k = task
+        if self._store is None:
+            self._store = FrameStore(self.store_path)
+        source = self._store[index]
+        if k == 0:
+            return source, True
+        camera = self._store.lq_camera
+        rng = np.random.default_rng([self.params.seed, index, k])
+        centre = objects_centre(source, camera)
+        needed = self.params.min_visible_fraction * source.mask.sum()
+        for _ in range(self.params.max_tries):
+            augmented = augment_frame(source, camera, sample_transform(rng, centre, self.params))
+            if augmented.mask.sum() >= needed:
+                return augmented, True
+        return replace(source), False

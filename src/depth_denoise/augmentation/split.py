@@ -1,0 +1,25 @@
+"""Train / val / test split by source frame, before any augmentation (no leakage)."""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+
+def split_frame_ids(frame_ids: Sequence[str], fractions: Sequence[float], seed: int) -> dict[str, list[str]]:
+    """A seeded split of `frame_ids` into train / val / test by `fractions` (summing to 1); val
+    and test get round(fraction x N) frames, train the rest; each must get at least one."""
+    if len(fractions) != 3 or any(f < 0 for f in fractions) or not np.isclose(sum(fractions), 1.0):
+        raise ValueError(f"parameter dataset.split.fractions must be three non-negative numbers (train, val, test) "
+                         f"summing to 1, got {list(fractions)}")
+    count = len(frame_ids)
+    val, test = round(fractions[1] * count), round(fractions[2] * count)
+    train = count - val - test
+    if min(train, val, test) < 1:
+        raise ValueError(f"parameter dataset.split.fractions {list(fractions)} leaves a split empty for {count} "
+                         f"frames (train {train}, val {val}, test {test}): simulate or capture more frames")
+    order = np.random.default_rng(seed).permutation(count)
+    shuffled = [frame_ids[i] for i in order]
+    return {"train": sorted(shuffled[:train]), "val": sorted(shuffled[train:train + val]),
+            "test": sorted(shuffled[train + val:])}

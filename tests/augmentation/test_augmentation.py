@@ -1,0 +1,92 @@
+import numpy as np
+import pytest
+
+from depth_denoise.augmentation import AugmentParams, augment_frame, sample_transform, split_frame_ids
+from depth_denoise.augmentation.augment import _rotation
+from depth_denoise.frames import Frame
+from depth_denoise.geometry import Camera, valid_depth
+
+CAMERA = Camera(width=200, height=160, fx=180.0, fy=180.0, cx=99.5, cy=79.5)
+PARAMS = AugmentParams(num_augmentations=3, max_rotation_deg=5.0, max_translation_m=0.1, min_visible_fraction=0.5,
+                       max_tries=10, seed=0)
+
+
+def square_frame(rng: np.random.Generator) -> Frame:
+    """A fronto-parallel 60x60 px square at 0.5 m in front of a wall at 1 m."""
+    depth = np.full(CAMERA.shape, 1000.0, dtype=np.float32)
+    mask = np.zeros(CAMERA.shape, dtype=bool)
+    mask[50:110, 70:130] = True
+    depth[mask] = 500.0
+    rgb = rng.integers(0, 256, (*CAMERA.shape, 3), dtype=np.uint8)
+    lq = depth + rng.normal(0, 2, CAMERA.shape).astype(np.float32)
+    lq[rng.random(CAMERA.shape) < 0.02] = np.nan
+    return Frame(lq_rgb=rgb, lq_depth=lq, hq_rgb=rgb[::-1].copy(), hq_depth=depth, mask=mask)
+
+
+def test_the_identity_reproduces_the_pair():
+    frame = square_frame(np.random.default_rng(0))
+    same = augment_frame(frame, CAMERA, np.eye(4))
+    for name in ("lq", "hq"):
+        depth = getattr(frame, f"{name}_depth")
+        valid = valid_depth(depth)
+        np.testing.assert_array_equal(getattr(same, f"{name}_depth")[valid], depth[valid])
+        np.testing.assert_array_equal(getattr(same, f"{name}_rgb")[valid], getattr(frame, f"{name}_rgb")[valid])
+    np.testing.assert_array_equal(same.mask, frame.mask)  # the HQ depth covers every mask pixel
+
+
+def test_moving_along_the_optical_axis_scales_the_objects_as_the_pinhole_predicts():
+    frame = square_frame(np.random.default_rng(1))
+    T = np.eye(4)
+    T[2, 3] = 0.1  # 10 cm away: the square at 0.5 m appears (0.5 / 0.6)² as large
+    farther = augment_frame(frame, CAMERA, T)
+    assert farther.mask.sum() / frame.mask.sum() == pytest.approx((0.5 / 0.6) ** 2, rel=0.05)
+    assert np.nanmedian(farther.hq_depth[farther.mask]) == pytest.approx(600.0)
+    T[2, 3] = -0.1  # nearer: larger by (0.5 / 0.4)², with no splatting holes inside
+    nearer = augment_frame(frame, CAMERA, T)
+    assert nearer.mask.sum() / frame.mask.sum() == pytest.approx((0.5 / 0.4) ** 2, rel=0.05)
+    assert np.isfinite(nearer.hq_depth[nearer.mask]).mean() > 0.99
+
+
+def euler_xyz(R: np.ndarray) -> np.ndarray:
+    """Angles (x, y, z) of R = Rz Ry Rx."""
+    return np.array([np.arctan2(R[2, 1], R[2, 2]), -np.arcsin(R[2, 0]), np.arctan2(R[1, 0], R[0, 0])])
+
+
+def test_every_sampled_transform_lies_within_the_bounds():
+    rng = np.random.default_rng(2)
+    centre = np.array([0.05, -0.02, 0.7])
+    angles, shifts = [], []
+    for _ in range(2000):
+        T = sample_transform(rng, centre, PARAMS)
+        assert np.linalg.det(T[:3, :3]) == pytest.approx(1.0)
+        angles.append(np.degrees(euler_xyz(T[:3, :3])))
+        shifts.append(T[:3, :3] @ centre + T[:3, 3] - centre)  # where the centre goes
+    angles, shifts = np.abs(angles), np.abs(shifts)
+    assert angles.max() <= 5.0 + 1e-9 and angles.max() > 4.9  # the whole range is used
+    assert shifts.max() <= 0.1 + 1e-12 and shifts.max() > 0.099
+    np.testing.assert_allclose(_rotation(np.radians([3.0, -2.0, 4.0])), _rotation(np.radians([3.0, -2.0, 4.0])))
+
+
+def test_split_is_seeded_disjoint_and_checked():
+    ids = [f"{i:05d}" for i in range(40)]
+    split = split_frame_ids(ids, [0.8, 0.1, 0.1], seed=3)
+    assert (len(split["train"]), len(split["val"]), len(split["test"])) == (32, 4, 4)
+    assert sorted(split["train"] + split["val"] + split["test"]) == ids
+    assert split == split_frame_ids(ids, [0.8, 0.1, 0.1], seed=3)
+    assert split != split_frame_ids(ids, [0.8, 0.1, 0.1], seed=4)
+    with pytest.raises(ValueError, match=r"dataset.split.fractions must be three .* summing to 1"):
+        split_frame_ids(ids, [0.8, 0.1, 0.2], 0)
+    with pytest.raises(ValueError, match="leaves a split empty for 5 frames"):
+        split_frame_ids(ids[:5], [0.9, 0.05, 0.05], 0)
+
+
+@pytest.mark.parametrize(("change", "message"), [
+    ({"num_augmentations": -1}, "num_augmentations must be an integer >= 0"),
+    ({"max_rotation_deg": -5.0}, "max_rotation_deg must not be negative"),
+    ({"max_translation_m": -0.1}, "max_translation_m must not be negative"),
+])
+def test_bad_augmentation_parameters_are_named(change, message):
+    params = {"num_augmentations": 2, "max_rotation_deg": 5.0, "max_translation_m": 0.1, "min_visible_fraction": 0.5,
+              "max_tries": 10, "seed": 0}
+    with pytest.raises(ValueError, match=f"dataset.augment.{message}"):
+        AugmentParams.from_params({**params, **change})
