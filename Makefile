@@ -33,6 +33,7 @@ bench: setup
 	$(BIN)/python bench/simulate.py
 	$(BIN)/python bench/calibration.py
 	$(BIN)/python bench/masking.py
+	$(BIN)/python bench/augmentation.py
 
 clean:
 	rm -rf $(VENV)

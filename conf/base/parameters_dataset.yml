@@ -55,5 +55,7 @@ dataset:
     max_translation_m: 0.1  # along each axis
     min_visible_fraction: 0.5  # of the source's object pixels; else the motion is drawn again ...
     max_tries: 10  # ... up to this many times
+    context_px: 32  # pixels around the objects that move with them (the network blanks the rest);
+                    # null moves the whole frame, as the paper did
     seed: 0
   augmentation_figures: 3  # PNGs of sources beside an augmentation in data/08_reporting/augmentation

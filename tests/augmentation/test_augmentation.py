@@ -8,7 +8,7 @@ from depth_denoise.geometry import Camera, valid_depth
 
 CAMERA = Camera(width=200, height=160, fx=180.0, fy=180.0, cx=99.5, cy=79.5)
 PARAMS = AugmentParams(num_augmentations=3, max_rotation_deg=5.0, max_translation_m=0.1, min_visible_fraction=0.5,
-                       max_tries=10, seed=0)
+                       max_tries=10, context_px=None, seed=0)
 
 
 def square_frame(rng: np.random.Generator) -> Frame:
@@ -45,6 +45,18 @@ def test_moving_along_the_optical_axis_scales_the_objects_as_the_pinhole_predict
     nearer = augment_frame(frame, CAMERA, T)
     assert nearer.mask.sum() / frame.mask.sum() == pytest.approx((0.5 / 0.4) ** 2, rel=0.05)
     assert np.isfinite(nearer.hq_depth[nearer.mask]).mean() > 0.99
+
+
+def test_moving_only_the_objects_matches_moving_the_whole_frame_on_them():
+    frame = square_frame(np.random.default_rng(5))
+    T = sample_transform(np.random.default_rng(6), np.array([0.0, 0.0, 0.5]), PARAMS)
+    whole, objects = augment_frame(frame, CAMERA, T), augment_frame(frame, CAMERA, T, context_px=8)
+    assert (whole.mask == objects.mask).mean() > 0.999  # a pixel on the outline may differ
+    both = whole.mask & objects.mask
+    assert (np.isfinite(whole.hq_depth[both]) == np.isfinite(objects.hq_depth[both])).mean() > 0.99
+    finite = both & np.isfinite(whole.hq_depth) & np.isfinite(objects.hq_depth)
+    np.testing.assert_array_equal(whole.hq_depth[finite], objects.hq_depth[finite])
+    assert np.isnan(objects.hq_depth).sum() > np.isnan(whole.hq_depth).sum()  # the wall stayed behind
 
 
 def euler_xyz(R: np.ndarray) -> np.ndarray:
@@ -84,9 +96,10 @@ def test_split_is_seeded_disjoint_and_checked():
     ({"num_augmentations": -1}, "num_augmentations must be an integer >= 0"),
     ({"max_rotation_deg": -5.0}, "max_rotation_deg must not be negative"),
     ({"max_translation_m": -0.1}, "max_translation_m must not be negative"),
+    ({"context_px": -1}, "context_px must be >= 0 or null"),
 ])
 def test_bad_augmentation_parameters_are_named(change, message):
     params = {"num_augmentations": 2, "max_rotation_deg": 5.0, "max_translation_m": 0.1, "min_visible_fraction": 0.5,
-              "max_tries": 10, "seed": 0}
+              "max_tries": 10, "context_px": 32, "seed": 0}
     with pytest.raises(ValueError, match=f"dataset.augment.{message}"):
         AugmentParams.from_params({**params, **change})

@@ -27,6 +27,7 @@ class AugmentParams:
     max_translation_m: float  # along each axis, uniform in ±
     min_visible_fraction: float  # of the source's object pixels, else the motion is drawn again
     max_tries: int
+    context_px: int | None  # pixels around the objects that move with them; None: the whole frame
     seed: int
 
     @classmethod
@@ -38,6 +39,8 @@ class AugmentParams:
         for key in ("max_rotation_deg", "max_translation_m", "min_visible_fraction"):
             if values[key] < 0:
                 raise ValueError(f"parameter dataset.augment.{key} must not be negative, got {values[key]}")
+        if values["context_px"] is not None and values["context_px"] < 0:
+            raise ValueError(f"parameter dataset.augment.context_px must be >= 0 or null, got {values['context_px']}")
         if values["max_tries"] < 1:
             raise ValueError(f"parameter dataset.augment.max_tries must be at least 1, got {values['max_tries']}")
         return cls(**values)
@@ -64,14 +67,31 @@ def sample_transform(rng: np.random.Generator, centre: np.ndarray, params: Augme
     return T
 
 
-def augment_frame(frame: Frame, camera: Camera, T: np.ndarray) -> Frame:
+def objects_box(mask: np.ndarray, margin: int) -> tuple[int, int, int, int]:
+    """(u0, v0, width, height): the mask's bounding box grown by `margin` pixels, in the image."""
+    rows, cols = np.nonzero(mask.any(axis=1))[0], np.nonzero(mask.any(axis=0))[0]
+    top, left = max(rows[0] - margin, 0), max(cols[0] - margin, 0)
+    bottom, right = min(rows[-1] + 1 + margin, mask.shape[0]), min(cols[-1] + 1 + margin, mask.shape[1])
+    return int(left), int(top), int(right - left), int(bottom - top)
+
+
+def augment_frame(frame: Frame, camera: Camera, T: np.ndarray, context_px: int | None = None) -> Frame:
     """The frame moved by the rigid T (4x4, LQ camera frame, metres): both clouds and the mask
     reprojected into `camera` (`warp_within`: no splatting holes where the objects come nearer).
-    Pixels no point covers are empty (NaN depth, 0 rgb)."""
+    With `context_px`, only the objects and that many pixels around them move (the network sees
+    nothing outside the mask); else the whole frame. Pixels no point covers are empty (NaN
+    depth, 0 rgb)."""
+    box = (0, 0, camera.width, camera.height) if context_px is None or not frame.mask.any() \
+        else objects_box(frame.mask, context_px)
+    u0, v0, width, height = box
+    crop = (slice(v0, v0 + height), slice(u0, u0 + width))
+    colors = np.empty((height, width, 4), dtype=np.uint8)
+    colors[..., 3] = frame.mask[crop]
     moved = {}
     for name in ("lq", "hq"):
-        colors = np.concatenate([getattr(frame, f"{name}_rgb"), frame.mask[..., None].astype(np.uint8)], axis=2)
-        moved[name] = warp_within(getattr(frame, f"{name}_depth"), camera, T, colors)
+        colors[..., :3] = getattr(frame, f"{name}_rgb")[crop]
+        depth = np.ascontiguousarray(getattr(frame, f"{name}_depth")[crop])
+        moved[name] = warp_within(depth, camera.cropped(box), camera, T, colors)
     (lq_depth, lq_colors), (hq_depth, hq_colors) = moved["lq"], moved["hq"]
     return Frame(lq_rgb=np.ascontiguousarray(lq_colors[..., :3]), lq_depth=lq_depth,
                  hq_rgb=np.ascontiguousarray(hq_colors[..., :3]), hq_depth=hq_depth,
@@ -114,7 +134,7 @@ class Augmenter:
         centre = objects_centre(source, camera)
         needed = self.params.min_visible_fraction * source.mask.sum()
         for _ in range(self.params.max_tries):
-            augmented = augment_frame(source, camera, sample_transform(rng, centre, self.params))
+            augmented = augment_frame(source, camera, sample_transform(rng, centre, self.params), self.params.context_px)
             if augmented.mask.sum() >= needed:
                 return augmented, True
         return replace(source), False

@@ -8,6 +8,7 @@ numpy and Open3D accept either layout.
 
 from __future__ import annotations
 
+import sys
 from functools import lru_cache
 
 import numpy as np
@@ -15,6 +16,9 @@ import numpy as np
 from depth_denoise.geometry.camera import Camera
 
 MM_PER_M = 1000.0
+
+if sys.byteorder != "little":  # the z-buffer packs depth and color into one little-endian word
+    raise ImportError("depth_denoise.geometry needs a little-endian machine")
 
 
 def valid_depth(depth: np.ndarray) -> np.ndarray:
@@ -87,8 +91,13 @@ def reproject(
 def _warp_rays(source: Camera, target: Camera, T_bytes: bytes) -> tuple[np.ndarray, np.ndarray]:
     """K_target R applied to every source pixel's ray (3, H*W) float32, and K_target t in mm (3,)."""
     T = np.frombuffer(T_bytes).reshape(4, 4)
-    rays = (target.matrix @ T[:3, :3] @ pixel_rays(source)).astype(np.float32)
+    rays = (target.matrix @ T[:3, :3]).astype(np.float32) @ _pixel_rays32(source)
     return rays, (MM_PER_M * target.matrix @ T[:3, 3]).astype(np.float32)
+
+
+@lru_cache(maxsize=4)
+def _pixel_rays32(camera: Camera) -> np.ndarray:
+    return pixel_rays(camera).astype(np.float32)
 
 
 def warp(
@@ -164,10 +173,10 @@ def _rasterize(
     v += u
     np.copyto(v, num_pixels, where=~inside)
     pixels = v.astype(np.intp)
-    keys = z.view(np.uint32).astype(np.uint64)
-    keys <<= np.uint64(32)
-    if payload is not None:
-        keys |= payload
+    keys = np.empty(z.size, dtype=np.uint64)
+    halves = keys.view(np.uint32).reshape(-1, 2)  # little-endian: [low, high] words
+    halves[:, 1] = z.view(np.uint32)
+    halves[:, 0] = 0 if payload is None else payload
     zbuffer = np.full(num_pixels + 1, _EMPTY)
     np.minimum.at(zbuffer, pixels, keys)
     zbuffer = zbuffer[:num_pixels]
@@ -205,43 +214,52 @@ def overlap_box(
 
 
 def _nearest_neighbour_depth(depth: np.ndarray) -> np.ndarray:
-    """(H,W): the smallest finite depth among each pixel's 8 neighbours (inf where none)."""
-    height, width = depth.shape
-    padded = np.pad(np.where(np.isfinite(depth), depth, np.inf), 1, constant_values=np.inf)
+    """(H,W): the smallest finite depth among each pixel's 8 neighbours (inf where none); only
+    the bounding box of the finite pixels is searched."""
     nearest = np.full(depth.shape, np.inf, dtype=depth.dtype)
+    rows, cols = np.nonzero(np.isfinite(depth).any(axis=1)), np.nonzero(np.isfinite(depth).any(axis=0))
+    if not rows[0].size:
+        return nearest
+    top, bottom = max(rows[0][0] - 1, 0), min(rows[0][-1] + 2, depth.shape[0])
+    left, right = max(cols[0][0] - 1, 0), min(cols[0][-1] + 2, depth.shape[1])
+    box = depth[top:bottom, left:right]
+    height, width = box.shape
+    padded = np.pad(np.where(np.isfinite(box), box, np.inf), 1, constant_values=np.inf)
+    out = nearest[top:bottom, left:right]
     for dy in (-1, 0, 1):
         for dx in (-1, 0, 1):
             if dy or dx:
-                np.minimum(nearest, padded[1 + dy : 1 + dy + height, 1 + dx : 1 + dx + width], out=nearest)
+                np.minimum(out, padded[1 + dy : 1 + dy + height, 1 + dx : 1 + dx + width], out=out)
     return nearest
 
 
 def warp_within(
-    depth: np.ndarray, camera: Camera, T: np.ndarray, colors: np.ndarray | None = None, tolerance: float = 0.02
+    depth: np.ndarray, source: Camera, target: Camera, T: np.ndarray, colors: np.ndarray | None = None,
+    tolerance: float = 0.02,
 ) -> tuple[np.ndarray, np.ndarray | None]:
-    """Move the surface a depth image (H,W) mm of `camera` shows by the rigid T (4x4, metres) and
-    render it in the same camera, without the holes forward splatting leaves where the surface
-    comes nearer: an empty pixel beside rendered ones is looked up backwards (its neighbours'
-    depth, through T⁻¹, into the source image) and takes that source pixel when its depth agrees
-    within `tolerance` (relative). Holes of the source itself (no depth there) stay holes."""
-    moved, moved_colors = warp(depth, camera, camera, T, colors)
+    """`warp` the depth image (H,W) mm of `source` by the rigid T (4x4, metres) into `target`
+    (the same camera, or `source` a crop of it), without the holes forward splatting leaves where
+    the surface comes nearer: an empty pixel beside rendered ones is looked up backwards (its
+    neighbours' depth, through T⁻¹, into the source image) and takes that source pixel when its
+    depth agrees within `tolerance` (relative). Holes of the source itself stay holes."""
+    moved, moved_colors = warp(depth, source, target, T, colors)
     nearest = _nearest_neighbour_depth(moved)
     rows, cols = np.nonzero(np.isnan(moved) & np.isfinite(nearest))
     if rows.size == 0:
         return moved, moved_colors
     z = nearest[rows, cols].astype(np.float64) / MM_PER_M
-    guess = np.column_stack([(cols - camera.cx) / camera.fx * z, (rows - camera.cy) / camera.fy * z, z])
+    guess = np.column_stack([(cols - target.cx) / target.fx * z, (rows - target.cy) / target.fy * z, z])
     back = transform(guess, np.linalg.inv(T))
     with np.errstate(divide="ignore", invalid="ignore"):
-        u = np.rint(camera.fx * back[:, 0] / back[:, 2] + camera.cx)
-        v = np.rint(camera.fy * back[:, 1] / back[:, 2] + camera.cy)
-    inside = (back[:, 2] > 0) & (u >= 0) & (u < camera.width) & (v >= 0) & (v < camera.height)
+        u = np.rint(source.fx * back[:, 0] / back[:, 2] + source.cx)
+        v = np.rint(source.fy * back[:, 1] / back[:, 2] + source.cy)
+    inside = (back[:, 2] > 0) & (u >= 0) & (u < source.width) & (v >= 0) & (v < source.height)
     u, v = u.astype(np.intp)[inside], v.astype(np.intp)[inside]
     rows, cols, back = rows[inside], cols[inside], back[inside]
-    source = depth[v, u].astype(np.float64) / MM_PER_M
-    agrees = valid_depth(source) & (np.abs(source - back[:, 2]) < tolerance * back[:, 2])
-    rows, cols, u, v, source = rows[agrees], cols[agrees], u[agrees], v[agrees], source[agrees]
-    point = np.column_stack([(u - camera.cx) / camera.fx * source, (v - camera.cy) / camera.fy * source, source])
+    found = depth[v, u].astype(np.float64) / MM_PER_M
+    agrees = valid_depth(found) & (np.abs(found - back[:, 2]) < tolerance * back[:, 2])
+    rows, cols, u, v, found = rows[agrees], cols[agrees], u[agrees], v[agrees], found[agrees]
+    point = np.column_stack([(u - source.cx) / source.fx * found, (v - source.cy) / source.fy * found, found])
     moved[rows, cols] = (transform(point, T)[:, 2] * MM_PER_M).astype(np.float32)
     if moved_colors is not None:
         moved_colors[rows, cols] = colors[v, u]

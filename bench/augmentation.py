@@ -1,0 +1,89 @@
+"""Benchmark of the augmentation on full-size pairs (1920x1080), one core.
+
+Prints the median milliseconds per augmented pair (both clouds and the mask moved and rendered),
+then runs the augment stage (read, augment, write zarr) on one source with K = 4 and K = 12 in a
+fresh process and prints its throughput and peak memory (it must not grow with K).
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from depth_denoise.augmentation import AugmentParams, augment_frame, sample_transform
+from depth_denoise.augmentation.augment import objects_centre
+from depth_denoise.frames import FrameStore, FrameStream, write_frame_store
+from depth_denoise.pipelines.dataset.nodes import augment_frames
+
+CONF = Path(__file__).resolve().parents[1] / "conf" / "base"
+
+
+def parameters(name: str) -> dict:
+    return yaml.safe_load((CONF / f"parameters_{name}.yml").read_text())[name]
+
+
+def peak_memory_mb() -> float:
+    status = Path("/proc/self/status").read_text()
+    return int(next(line for line in status.splitlines() if line.startswith("VmHWM")).split()[1]) / 1024
+
+
+def one_core() -> None:
+    os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+
+
+def stage(store: Path, k: int) -> None:
+    """Child process: the augment stage with one worker."""
+    one_core()
+    augment = {**parameters("dataset")["augment"], "num_augmentations": k}
+    with tempfile.TemporaryDirectory() as tmp:
+        start = time.perf_counter()
+        masked = FrameStore(store)
+        write_frame_store(Path(tmp) / "a.zarr", augment_frames(masked, {"train": masked.frame_ids}, augment, 1))
+        seconds = time.perf_counter() - start
+    print(seconds, peak_memory_mb())
+
+
+def main() -> None:
+    from depth_denoise.frames.align import Alignment
+    from depth_denoise.masking import MaskParams, object_mask
+    from depth_denoise.rig.simulated import SimulatedRig
+
+    rig = SimulatedRig.from_params({**parameters("simulate"), "resolution_scale": 1.0}, parameters("rig"))
+    frame = Alignment(rig.lq, rig.hq, rig.T_lq_from_hq).align(rig.render(0))
+    frame = frame.__class__(**{**frame.arrays(), "mask": object_mask(frame, rig.lq,
+                                                                      MaskParams.from_params(parameters("dataset")["mask"]))})
+    one_core()
+    params = AugmentParams.from_params(parameters("dataset")["augment"])
+    rng = np.random.default_rng(0)
+    centre = objects_centre(frame, rig.lq)
+    seconds = []
+    for _ in range(10):
+        T = sample_transform(rng, centre, params)
+        start = time.perf_counter()
+        augment_frame(frame, rig.lq, T, params.context_px)
+        seconds.append(time.perf_counter() - start)
+    print(f"augmentation, LQ {rig.lq.width}x{rig.lq.height}, one core: median {1e3 * np.median(seconds):.0f} ms "
+          f"per augmented pair (min {1e3 * min(seconds):.0f}, 10 draws)")
+    with tempfile.TemporaryDirectory() as tmp:
+        store = Path(tmp) / "masked.zarr"
+        write_frame_store(store, FrameStream(["00000"], rig.lq, rig.T_lq_from_hq, iter([frame]), with_mask=True))
+        for k in (4, 12):
+            result = subprocess.run([sys.executable, __file__, "--stage", str(store), str(k)], capture_output=True,
+                                    text=True, check=True)
+            total, peak = map(float, result.stdout.split()[-2:])
+            print(f"  augment stage, 1 source, K = {k:2d} (read, augment, write zarr): {(k + 1) / total:.1f} pairs/s, "
+                  f"peak memory {peak:.0f} MB")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) == 4 and sys.argv[1] == "--stage":
+        stage(Path(sys.argv[2]), int(sys.argv[3]))
+    else:
+        main()
