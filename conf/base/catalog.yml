@@ -98,3 +98,24 @@ augmentation_figures:
   metadata:
     kedro-viz:
       layer: reporting
+
+models_dir:  # Lightning writes checkpoints (best one as best.ckpt) and CSV logs here
+  type: depth_denoise.datasets.FolderDataset
+  path: data/06_models
+  metadata:
+    kedro-viz:
+      layer: models
+
+model:  # a summary of the training run: best checkpoint, losses, throughput, hyperparameters
+  type: json.JSONDataset
+  filepath: data/06_models/model.json
+  metadata:
+    kedro-viz:
+      layer: models
+
+training_loss_plot:
+  type: matplotlib.MatplotlibDataset
+  filepath: data/08_reporting/loss_curve.png
+  metadata:
+    kedro-viz:
+      layer: reporting

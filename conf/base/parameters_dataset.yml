@@ -50,7 +50,7 @@ dataset:
     fractions: [0.8, 0.1, 0.1]  # train, val, test (the paper: 0.9, 0.05, 0.05)
     seed: 0
   augment:  # random rigid motions in 3D of each training pair (the paper: K = 50, 5 deg, 10 cm)
-    num_augmentations: 2  # K: each training pair gives K + 1 pairs
+    num_augmentations: 4  # K: each training pair gives K + 1 pairs
     max_rotation_deg: 5.0  # about each axis, through the objects' centroid
     max_translation_m: 0.1  # along each axis
     min_visible_fraction: 0.5  # of the source's object pixels; else the motion is drawn again ...

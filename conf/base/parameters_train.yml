@@ -1,0 +1,19 @@
+# A small model that trains in a few minutes on 2 CPU cores; --env paper is the paper's.
+train:
+  seed: 0
+  max_epochs: 15
+  batch_size: 4
+  loader_workers: 2  # worker processes reading the zarr stores
+  image_scale: 0.5  # images are scaled by this before the network (the paper's best: 0.5)
+  model:
+    channels: 8  # feature maps at the first level (the paper's best: 32)
+    bilinear: true  # upsampling by interpolation (else transposed convolutions)
+    input_skips: true  # the paper's extra skip connections: the pooled input at every level
+    relu_output: true
+    valid_channel: false  # a 6th input channel: where the LQ depth is valid
+    residual: true  # predict a correction added to the LQ depth (beyond the paper)
+    loss: l1  # l1 (the paper's eq. 4), l2 or huber
+    optimizer: adam  # adam or rmsprop (momentum 0.9, weight decay 1e-8)
+    learning_rate: 0.001
+    lr_patience: 3  # ReduceLROnPlateau on the validation loss
+    depth_scale_mm: 1000.0  # depth enters the network in metres

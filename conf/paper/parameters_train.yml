@@ -1,0 +1,8 @@
+# The paper's configuration: 32 channels, scale 0.5, L1, ReLU, skip connections, RMSProp.
+train:
+  max_epochs: 50
+  model:
+    channels: 32
+    residual: false
+    optimizer: rmsprop
+    learning_rate: 0.0001

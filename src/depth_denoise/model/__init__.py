@@ -1,0 +1,1 @@
+"""The denoising network (paper §Network & Training): UNet, losses, Lightning module and data."""

@@ -1,0 +1,34 @@
+"""The network's input, the same for training and for inference on a robot."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+from depth_denoise.geometry import valid_depth
+
+
+def network_input(lq_rgb: np.ndarray, lq_depth: np.ndarray, mask: np.ndarray, depth_scale_mm: float,
+                  valid_channel: bool) -> np.ndarray:
+    """(C,H,W) float32: RGB in [0, 1], LQ depth / depth_scale_mm, the mask, and optionally the
+    valid-depth mask (C = 5 or 6). Pixels outside the mask, and missing depth, are blanked to 0
+    (the paper blanks what is not an object)."""
+    inside = mask.astype(np.float32)
+    valid = valid_depth(lq_depth)
+    channels = [lq_rgb[..., k].astype(np.float32) / 255.0 * inside for k in range(3)]
+    channels.append(np.where(valid, lq_depth, 0.0).astype(np.float32) / np.float32(depth_scale_mm) * inside)
+    channels.append(inside)
+    if valid_channel:
+        channels.append((valid & mask).astype(np.float32))
+    return np.stack(channels)
+
+
+def rescale(image: np.ndarray, scale: float, nearest: bool) -> np.ndarray:
+    """An (H,W) or (H,W,C) image resized by `scale` (nearest for depth and masks, area for color)."""
+    if scale == 1.0:
+        return image
+    height, width = image.shape[:2]
+    size = (max(1, round(width * scale)), max(1, round(height * scale)))
+    interpolation = cv2.INTER_NEAREST if nearest else cv2.INTER_AREA
+    return cv2.resize(image.astype(np.uint8) if image.dtype == bool else image, size,
+                      interpolation=interpolation).astype(image.dtype)

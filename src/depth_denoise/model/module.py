@@ -1,0 +1,88 @@
+"""The LightningModule: training logic only; the network is `UNet`."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import pytorch_lightning as pl
+import torch
+import torch.nn.functional as F
+
+from depth_denoise.model.losses import masked_loss
+from depth_denoise.model.unet import UNet
+
+OPTIMIZERS = ("rmsprop", "adam")
+
+
+class DenoiseModule(pl.LightningModule):
+    """(LQ RGB-D + mask) → denoised depth in mm. `residual`: the network predicts a correction
+    added to the LQ depth instead of the depth itself; `relu_output`: depth is clamped at 0."""
+
+    def __init__(self, channels: int = 32, bilinear: bool = True, input_skips: bool = True, relu_output: bool = True,
+                 valid_channel: bool = False, residual: bool = True, loss: str = "l1", optimizer: str = "rmsprop",
+                 learning_rate: float = 1e-3, lr_patience: int = 5, depth_scale_mm: float = 1000.0) -> None:
+        super().__init__()
+        if optimizer not in OPTIMIZERS:
+            raise ValueError(f"parameter train.optimizer must be one of {OPTIMIZERS}, got {optimizer!r}")
+        masked_loss(torch.zeros(1), torch.zeros(1), torch.ones(1, dtype=torch.bool), loss)  # checks the name
+        self.save_hyperparameters()
+        self.net = UNet(in_channels=6 if valid_channel else 5, channels=channels, bilinear=bilinear,
+                        input_skips=input_skips)
+        if residual:  # start from the identity: the LQ depth itself, corrected as training goes
+            torch.nn.init.zeros_(self.net.out.weight)
+            torch.nn.init.zeros_(self.net.out.bias)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """x (B,C,H,W) from `network_input` → depth (B,1,H,W) mm."""
+        depth = self.net(x) * self.hparams.depth_scale_mm
+        if self.hparams.residual:
+            depth = depth + self.residual_base(x) * self.hparams.depth_scale_mm
+        return F.relu(depth) if self.hparams.relu_output else depth
+
+    @staticmethod
+    def residual_base(x: torch.Tensor) -> torch.Tensor:
+        """(B,1,H,W): the LQ depth channel, its holes inside the mask filled with the mean LQ
+        depth of the image's objects (what the correction starts from)."""
+        depth, mask = x[:, 3:4], x[:, 4:5] > 0
+        valid = mask & (depth > 0)
+        mean = (depth * valid).sum(dim=(2, 3), keepdim=True) / valid.sum(dim=(2, 3), keepdim=True).clamp(min=1)
+        return torch.where(mask & ~valid, mean, depth)
+
+    def _step(self, batch: dict[str, torch.Tensor], stage: str) -> torch.Tensor:
+        prediction = self(batch["input"])
+        loss = masked_loss(prediction, batch["target"], batch["mask"], self.hparams.loss)
+        size = batch["input"].shape[0]
+        self.log(f"{stage}/loss", loss, prog_bar=True, on_epoch=True, on_step=stage == "train", batch_size=size)
+        if stage != "train":  # L1 where the input has depth too, as the input's own error is measured
+            compared = batch["mask"] & batch["lq_depth"].isfinite()
+            self.log(f"{stage}/l1_mm", masked_loss(prediction, batch["target"], compared, "l1"), batch_size=size)
+            self.log(f"{stage}/input_l1_mm", masked_loss(batch["lq_depth"].nan_to_num(), batch["target"], compared,
+                                                         "l1"), batch_size=size)
+        return loss
+
+    def training_step(self, batch: dict[str, torch.Tensor], batch_index: int) -> torch.Tensor:
+        return self._step(batch, "train")
+
+    def validation_step(self, batch: dict[str, torch.Tensor], batch_index: int) -> None:
+        self._step(batch, "val")
+
+    def test_step(self, batch: dict[str, torch.Tensor], batch_index: int) -> None:
+        self._step(batch, "test")
+
+    def configure_optimizers(self) -> dict[str, Any]:
+        h = self.hparams
+        if h.optimizer == "rmsprop":
+            optimizer = torch.optim.RMSprop(self.parameters(), lr=h.learning_rate, momentum=0.9, weight_decay=1e-8)
+        else:
+            optimizer = torch.optim.Adam(self.parameters(), lr=h.learning_rate)
+        scheduler = torch.optim.lr_scheduler.ReduceLROnPlateau(optimizer, patience=h.lr_patience)
+        return {"optimizer": optimizer, "lr_scheduler": {"scheduler": scheduler, "monitor": "val/loss"}}
+
+
+def load_model(path: Path) -> DenoiseModule:
+    """A trained module from a checkpoint, or a clear error when it is not one of ours."""
+    try:
+        return DenoiseModule.load_from_checkpoint(path, map_location="cpu")
+    except (RuntimeError, KeyError, TypeError) as error:
+        raise ValueError(f"{path}: not a depth_denoise checkpoint of this architecture ({error})") from None

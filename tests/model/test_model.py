@@ -1,0 +1,110 @@
+import numpy as np
+import pytest
+import torch
+
+from depth_denoise.frames import Frame, FrameStream, write_frame_store
+from depth_denoise.geometry import Camera
+from depth_denoise.model.data import FrameDataset
+from depth_denoise.model.losses import masked_loss
+from depth_denoise.model.module import DenoiseModule, load_model
+from depth_denoise.model.unet import UNet
+
+
+@pytest.mark.parametrize(("height", "width"), [(37, 53), (48, 64), (17, 31)])
+@pytest.mark.parametrize("bilinear", [True, False])
+def test_output_has_the_input_size_odd_sizes_included(height, width, bilinear):
+    net = UNet(in_channels=5, channels=4, bilinear=bilinear)
+    assert net(torch.rand(2, 5, height, width)).shape == (2, 1, height, width)
+
+
+@pytest.mark.parametrize("kind", ["l1", "l2", "huber"])
+def test_loss_ignores_pixels_outside_the_mask_and_without_a_target(kind):
+    rng = np.random.default_rng(0)
+    prediction = torch.tensor(rng.uniform(400, 900, (2, 1, 8, 8)), dtype=torch.float32)
+    target = prediction + torch.tensor(rng.normal(0, 5, (2, 1, 8, 8)), dtype=torch.float32)
+    target[0, 0, 0, :4] = float("nan")
+    mask = torch.tensor(rng.random((2, 1, 8, 8)) < 0.6)
+    before = masked_loss(prediction, target, mask, kind)
+    changed_prediction, changed_target = prediction.clone(), target.clone()
+    changed_prediction[~mask] += 1000.0
+    changed_target[~mask] = -5.0
+    changed_prediction[0, 0, 0, :4] += 333.0  # where the target has no depth
+    assert masked_loss(changed_prediction, changed_target, mask, kind) == pytest.approx(before.item())
+    inside = mask.clone()
+    inside[0, 0, 0, :4] = False
+    changed_prediction[inside] += 10.0
+    assert masked_loss(changed_prediction, changed_target, mask, kind) > before
+
+
+def test_l1_is_the_mean_absolute_error_of_eq_4():
+    prediction, target = torch.tensor([[[[1.0, 2.0], [3.0, 4.0]]]]), torch.tensor([[[[2.0, 2.0], [1.0, float("nan")]]]])
+    mask = torch.tensor([[[[True, True], [True, True]]]])
+    assert masked_loss(prediction, target, mask, "l1").item() == pytest.approx((1 + 0 + 2) / 3)
+    with pytest.raises(ValueError, match="train.loss must be l1, l2 or huber"):
+        masked_loss(prediction, target, mask, "l3")
+
+
+def batch(seed: int = 0) -> dict[str, torch.Tensor]:
+    rng = np.random.default_rng(seed)
+    target = torch.tensor(rng.uniform(600, 800, (2, 1, 24, 32)), dtype=torch.float32)
+    lq = target + torch.tensor(rng.normal(0, 8, target.shape), dtype=torch.float32)
+    mask = torch.ones_like(target, dtype=torch.bool)
+    rgb = torch.rand(2, 3, 24, 32)
+    return {"input": torch.cat([rgb, lq / 1000.0, mask.float()], dim=1), "lq_depth": lq, "target": target, "mask": mask}
+
+
+@pytest.mark.parametrize("residual", [True, False])
+def test_a_few_steps_overfit_a_fixed_tiny_batch(residual):
+    torch.manual_seed(0)
+    model = DenoiseModule(channels=8, residual=residual, optimizer="adam", learning_rate=3e-3)
+    optimizer = model.configure_optimizers()["optimizer"]
+    data = batch()
+    first = None
+    for _ in range(100):
+        loss = masked_loss(model(data["input"]), data["target"], data["mask"], "l1")
+        optimizer.zero_grad()
+        loss.backward()
+        optimizer.step()
+        first = first if first is not None else loss.item()
+    # absolute depth starts ~700 mm off; a residual starts at the noise (~6 mm) and learns it
+    assert loss.item() < (0.8 if residual else 0.1) * first
+
+
+def test_a_reloaded_checkpoint_predicts_identically(tmp_path):
+    import pytorch_lightning as pl
+
+    model = DenoiseModule(channels=4, residual=False)
+    trainer = pl.Trainer(max_epochs=1, logger=False, enable_checkpointing=False, enable_progress_bar=False)
+    trainer.strategy.connect(model)
+    trainer.save_checkpoint(tmp_path / "model.ckpt")
+    reloaded = load_model(tmp_path / "model.ckpt")
+    model.eval()
+    reloaded.eval()
+    x = batch()["input"]
+    with torch.no_grad():
+        torch.testing.assert_close(model(x), reloaded(x), rtol=0, atol=0)
+    assert reloaded.hparams.channels == 4
+
+
+def test_a_checkpoint_of_another_architecture_is_refused(tmp_path):
+    torch.save({"state_dict": {"conv.weight": torch.zeros(1)}, "hyper_parameters": {"channels": 4}},
+               tmp_path / "other.ckpt")
+    with pytest.raises(ValueError, match="not a depth_denoise checkpoint of this architecture"):
+        load_model(tmp_path / "other.ckpt")
+
+
+def test_the_dataset_refuses_unknown_frames_and_unmasked_stores(tmp_path):
+    camera = Camera(width=8, height=6, fx=5.0, fy=5.0, cx=4.0, cy=3.0)
+    frame = Frame(lq_rgb=np.zeros((6, 8, 3), np.uint8), lq_depth=np.ones((6, 8), np.float32),
+                  hq_rgb=np.zeros((6, 8, 3), np.uint8), hq_depth=np.ones((6, 8), np.float32))
+    write_frame_store(tmp_path / "plain.zarr", FrameStream(["a"], camera, np.eye(4), iter([frame])))
+    with pytest.raises(ValueError, match="has no masks"):
+        FrameDataset(tmp_path / "plain.zarr", ["a"], 1.0, 1000.0, False)
+    masked = Frame(**{**frame.arrays(), "mask": np.ones((6, 8), bool)})
+    write_frame_store(tmp_path / "masked.zarr", FrameStream(["a"], camera, np.eye(4), iter([masked]), with_mask=True))
+    with pytest.raises(ValueError, match="names frames the store does not hold: b"):
+        FrameDataset(tmp_path / "masked.zarr", ["a", "b"], 1.0, 1000.0, False)
+    sample = FrameDataset(tmp_path / "masked.zarr", ["a"], 1.0, 1000.0, True)[0]
+    assert sample["input"].shape == (6, 6, 8) and sample["target"].shape == (1, 6, 8)
+    with pytest.raises(FileNotFoundError, match="no frame store"):
+        FrameDataset(tmp_path / "absent.zarr", ["a"], 1.0, 1000.0, False)
