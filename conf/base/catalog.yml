@@ -119,3 +119,10 @@ training_loss_plot:
   metadata:
     kedro-viz:
       layer: reporting
+
+best_params:  # the best trial's train overrides
+  type: yaml.YAMLDataset
+  filepath: data/06_models/best_params.yml
+  metadata:
+    kedro-viz:
+      layer: models

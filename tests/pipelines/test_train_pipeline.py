@@ -17,3 +17,22 @@ def test_a_short_real_training_run_writes_a_checkpoint(project):
     assert summary["test_l1_mm"] > 0 and summary["samples_per_s"] > 0
     assert load_model(models / "best.ckpt").hparams.channels == 4
     assert (models / "logs").is_dir() and (project / "data" / "08_reporting" / "loss_curve.png").stat().st_size > 0
+
+
+def test_hyperparameter_search_is_resumable_and_writes_the_best(project):
+    import yaml
+
+    params = {
+        "simulate": {**TINY, "num_frames": 10, "resolution_scale": 0.25},
+        "dataset": {"workers": 1, "augment": {"num_augmentations": 0}},
+        "train": {"loader_workers": 0, "batch_size": 2},
+        "hpo": {"trials": 2, "max_epochs": 1, "space": {"channels": [4], "image_scale": [0.25]}},
+    }
+    run(project, "simulate", params)
+    run(project, "dataset", params)
+    run(project, "hpo", params)
+    run(project, "hpo", params)  # the same study goes on
+    best = yaml.safe_load((project / "data" / "06_models" / "best_params.yml").read_text())
+    assert best["trials"] == 4 and best["val_l1_mm"] > 0
+    assert best["train"]["model"]["channels"] == 4 and best["train"]["image_scale"] == 0.25
+    assert (project / "data" / "06_models" / "hpo.db").stat().st_size > 0

@@ -64,6 +64,7 @@ def train(augmented: Path, masked: Path, split: dict[str, list[str]], params: di
     temporary = best.with_name(f".best.ckpt.{os.getpid()}")
     shutil.copyfile(checkpoint.best_model_path, temporary)
     os.replace(temporary, best)
+    validated = trainer.validate(model, datamodule=data, ckpt_path=str(best), verbose=False)[0]
     tested = trainer.test(model, datamodule=data, ckpt_path=str(best), verbose=False)[0]
     summary = {
         "checkpoint": best.name,
@@ -72,6 +73,7 @@ def train(augmented: Path, masked: Path, split: dict[str, list[str]], params: di
         "train_samples": len(data.train_set),
         "train_seconds": seconds,
         "samples_per_s": trainer.current_epoch * len(data.train_set) / seconds,
+        "val_l1_mm": validated["val/l1_mm"],
         "test_l1_mm": tested["test/l1_mm"],
         "test_input_l1_mm": tested["test/input_l1_mm"],
         "hyperparameters": dict(model.hparams),
