@@ -9,12 +9,11 @@ points (a fourth color channel).
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
 
-from depth_denoise.frames.store import Frame, FrameStore
+from depth_denoise.frames.store import Frame, StoreTask
 from depth_denoise.geometry import Camera, unproject, valid_depth, warp_within
 
 
@@ -108,28 +107,18 @@ def objects_centre(frame: Frame, camera: Camera) -> np.ndarray:
     raise ValueError("the frame's mask holds no point with depth: it cannot be augmented")
 
 
-class Augmenter:
+class Augmenter(StoreTask):
     """Augmentation `k` (1..K) of source frame `index` of a masked store (`k = 0`: the source
-    itself); seeded by (seed, index, k), so results do not depend on the order or the workers.
-    Opens the store once per process."""
-
-    def __init__(self, store: Path, params: AugmentParams) -> None:
-        self.store_path = Path(store)
-        self.params = params
-        self._store: FrameStore | None = None
-
-    def __getstate__(self) -> dict[str, Any]:
-        return {"store_path": self.store_path, "params": self.params, "_store": None}
+    itself), `params`: AugmentParams; seeded by (seed, index, k), so results do not depend on the
+    order or the workers."""
 
     def __call__(self, task: tuple[int, int]) -> tuple[Frame, bool]:
         """(frame, True), or (the source, False) when every draw moved the objects out of view."""
         index, k = task
-        if self._store is None:
-            self._store = FrameStore(self.store_path)
-        source = self._store[index]
+        source = self.store[index]
         if k == 0:
             return source, True
-        camera = self._store.lq_camera
+        camera = self.store.lq_camera
         rng = np.random.default_rng([self.params.seed, index, k])
         centre = objects_centre(source, camera)
         needed = self.params.min_visible_fraction * source.mask.sum()

@@ -23,7 +23,7 @@ import cv2
 import numpy as np
 import open3d as o3d
 
-from depth_denoise.calibration.charuco import Corners, charuco_board, detect_corners
+from depth_denoise.calibration.charuco import charuco_board, detect_corners
 from depth_denoise.frames import RawPair
 from depth_denoise.geometry import Camera, fit_rigid_robust, rigid_residuals, unproject
 from depth_denoise.geometry.projection import MM_PER_M

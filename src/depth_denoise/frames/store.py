@@ -141,3 +141,22 @@ class FrameStore:
             return self.frame_ids.index(frame_id)
         except ValueError:
             raise KeyError(f"{self.path}: no frame {frame_id!r}") from None
+
+
+class StoreTask:
+    """Per-frame work over a frame store that runs in worker processes: only the store's path and
+    the parameters are pickled, and each process opens the store once, on first use."""
+
+    def __init__(self, store: Path, params: Any) -> None:
+        self.store_path = Path(store)
+        self.params = params
+        self._store: FrameStore | None = None
+
+    def __getstate__(self) -> dict[str, Any]:
+        return {**self.__dict__, "_store": None}
+
+    @property
+    def store(self) -> FrameStore:
+        if self._store is None:
+            self._store = FrameStore(self.store_path)
+        return self._store

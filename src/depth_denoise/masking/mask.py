@@ -18,7 +18,6 @@ are physical (voxels of surface), not pixels: the thresholds hold at any resolut
 from __future__ import annotations
 
 from dataclasses import dataclass, fields, replace
-from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
@@ -26,7 +25,7 @@ import open3d as o3d
 from scipy.ndimage import binary_fill_holes
 from scipy.spatial import cKDTree
 
-from depth_denoise.frames.store import Frame, FrameStore
+from depth_denoise.frames.store import Frame, StoreTask
 from depth_denoise.geometry import Camera, unproject, valid_depth
 from depth_denoise.masking.region_growing import region_growing
 
@@ -194,20 +193,9 @@ def object_mask(frame: Frame, camera: Camera, params: MaskParams) -> np.ndarray:
     return hq_mask & ~contradicted
 
 
-class FrameMasker:
-    """Masks frame `index` of an aligned frame store, opening the store once per process (so it
-    can run in worker processes, which receive only the path)."""
-
-    def __init__(self, store: Path, params: MaskParams) -> None:
-        self.store_path = Path(store)
-        self.params = params
-        self._store: FrameStore | None = None
-
-    def __getstate__(self) -> dict[str, Any]:
-        return {"store_path": self.store_path, "params": self.params, "_store": None}
+class FrameMasker(StoreTask):
+    """Masks frame `index` of an aligned frame store (`params`: MaskParams)."""
 
     def __call__(self, index: int) -> Frame:
-        if self._store is None:
-            self._store = FrameStore(self.store_path)
-        frame = self._store[index]
-        return replace(frame, mask=object_mask(frame, self._store.lq_camera, self.params))
+        frame = self.store[index]
+        return replace(frame, mask=object_mask(frame, self.store.lq_camera, self.params))

@@ -11,10 +11,11 @@ import torch
 from torch.utils.data import DataLoader, Dataset
 
 from depth_denoise.frames import FrameStore
+from depth_denoise.frames.store import StoreTask
 from depth_denoise.model.inputs import network_input, rescale
 
 
-class FrameDataset(Dataset):
+class FrameDataset(StoreTask, Dataset):
     """Frames `ids` of a store as network samples: input (C,H,W), target and LQ depth (1,H,W) mm
     (NaN where missing) and mask (1,H,W) bool, all scaled by `image_scale`."""
 
@@ -28,18 +29,15 @@ class FrameDataset(Dataset):
             raise ValueError(f"{store}: the split names frames the store does not hold: {', '.join(unknown[:5])}")
         if not ids:
             raise ValueError(f"{store}: no frames to train or validate on")
-        self.store_path = Path(store)
+        super().__init__(store, None)
         self.indices = [opened.index(frame_id) for frame_id in ids]
         self.image_scale, self.depth_scale_mm, self.valid_channel = image_scale, depth_scale_mm, valid_channel
-        self._store: FrameStore | None = None  # opened in each worker process
 
     def __len__(self) -> int:
         return len(self.indices)
 
     def __getitem__(self, item: int) -> dict[str, torch.Tensor]:
-        if self._store is None:
-            self._store = FrameStore(self.store_path)
-        frame = self._store[self.indices[item]]
+        frame = self.store[self.indices[item]]
         s = self.image_scale
         rgb, mask = rescale(frame.lq_rgb, s, nearest=False), rescale(frame.mask, s, nearest=True)
         lq, hq = rescale(frame.lq_depth, s, nearest=True), rescale(frame.hq_depth, s, nearest=True)
