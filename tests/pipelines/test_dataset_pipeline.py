@@ -186,3 +186,13 @@ def test_kedro_command_line_runs_the_pipelines(project):
     assert result.returncode == 0, result.stdout + result.stderr
     assert aligned(project).frame_ids == ["00000", "00001"]
     assert "tool.kedro_telemetry" not in (project / "pyproject.toml").read_text()
+
+
+def test_the_paper_environment_overrides_single_parameters(project):
+    bootstrap_project(project)
+    with KedroSession.create(project_path=project, env="paper") as session:
+        params = session.load_context().params
+    assert params["simulate"]["num_frames"] == 1024 and params["simulate"]["resolution_scale"] == 1.0
+    assert params["simulate"]["lq_noise"]["subpixel"] == 0.08  # kept from conf/base
+    assert params["dataset"]["augment"]["num_augmentations"] == 50 and "mask" in params["dataset"]
+    assert params["train"]["model"]["channels"] == 32 and params["train"]["model"]["loss"] == "l1"
