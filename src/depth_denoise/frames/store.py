@@ -16,6 +16,7 @@ from typing import Any, Iterable, Iterator
 
 import numpy as np
 import zarr
+from zarr.codecs import BloscCodec
 from tqdm.auto import tqdm
 
 from depth_denoise.files import partial_folder, replace_folder
@@ -24,6 +25,9 @@ from depth_denoise.geometry import Camera
 logger = logging.getLogger(__name__)
 
 DEPTH_KEYS = ("lq_depth", "hq_depth")
+# Blosc LZ4 with byte shuffle: writes a full-size frame about twice as fast as zarr's default
+# Zstd, for files about 15 % larger (bench/align.py's stage figures)
+COMPRESSOR = BloscCodec(cname="lz4", clevel=5, shuffle="shuffle")
 RGB_KEYS = ("lq_rgb", "hq_rgb")
 
 
@@ -64,7 +68,8 @@ def _create_arrays(group: zarr.Group, count: int, camera: Camera, with_mask: boo
     if with_mask:
         specs["mask"] = ((count, height, width), "bool", False)
     return {
-        key: group.create_array(key, shape=shape, chunks=(1, *shape[1:]), dtype=dtype, fill_value=fill)
+        key: group.create_array(key, shape=shape, chunks=(1, *shape[1:]), dtype=dtype, fill_value=fill,
+                                compressors=COMPRESSOR)
         for key, (shape, dtype, fill) in specs.items()
     }
 
