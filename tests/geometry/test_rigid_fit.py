@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from depth_denoise.geometry import fit_rigid, fit_rigid_robust, mean_rigid, rigid_residuals, rotation_angle_deg
+from depth_denoise.geometry import fit_rigid, fit_rigid_robust, rigid_residuals, rotation_angle_deg
 
 
 def random_rigid(rng: np.random.Generator) -> np.ndarray:
@@ -57,7 +57,7 @@ def test_too_few_or_inconsistent_points_fail_clearly():
         fit_rigid_robust(rng.normal(size=(20, 3)), rng.normal(size=(20, 3)), 1e-6, 50, rng)
 
 
-def test_mean_and_angle_of_rigid_transforms():
+def test_angle_and_residuals_of_rigid_transforms():
     rng = np.random.default_rng(4)
     T = random_rigid(rng)
     for degrees in (1e-5, 0.05, 30.0, 179.0):
@@ -65,6 +65,5 @@ def test_mean_and_angle_of_rigid_transforms():
         about_z = np.array([[np.cos(angle), -np.sin(angle), 0], [np.sin(angle), np.cos(angle), 0], [0, 0, 1]])
         assert rotation_angle_deg(about_z) == pytest.approx(degrees, rel=1e-6)
     assert rotation_angle_deg(T[:3, :3] @ T[:3, :3].T) == pytest.approx(0.0, abs=1e-6)
-    np.testing.assert_allclose(mean_rigid([T, T, T]), T, atol=1e-12)
     residual = rigid_residuals(T, np.zeros((1, 3)), T[:3, 3][None])
     assert residual[0] == pytest.approx(0.0)

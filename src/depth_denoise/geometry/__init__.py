@@ -14,7 +14,6 @@ from depth_denoise.geometry.projection import (
 from depth_denoise.geometry.rigid import (
     fit_rigid,
     fit_rigid_robust,
-    mean_rigid,
     rigid_residuals,
     rotation_angle_deg,
     validate_extrinsic,
@@ -24,7 +23,6 @@ __all__ = [
     "Camera",
     "fit_rigid",
     "fit_rigid_robust",
-    "mean_rigid",
     "overlap_box",
     "pixel_rays",
     "reproject",

@@ -97,6 +97,7 @@ def _warp_rays(source: Camera, target: Camera, T_bytes: bytes) -> tuple[np.ndarr
 
 @lru_cache(maxsize=4)
 def _pixel_rays32(camera: Camera) -> np.ndarray:
+    """`pixel_rays` in float32, for the warp's float32 pass."""
     return pixel_rays(camera).astype(np.float32)
 
 

@@ -79,13 +79,3 @@ def rotation_angle_deg(R: np.ndarray) -> float:
     (arccos of the trace is not)."""
     sine = np.linalg.norm([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
     return float(np.degrees(np.arctan2(sine, np.trace(R) - 1)))
-
-
-def mean_rigid(transforms: list[np.ndarray]) -> np.ndarray:
-    """The mean of 4x4 rigid transforms: the chordal mean rotation (SVD projection of the summed
-    rotations) and the mean translation."""
-    u, _, vt = np.linalg.svd(sum(T[:3, :3] for T in transforms))
-    mean = np.eye(4)
-    mean[:3, :3] = u @ np.diag([1.0, 1.0, np.sign(np.linalg.det(u @ vt))]) @ vt
-    mean[:3, 3] = np.mean([T[:3, 3] for T in transforms], axis=0)
-    return mean
