@@ -93,7 +93,7 @@ def corner_points(depth: np.ndarray, pixels: np.ndarray, camera: Camera, window:
     u0, v0 = np.clip(u0, 0, camera.width - 2), np.clip(v0, 0, camera.height - 2)
     z = ((1 - du) * (1 - dv) * depth[v0, u0] + du * (1 - dv) * depth[v0, u0 + 1]
          + (1 - du) * dv * depth[v0 + 1, u0] + du * dv * depth[v0 + 1, u0 + 1]) / MM_PER_M
-    points = np.column_stack([(pixels[:, 0] - camera.cx) * z / camera.fx, (pixels[:, 1] - camera.cy) * z / camera.fy, z])
+    points = camera.lift(pixels[:, 0], pixels[:, 1], z)
     points[~usable] = np.nan
     return points
 

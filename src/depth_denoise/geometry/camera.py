@@ -58,6 +58,12 @@ class Camera:
         """The 3x3 intrinsic matrix K."""
         return np.array([[self.fx, 0.0, self.cx], [0.0, self.fy, self.cy], [0.0, 0.0, 1.0]])
 
+    def lift(self, u: np.ndarray, v: np.ndarray, z: np.ndarray | float) -> np.ndarray:
+        """Points (N,3) in the camera frame at pixels (u, v) (N,) (sub-pixel allowed) and depths z
+        (paper eqs. 1-3: x = (u - cx) z / fx, y = (v - cy) z / fy), in z's units."""
+        z = np.broadcast_to(np.asarray(z, dtype=np.float64), np.shape(u))
+        return np.column_stack([(u - self.cx) / self.fx * z, (v - self.cy) / self.fy * z, z])
+
     def scaled(self, scale: float) -> Camera:
         """The same camera at `scale` times the resolution (pixel centres kept consistent)."""
         if not scale > 0:

@@ -201,8 +201,7 @@ def overlap_box(
         raise ValueError(f"overlap depth range must satisfy 0 < near <= far, got {depth_range_m}")
     corners = np.array([[-0.5, -0.5], [source.width - 0.5, -0.5], [-0.5, source.height - 0.5],
                         [source.width - 0.5, source.height - 0.5]])
-    rays = np.column_stack([(corners[:, 0] - source.cx) / source.fx, (corners[:, 1] - source.cy) / source.fy,
-                            np.ones(4)])
+    rays = source.lift(corners[:, 0], corners[:, 1], 1.0)
     image = target.matrix @ transform(np.concatenate([rays * near, rays * far]), T).T
     u, v = image[:2] / image[2]
     left, right = max(u[[0, 2, 4, 6]].max(), -0.5), min(u[[1, 3, 5, 7]].min(), target.width - 0.5)
@@ -249,7 +248,7 @@ def warp_within(
     if rows.size == 0:
         return moved, moved_colors
     z = nearest[rows, cols].astype(np.float64) / MM_PER_M
-    guess = np.column_stack([(cols - target.cx) / target.fx * z, (rows - target.cy) / target.fy * z, z])
+    guess = target.lift(cols, rows, z)
     back = transform(guess, np.linalg.inv(T))
     with np.errstate(divide="ignore", invalid="ignore"):
         u = np.rint(source.fx * back[:, 0] / back[:, 2] + source.cx)
@@ -260,8 +259,7 @@ def warp_within(
     found = depth[v, u].astype(np.float64) / MM_PER_M
     agrees = valid_depth(found) & (np.abs(found - back[:, 2]) < tolerance * back[:, 2])
     rows, cols, u, v, found = rows[agrees], cols[agrees], u[agrees], v[agrees], found[agrees]
-    point = np.column_stack([(u - source.cx) / source.fx * found, (v - source.cy) / source.fy * found, found])
-    moved[rows, cols] = (transform(point, T)[:, 2] * MM_PER_M).astype(np.float32)
+    moved[rows, cols] = (transform(source.lift(u, v, found), T)[:, 2] * MM_PER_M).astype(np.float32)
     if moved_colors is not None:
         moved_colors[rows, cols] = colors[v, u]
     return moved, moved_colors

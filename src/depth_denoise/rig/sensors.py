@@ -202,8 +202,7 @@ def resample_to_color(measured: np.ndarray, true_depth: np.ndarray, imager: Came
         seen = inside & (np.abs(true_depth.reshape(-1)[index] - surface_mm) < 0.01 * surface_mm + 3.0)
     # the measured point on depth pixel (u, v)'s ray, in the color frame
     T_color_from_depth = np.linalg.inv(T_world_from_color) @ T_world_from_depth
-    ray_z = T_color_from_depth[2, :3] @ np.stack([(u - imager.cx) / imager.fx, (v - imager.cy) / imager.fy,
-                                                   np.ones_like(u)])
+    ray_z = imager.lift(u, v, 1.0) @ T_color_from_depth[2, :3]
     color_depth = ray_z * depth + np.float32(1000.0 * T_color_from_depth[2, 3])
     return np.where(seen, color_depth, np.nan).astype(np.float32).reshape(points.shape[:2])
 
