@@ -14,7 +14,8 @@ from depth_denoise.frames import FrameStore, FrameStream, RawFrames
 from depth_denoise.frames.align import OUTPUT_MODES, Alignment
 from depth_denoise.geometry import overlap_box
 from depth_denoise.masking import FrameMasker, MaskParams
-from depth_denoise.masking.plots import mask_figure, pair_figure
+from depth_denoise.augmentation.plots import pair_figure
+from depth_denoise.masking.plots import mask_figure
 from depth_denoise.parallel import ordered_map, resolve_workers
 from depth_denoise.rig.cameras import rig_cameras, rig_extrinsic
 
