@@ -15,30 +15,21 @@ import time
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from depth_denoise.frames import RawFrames, write_frame_store
 from depth_denoise.frames.align import Alignment
 from depth_denoise.pipelines.dataset.nodes import align_frames
 from depth_denoise.rig.cameras import rig_cameras, rig_extrinsic
+from common import one_core, parameters, peak_memory_mb
 
-CONF = Path(__file__).resolve().parents[1] / "conf" / "base"
 REPEATS = 15
 COUNTS = (5, 20)
 
 
-def parameters(name: str) -> dict:
-    return yaml.safe_load((CONF / f"parameters_{name}.yml").read_text())[name]
 
 
-def one_core() -> None:
-    os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
 
 
-def peak_memory_mb() -> float:
-    """This process's peak resident memory (VmHWM; unlike ru_maxrss it is not inherited)."""
-    status = Path("/proc/self/status").read_text()
-    return int(next(line for line in status.splitlines() if line.startswith("VmHWM")).split()[1]) / 1024
 
 
 def stage(raw: Path) -> None:

@@ -7,7 +7,6 @@ fresh process and prints its throughput and peak memory (it must not grow with K
 
 from __future__ import annotations
 
-import os
 import subprocess
 import sys
 import tempfile
@@ -15,27 +14,17 @@ import time
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from depth_denoise.augmentation import AugmentParams, augment_frame, sample_transform
 from depth_denoise.augmentation.augment import objects_centre
 from depth_denoise.frames import FrameStore, FrameStream, write_frame_store
 from depth_denoise.pipelines.dataset.nodes import augment_frames
-
-CONF = Path(__file__).resolve().parents[1] / "conf" / "base"
-
-
-def parameters(name: str) -> dict:
-    return yaml.safe_load((CONF / f"parameters_{name}.yml").read_text())[name]
+from common import one_core, parameters, peak_memory_mb
 
 
-def peak_memory_mb() -> float:
-    status = Path("/proc/self/status").read_text()
-    return int(next(line for line in status.splitlines() if line.startswith("VmHWM")).split()[1]) / 1024
 
 
-def one_core() -> None:
-    os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+
 
 
 def stage(store: Path, k: int) -> None:

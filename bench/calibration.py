@@ -9,20 +9,16 @@ from __future__ import annotations
 
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
-import yaml
 
 from depth_denoise.calibration import calibrate
 from depth_denoise.geometry import rotation_angle_deg
 from depth_denoise.rig.simulated import SimulatedRig
+from common import parameters
 
-CONF = Path(__file__).resolve().parents[1] / "conf" / "base"
 
 
-def parameters(name: str) -> dict:
-    return yaml.safe_load((CONF / f"parameters_{name}.yml").read_text())[name]
 
 
 def main() -> None:

@@ -8,24 +8,19 @@ python bench/masking.py [frames] [resolution_scale]   (default: 40 frames at 0.5
 
 from __future__ import annotations
 
-import os
 import sys
 import time
-from pathlib import Path
 
 import numpy as np
-import yaml
 
 from depth_denoise.frames.align import Alignment
 from depth_denoise.geometry import valid_depth
 from depth_denoise.masking import MaskParams, object_mask
 from depth_denoise.rig.simulated import SimulatedRig
+from common import one_core, parameters
 
-CONF = Path(__file__).resolve().parents[1] / "conf" / "base"
 
 
-def parameters(name: str) -> dict:
-    return yaml.safe_load((CONF / f"parameters_{name}.yml").read_text())[name]
 
 
 def iou(a: np.ndarray, b: np.ndarray) -> float:
@@ -55,7 +50,7 @@ def main() -> None:
     full = SimulatedRig.from_params({**simulate, "resolution_scale": 1.0}, rig_params)
     alignment = Alignment(lq=full.lq, hq=full.hq, T_lq_from_hq=full.T_lq_from_hq)
     aligned = [alignment.align(full.render(index)) for index in range(4)]
-    os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+    one_core()
     object_mask(aligned[0], full.lq, params)  # warm-up: imports, caches
     seconds = []
     for frame in aligned:

@@ -22,23 +22,18 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-import yaml  # noqa: E402
 
 from depth_denoise.frames.align import Alignment  # noqa: E402
 from depth_denoise.rig.simulated import SimulatedRig  # noqa: E402
+from common import parameters, peak_memory_mb  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "bench" / "out"
 PAPER = {"median": 9.8, "bin_0_10": 4.0, "bin_10_20": 14.0}
 
 
-def parameters(name: str) -> dict:
-    return yaml.safe_load((ROOT / "conf" / "base" / f"parameters_{name}.yml").read_text())[name]
 
 
-def peak_memory_mb() -> float:
-    status = Path("/proc/self/status").read_text()
-    return int(next(line for line in status.splitlines() if line.startswith("VmHWM")).split()[1]) / 1024
 
 
 def realism(rig: SimulatedRig, frames: int) -> None:

@@ -17,17 +17,14 @@ import time
 from pathlib import Path
 
 import torch
-import yaml
 
 from depth_denoise.model.module import DenoiseModule
 from depth_denoise.model.training import train
+from common import parameters
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def parameters(env: str, name: str) -> dict:
-    path = ROOT / "conf" / env / f"parameters_{name}.yml"
-    return yaml.safe_load(path.read_text())[name] if path.exists() else {}
 
 
 def merged(base: dict, override: dict) -> dict:
@@ -36,10 +33,10 @@ def merged(base: dict, override: dict) -> dict:
 
 
 def throughput() -> None:
-    base = parameters("base", "train")
+    base = parameters("train")
     device = "cuda" if torch.cuda.is_available() else "cpu"
     name = torch.cuda.get_device_name() if device == "cuda" else f"CPU, {torch.get_num_threads()} threads"
-    for label, model_params in (("conf/base", base["model"]), ("paper", merged(base, parameters("paper", "train"))["model"])):
+    for label, model_params in (("conf/base", base["model"]), ("paper", merged(base, parameters("train", "paper"))["model"])):
         model = DenoiseModule(**model_params).to(device)
         optimizer = model.configure_optimizers()["optimizer"]
         batch = base["batch_size"]
@@ -67,7 +64,7 @@ def throughput() -> None:
 
 def compare() -> None:
     split = json.loads((ROOT / "data" / "05_model_input" / "split.json").read_text())
-    base = parameters("base", "train")
+    base = parameters("train")
     for residual in (True, False):
         params = merged(base, {"model": {"residual": residual}})
         with tempfile.TemporaryDirectory() as tmp:
