@@ -126,3 +126,49 @@ best_params:  # the best trial's train overrides
   metadata:
     kedro-viz:
       layer: models
+
+predictions:  # per test frame: the model's depth and each baseline's (mm)
+  type: depth_denoise.datasets.NpzFolderDataset
+  path: data/07_model_output/predictions
+  metadata:
+    kedro-viz:
+      layer: model_output
+
+frame_metrics:  # one row per test frame, reference and method
+  type: pandas.CSVDataset
+  filepath: data/08_reporting/frame_metrics.csv
+  metadata:
+    kedro-viz:
+      layer: reporting
+
+metrics:
+  type: json.JSONDataset
+  filepath: data/08_reporting/metrics.json
+  metadata:
+    kedro-viz:
+      layer: reporting
+
+box_plots:  # target.png (against the HQ depth), ground_truth.png (simulated data)
+  type: partitions.PartitionedDataset
+  path: data/08_reporting/box_plots
+  dataset: matplotlib.MatplotlibDataset
+  filename_suffix: .png
+  metadata:
+    kedro-viz:
+      layer: reporting
+
+sample_figure:  # like the paper's Fig. 1
+  type: matplotlib.MatplotlibDataset
+  filepath: data/08_reporting/sample.png
+  metadata:
+    kedro-viz:
+      layer: reporting
+
+error_maps:
+  type: partitions.PartitionedDataset
+  path: data/08_reporting/error_maps
+  dataset: matplotlib.MatplotlibDataset
+  filename_suffix: .png
+  metadata:
+    kedro-viz:
+      layer: reporting

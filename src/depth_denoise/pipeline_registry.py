@@ -2,13 +2,14 @@
 
 from kedro.pipeline import Pipeline
 
-from depth_denoise.pipelines import dataset, hpo, simulate, train
+from depth_denoise.pipelines import dataset, evaluate, hpo, simulate, train
 
 
 def register_pipelines() -> dict[str, Pipeline]:
-    """`simulate` (sim rig → data/01_raw), `dataset` (raw → augmented frames), `train`; the
-    default runs them in order; `hpo` searches hyperparameters."""
+    """`simulate` (sim rig → data/01_raw), `dataset` (raw → augmented frames), `train`,
+    `evaluate` (test split → data/08_reporting); the default runs them in order; `hpo` searches
+    hyperparameters."""
     pipelines = {"simulate": simulate.create_pipeline(), "dataset": dataset.create_pipeline(),
-                 "train": train.create_pipeline(), "hpo": hpo.create_pipeline()}
-    pipelines["__default__"] = pipelines["simulate"] + pipelines["dataset"] + pipelines["train"]
+                 "train": train.create_pipeline(), "evaluate": evaluate.create_pipeline(), "hpo": hpo.create_pipeline()}
+    pipelines["__default__"] = sum(pipelines[name] for name in ("simulate", "dataset", "train", "evaluate"))
     return pipelines

@@ -68,6 +68,7 @@ def train(augmented: Path, masked: Path, split: dict[str, list[str]], params: di
     tested = trainer.test(model, datamodule=data, ckpt_path=str(best), verbose=False)[0]
     summary = {
         "checkpoint": best.name,
+        "image_scale": params["image_scale"],
         "best_val_loss": float(checkpoint.best_model_score),
         "epochs": trainer.current_epoch,
         "train_samples": len(data.train_set),

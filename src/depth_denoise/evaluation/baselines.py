@@ -1,0 +1,102 @@
+"""What a user would try before a network: OpenCV's bilateral filter and the RealSense SDK's
+own post-processing chain, both on (H,W) float32 depth in mm with NaN for missing."""
+
+from __future__ import annotations
+
+from functools import partial
+from typing import Any, Callable
+
+import cv2
+import numpy as np
+import pyrealsense2 as rs
+
+from depth_denoise.geometry import Camera
+
+#: z16 depth units of the software sensor (0.1 mm: finer than the data, so no rounding is added)
+DEPTH_UNITS_M = 1e-4
+
+
+def bilateral(depth: np.ndarray, diameter_px: int, sigma_depth_mm: float, sigma_space_px: float) -> np.ndarray:
+    """OpenCV's bilateral filter on depth. Missing depth enters as 0, which lies so far from any
+    surface in depth that it gets no weight, and stays missing."""
+    missing = ~np.isfinite(depth)
+    filtered = cv2.bilateralFilter(np.where(missing, 0.0, depth).astype(np.float32), diameter_px, sigma_depth_mm,
+                                   sigma_space_px)
+    return np.where(missing, np.nan, filtered).astype(np.float32)
+
+
+class RealSenseChain:
+    """librealsense's recommended post-processing (depth → disparity, spatial filter, disparity →
+    depth, hole filling) run on numpy frames: a software depth sensor with the camera's
+    intrinsics, depth units and stereo baseline (without `stereo_baseline` the disparity
+    transform silently passes depth through) emits each frame into the filters."""
+
+    def __init__(self, camera: Camera, stereo_baseline_mm: float, spatial: dict[str, float], hole_filling: int) -> None:
+        self.camera = camera
+        self._device = rs.software_device()
+        sensor = self._device.add_sensor("Depth")
+        stream = rs.video_stream()
+        stream.type, stream.index, stream.uid = rs.stream.depth, 0, 0
+        stream.width, stream.height, stream.fps = camera.width, camera.height, 30
+        stream.bpp, stream.fmt, stream.intrinsics = 2, rs.format.z16, _intrinsics(camera)
+        self._profile = sensor.add_video_stream(stream).as_video_stream_profile()
+        sensor.add_read_only_option(rs.option.depth_units, DEPTH_UNITS_M)
+        sensor.add_read_only_option(rs.option.stereo_baseline, float(stereo_baseline_mm))
+        self._queue = rs.frame_queue(1, keep_frames=True)
+        sensor.open(self._profile)
+        sensor.start(self._queue)
+        self._sensor, self._frame_number = sensor, 0
+        smoothing = rs.spatial_filter()
+        for name, value in spatial.items():  # librealsense's own option names
+            if getattr(rs.option, name, None) not in smoothing.get_supported_options():
+                raise ValueError(f"parameter evaluate.baselines.realsense.spatial: {name!r} is not an option of "
+                                 "librealsense's spatial filter (e.g. filter_magnitude, filter_smooth_alpha, "
+                                 "filter_smooth_delta, holes_fill)")
+            smoothing.set_option(getattr(rs.option, name), float(value))
+        self._filters = [rs.disparity_transform(True), smoothing, rs.disparity_transform(False),
+                         rs.hole_filling_filter(hole_filling)]
+
+    def __call__(self, depth: np.ndarray) -> np.ndarray:
+        """The chain's output for one (H,W) depth frame (mm, NaN missing; the camera's size)."""
+        if depth.shape != self.camera.shape:
+            raise ValueError(f"a {depth.shape} depth frame for a RealSense chain of {self.camera.shape} frames")
+        z16 = np.where(np.isfinite(depth), np.round(depth * (1e-3 / DEPTH_UNITS_M)), 0)
+        pixels = np.ascontiguousarray(np.clip(z16, 0, np.iinfo(np.uint16).max).astype(np.uint16))
+        self._frame_number += 1
+        frame = rs.software_video_frame()
+        frame.pixels, frame.bpp, frame.stride = pixels, 2, 2 * self.camera.width
+        frame.timestamp, frame.frame_number = float(self._frame_number), self._frame_number
+        frame.domain, frame.profile, frame.depth_units = rs.timestamp_domain.system_time, self._profile, DEPTH_UNITS_M
+        self._sensor.on_video_frame(frame)
+        processed = self._queue.wait_for_frame(5000)
+        for block in self._filters:
+            processed = block.process(processed)
+        out = np.asanyarray(processed.as_depth_frame().get_data()).astype(np.float32) * np.float32(DEPTH_UNITS_M * 1e3)
+        return np.where(out > 0, out, np.nan).astype(np.float32)
+
+    def close(self) -> None:
+        """Stop the software sensor."""
+        self._sensor.stop()
+        self._sensor.close()
+
+
+def _intrinsics(camera: Camera) -> rs.intrinsics:
+    intrinsics = rs.intrinsics()
+    intrinsics.width, intrinsics.height = camera.width, camera.height
+    intrinsics.fx, intrinsics.fy, intrinsics.ppx, intrinsics.ppy = camera.fx, camera.fy, camera.cx, camera.cy
+    intrinsics.model, intrinsics.coeffs = rs.distortion.none, [0.0] * 5
+    return intrinsics
+
+
+def baselines(camera: Camera, params: dict[str, dict[str, Any]]) -> dict[str, Callable[[np.ndarray], np.ndarray]]:
+    """The configured baselines by name (`evaluate.baselines`): depth (H,W) mm → filtered depth."""
+    known = {"bilateral", "realsense"}
+    unknown = sorted(set(params) - known)
+    if unknown:
+        raise ValueError(f"parameter evaluate.baselines: unknown baseline(s) {unknown}; known: {sorted(known)}")
+    methods: dict[str, Callable[[np.ndarray], np.ndarray]] = {}
+    if "bilateral" in params:
+        methods["bilateral"] = partial(bilateral, **params["bilateral"])
+    if "realsense" in params:
+        methods["realsense"] = RealSenseChain(camera, **params["realsense"])
+    return methods

@@ -1,0 +1,64 @@
+"""The paper's evaluation metrics: per frame, over object pixels, and summarised over frames."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+#: L1 restricted to pixels whose input error |input − reference| lies in [low, high) mm
+ERROR_BINS_MM = {"l1_0_10": (0.0, 10.0), "l1_10_20": (10.0, 20.0), "l1_20_inf": (20.0, np.inf)}
+METRICS = ("l1", *ERROR_BINS_MM, "mse", "rmse")
+
+
+def compared_pixels(lq_depth: np.ndarray, reference: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """(H,W) bool: object pixels where both the input and the reference have depth."""
+    return mask & np.isfinite(lq_depth) & np.isfinite(reference)
+
+
+def frame_metrics(estimate: np.ndarray, lq_depth: np.ndarray, reference: np.ndarray,
+                  mask: np.ndarray) -> dict[str, float]:
+    """Metrics of one (H,W) depth estimate (mm) against the reference, over the compared pixels,
+    the bins chosen by the input's (LQ depth's) error: L1 (mm), binned L1, MSE (mm²), RMSE (mm).
+    A metric over no pixels is NaN; an estimate missing a compared pixel is an error."""
+    pixels = compared_pixels(lq_depth, reference, mask)
+    if not np.isfinite(estimate[pixels]).all():
+        raise ValueError(f"the estimate lacks depth at {int((~np.isfinite(estimate[pixels])).sum())} of the "
+                         f"{int(pixels.sum())} compared pixels (where the input and the reference have depth)")
+    error = np.abs(estimate[pixels] - reference[pixels]).astype(np.float64)
+    input_error = np.abs(lq_depth[pixels] - reference[pixels])
+    values = {"l1": _mean(error)}
+    for name, (low, high) in ERROR_BINS_MM.items():
+        values[name] = _mean(error[(input_error >= low) & (input_error < high)])
+    values["mse"] = _mean(error**2)
+    values["rmse"] = float(np.sqrt(values["mse"]))
+    return values
+
+
+def _mean(values: np.ndarray) -> float:
+    return float(values.mean()) if values.size else float("nan")
+
+
+def summarize(table: pd.DataFrame, method: str) -> dict[str, dict[str, float | None]]:
+    """{metric: {median, mean}} over the frames of `method` in a table with one row per frame
+    and method (columns `method` and the METRICS); NaNs are skipped, None when all are NaN."""
+    rows = _rows(table, method)
+    return {metric: {"median": _finite(rows[metric].median()), "mean": _finite(rows[metric].mean())}
+            for metric in METRICS}
+
+
+def it_ot_percent(table: pd.DataFrame, method: str, input_method: str = "input") -> float | None:
+    """100 · mean MSE(method) / mean MSE(input) over the table's frames: the share of the input's
+    squared error that is left (the paper's IT/OT); None without input error."""
+    base = _rows(table, input_method)["mse"].mean()
+    return _finite(100.0 * _rows(table, method)["mse"].mean() / base) if base > 0 else None
+
+
+def _rows(table: pd.DataFrame, method: str) -> pd.DataFrame:
+    rows = table[table["method"] == method]
+    if rows.empty:
+        raise ValueError(f"no frames of method {method!r} in the metrics table")
+    return rows
+
+
+def _finite(value: float) -> float | None:
+    return float(value) if np.isfinite(value) else None

@@ -1,0 +1,49 @@
+"""Inference: a trained model denoising LQ frames at the camera's resolution (e.g. on a robot)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2
+import numpy as np
+import torch
+from scipy import ndimage
+
+from depth_denoise.model.inputs import network_input, rescale
+from depth_denoise.model.module import load_model
+
+
+class Denoiser:
+    """A trained `DenoiseModule` applied to one frame at a time: the images are scaled by
+    `image_scale` (as in training) and the result brought back to the frame's size. A residual
+    model's correction is interpolated and added to the full-size LQ depth (its detail kept); an
+    absolute model's depth is interpolated."""
+
+    def __init__(self, checkpoint: Path, image_scale: float) -> None:
+        self.module = load_model(checkpoint).eval()
+        self.image_scale = image_scale
+
+    @torch.no_grad()
+    def __call__(self, lq_rgb: np.ndarray, lq_depth: np.ndarray, mask: np.ndarray) -> np.ndarray:
+        """(H,W,3) uint8 RGB, (H,W) depth mm (NaN missing), (H,W) bool objects → (H,W) float32
+        denoised depth in mm inside the mask (holes filled), NaN outside."""
+        h, s = self.module.hparams, self.image_scale
+        small_mask = rescale(mask, s, nearest=True)
+        x = torch.from_numpy(network_input(rescale(lq_rgb, s, nearest=False), rescale(lq_depth, s, nearest=True),
+                                           small_mask, h.depth_scale_mm, h.valid_channel))[None].to(self.module.device)
+        depth = self.module(x)[0, 0].float().cpu().numpy()
+        size = lq_depth.shape[::-1]
+        full = _upsample(depth, small_mask, size)
+        if h.residual:
+            base = self.module.residual_base(x)[0, 0].float().cpu().numpy() * h.depth_scale_mm
+            full = np.where(np.isfinite(lq_depth), lq_depth + _upsample(depth - base, small_mask, size), full)
+        return np.where(mask, full, np.nan).astype(np.float32)
+
+
+def _upsample(image: np.ndarray, mask: np.ndarray, size: tuple[int, int]) -> np.ndarray:
+    """(h,w) values inside the mask → (H,W) = size[::-1], bilinear; each pixel outside the mask
+    first takes its nearest inside value, so the objects' border never mixes with background."""
+    if mask.any():
+        nearest = ndimage.distance_transform_edt(~mask, return_distances=False, return_indices=True)
+        image = image[tuple(nearest)]
+    return cv2.resize(image.astype(np.float32), size, interpolation=cv2.INTER_LINEAR)

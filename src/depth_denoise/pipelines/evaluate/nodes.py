@@ -1,0 +1,63 @@
+"""Nodes of the evaluate pipeline."""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+from matplotlib.figure import Figure
+
+from depth_denoise.datasets import NpzFolder
+from depth_denoise.evaluation import baselines, box_figure, error_figure, headline, sample_figure
+from depth_denoise.evaluation.evaluate import GROUND_TRUTH, TARGET, ground_truth_depths, measure, predict_frames, report
+from depth_denoise.files import NpzStream
+from depth_denoise.frames import FrameStore
+from depth_denoise.geometry import Camera
+from depth_denoise.model.predict import Denoiser
+
+logger = logging.getLogger(__name__)
+
+
+def predict(masked_frames: FrameStore, split: dict[str, list[str]], model: dict[str, Any], models_dir: Path,
+            params: dict[str, Any]) -> NpzStream:
+    """The model's and each baseline's depth for every test frame (data/07_model_output)."""
+    if "image_scale" not in model:
+        raise ValueError(f"{models_dir / 'model.json'}: no image_scale (written by an older version): train again")
+    denoiser = Denoiser(models_dir / model["checkpoint"], model["image_scale"])
+    return predict_frames(masked_frames, split["test"], denoiser, baselines(masked_frames.lq_camera,
+                                                                             params["baselines"]))
+
+
+def measure_frames(masked_frames: FrameStore, split: dict[str, list[str]], predictions: NpzFolder,
+                   ground_truth: NpzFolder, recorded_rig: dict[str, Any] | None) -> pd.DataFrame:
+    """Metrics per test frame and method, against the HQ depth and (simulated) the ground truth."""
+    recorded_lq = Camera.from_dict(recorded_rig["lq"], "rig.yml lq") if recorded_rig else None
+    truth = ground_truth_depths(ground_truth, split["test"], recorded_lq, masked_frames.lq_camera)
+    return measure(masked_frames, split["test"], predictions, truth)
+
+
+def report_metrics(frame_metrics: pd.DataFrame, model: dict[str, Any]) -> dict[str, Any]:
+    """metrics.json from the per-frame table; logs the headline table."""
+    metrics = report(frame_metrics, model["checkpoint"])
+    logger.info("Test frames: %d\n%s", len(metrics["test_frames"]), headline(metrics))
+    return metrics
+
+
+def box_plots(frame_metrics: pd.DataFrame) -> dict[str, Figure]:
+    """The box plots against the HQ depth and, when measured, the ground truth."""
+    return {reference: box_figure(frame_metrics, reference) for reference in (TARGET, GROUND_TRUTH)
+            if (frame_metrics["reference"] == reference).any()}
+
+
+def frame_figures(masked_frames: FrameStore, split: dict[str, list[str]], predictions: NpzFolder,
+                  params: dict[str, Any]) -> tuple[Figure, dict[str, Figure]]:
+    """The sample figure (the first test frame) and error maps of the first few test frames."""
+    shown = split["test"][: max(1, params["error_maps"])]
+    frames = {frame_id: masked_frames[masked_frames.index(frame_id)] for frame_id in shown}
+    first = shown[0]
+    sample = sample_figure(frames[first], predictions.load(first)["prediction"], first, params["crop_margin_px"])
+    errors = {frame_id: error_figure(frame, predictions.load(frame_id), frame_id, params["crop_margin_px"])
+              for frame_id, frame in frames.items()}
+    return sample, errors
