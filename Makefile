@@ -24,6 +24,7 @@ $(STAMP): pyproject.toml
 
 demo: setup
 	$(BIN)/kedro run
+	@$(BIN)/depth-denoise report
 
 test: setup
 	$(BIN)/python -m pytest

@@ -137,6 +137,10 @@ predictions:  # per test frame: the model's depth and each baseline's (mm)
 frame_metrics:  # one row per test frame, reference and method
   type: pandas.CSVDataset
   filepath: data/08_reporting/frame_metrics.csv
+  load_args:
+    dtype: {frame_id: str}  # ids like 00001 stay strings
+  save_args:
+    index: false
   metadata:
     kedro-viz:
       layer: reporting

@@ -90,12 +90,13 @@ def test_simulate_writes_the_data_contract_and_workers_do_not_change_the_bytes(p
 def test_split_and_augmentation_keep_val_and_test_out_of_training(project):
     params = {"simulate": {**TINY, "num_frames": 10, "resolution_scale": 0.25},
               "dataset": {"workers": 2, "augment": {"num_augmentations": 2}}}
-    run(project, "__default__", params)
+    run(project, "simulate", params)
+    run(project, "dataset", params)
     split = json.loads((project / "data" / "05_model_input" / "split.json").read_text())
-    assert (len(split["train"]), len(split["val"]), len(split["test"])) == (8, 1, 1)
+    assert (len(split["train"]), len(split["val"]), len(split["test"])) == (7, 1, 2)
     store = FrameStore(project / "data" / "04_augmented" / "frames.zarr")
     sources = {frame_id.split("_aug")[0] for frame_id in store.frame_ids}
-    assert sources == set(split["train"]) and len(store) == 8 * 3
+    assert sources == set(split["train"]) and len(store) == 7 * 3
     assert not sources & (set(split["val"]) | set(split["test"]))
     assert f"{split['train'][0]}_aug2" in store.frame_ids
     assert sorted(p.name for p in (project / "data" / "08_reporting" / "augmentation").iterdir())

@@ -1,10 +1,16 @@
 import json
 
+import numpy as np
+import pytest
+
 from depth_denoise.model.module import load_model
 from tests.pipelines.test_dataset_pipeline import TINY, run
 
 
-def test_a_short_real_training_run_writes_a_checkpoint(project):
+METRIC_MAP = {"l1", "l1_0_10", "l1_10_20", "l1_20_inf", "mse", "rmse"}
+
+
+def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
     params = {
         "simulate": {**TINY, "num_frames": 10, "resolution_scale": 0.25},
         "dataset": {"workers": 1, "augment": {"num_augmentations": 1}},
@@ -13,10 +19,27 @@ def test_a_short_real_training_run_writes_a_checkpoint(project):
     run(project, "__default__", params)
     models = project / "data" / "06_models"
     summary = json.loads((models / "model.json").read_text())
-    assert summary["checkpoint"] == "best.ckpt" and summary["epochs"] == 2 and summary["train_samples"] == 16
+    assert summary["checkpoint"] == "best.ckpt" and summary["epochs"] == 2 and summary["train_samples"] == 14
     assert summary["test_l1_mm"] > 0 and summary["samples_per_s"] > 0
     assert load_model(models / "best.ckpt").hparams.channels == 4
-    assert (models / "logs").is_dir() and (project / "data" / "08_reporting" / "loss_curve.png").stat().st_size > 0
+    reporting = project / "data" / "08_reporting"
+    assert (models / "logs").is_dir() and (reporting / "loss_curve.png").stat().st_size > 0
+
+    metrics = json.loads((reporting / "metrics.json").read_text())
+    split = json.loads((project / "data" / "05_model_input" / "split.json").read_text())
+    assert metrics["test_frames"] == sorted(split["test"]) and metrics["compared_pixels"] > 0
+    assert metrics["it_ot_percent"] > 0 and set(metrics["baselines"]) == {"bilateral", "realsense"}
+    maps = [metrics["input_target"], metrics["prediction_target"], *metrics["baselines"].values(),
+            metrics["ground_truth"]["input"], metrics["ground_truth"]["prediction"]]
+    for values in maps:
+        assert METRIC_MAP <= set(values) and all(set(values[m]) == {"median", "mean"} for m in METRIC_MAP)
+    assert all(values["it_ot_percent"] > 0 for values in metrics["baselines"].values())
+    assert metrics["input_target"]["l1"]["mean"] == pytest.approx(summary["test_input_l1_mm"], rel=0.15)
+    predictions = np.load(project / "data" / "07_model_output" / "predictions" / f"{split['test'][0]}.npz")
+    assert set(predictions.files) == {"prediction", "bilateral", "realsense"}
+    figures = {p.relative_to(reporting).as_posix() for p in reporting.rglob("*.png")}
+    assert {"sample.png", "box_plots/target.png", "box_plots/ground_truth.png",
+            f"error_maps/{split['test'][0]}.png"} <= figures
 
 
 def test_hyperparameter_search_is_resumable_and_writes_the_best(project):

@@ -14,7 +14,7 @@ from depth_denoise.files import NpzStream
 from depth_denoise.frames import FrameStore
 from depth_denoise.geometry import Camera
 from depth_denoise.evaluation.baselines import RealSenseChain
-from depth_denoise.evaluation.metrics import frame_metrics, it_ot_percent, summarize
+from depth_denoise.evaluation.metrics import METRICS, frame_metrics, it_ot_percent, summarize
 
 logger = logging.getLogger(__name__)
 
@@ -110,13 +110,17 @@ def report(table: pd.DataFrame, checkpoint: str) -> dict[str, Any]:
 
 
 def headline(metrics: dict[str, Any]) -> str:
-    """A table of the median metrics (mm; MSE mm²) and IT/OT per method against the target."""
-    rows = [("input", metrics["input_target"], None), ("prediction", metrics["prediction_target"],
-                                                         metrics["it_ot_percent"])]
-    rows += [(name, values, values["it_ot_percent"]) for name, values in metrics["baselines"].items()]
-    names = ("l1", "l1_0_10", "l1_10_20", "l1_20_inf", "mse", "rmse")
-    lines = [f"{'median vs HQ':<14}" + "".join(f"{n:>11}" for n in names) + f"{'IT/OT %':>11}"]
-    for name, values, it_ot in rows:
-        cells = [values[n]["median"] for n in names] + [it_ot]
-        lines.append(f"{name:<14}" + "".join(f"{'-':>11}" if c is None else f"{c:>11.2f}" for c in cells))
+    """Tables of the median metrics (mm; MSE mm²) and IT/OT of each method, against the HQ depth
+    and (when measured) the ground truth."""
+    sections = [("vs HQ depth", metrics["input_target"],
+                 metrics["prediction_target"] | {"it_ot_percent": metrics["it_ot_percent"]}, metrics["baselines"])]
+    if "ground_truth" in metrics:
+        truth = metrics["ground_truth"]
+        sections.append(("vs ground truth", truth["input"], truth["prediction"], truth["baselines"]))
+    lines = []
+    for title, inputs, prediction, others in sections:
+        lines.append(f"{'median ' + title:<22}" + "".join(f"{n:>10}" for n in (*METRICS, "IT/OT %")))
+        for name, values in ({"input": inputs, "prediction": prediction} | others).items():
+            cells = [values[n]["median"] for n in METRICS] + [values.get("it_ot_percent")]
+            lines.append(f"{name:<22}" + "".join(f"{'-':>10}" if c is None else f"{c:>10.2f}" for c in cells))
     return "\n".join(lines)

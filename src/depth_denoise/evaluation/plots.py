@@ -42,7 +42,7 @@ def sample_figure(frame: Frame, prediction: np.ndarray, frame_id: str, margin_px
     panels = {"LQ depth (input)": inside(frame.lq_depth), "HQ depth (target)": inside(frame.hq_depth),
               "prediction": inside(prediction)}
     low, high = _limits(list(panels.values()), (2, 98))
-    figure = Figure(figsize=(16, 4.2))
+    figure = Figure(figsize=(16, 4.2), layout="constrained")
     axes = figure.subplots(1, 4)
     axes[0].imshow(frame.lq_rgb[rows, cols])
     axes[0].set_title(f"{frame_id}: LQ RGB")
@@ -62,7 +62,7 @@ def error_figure(frame: Frame, estimates: dict[str, np.ndarray], frame_id: str, 
     errors = {name: np.abs(np.where(frame.mask, depth, np.nan) - frame.hq_depth)[rows, cols]
               for name, depth in ({"input": frame.lq_depth} | estimates).items()}
     _, high = _limits(list(errors.values()), (0, 98))
-    figure = Figure(figsize=(4 * len(errors), 4))
+    figure = Figure(figsize=(4 * len(errors), 4), layout="constrained")
     axes = np.atleast_1d(figure.subplots(1, len(errors)))
     for ax, (name, error) in zip(axes, errors.items(), strict=True):
         shown = ax.imshow(error, cmap="magma", vmin=0.0, vmax=high)

@@ -1,0 +1,88 @@
+"""The Intel RealSense D435 as the rig's LQ camera (pyrealsense2): depth aligned to color."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pyrealsense2 as rs
+
+from depth_denoise.geometry import Camera
+from depth_denoise.rig.capture import CaptureError
+
+
+class RealSenseCamera:
+    """Depth (z16) and color (rgb8) streams at `fps`, each shot taken after `warmup_frames`
+    (auto exposure settles on the new scene), depth aligned to the color view by the SDK and
+    scaled by the device's depth units. `playback`: a recording (.db3 or .bag) instead of a
+    device; `serial`: one of several connected cameras."""
+
+    def __init__(self, serial: str | None = None, playback: Path | None = None,
+                 depth_size: tuple[int, int] = (1280, 720), color_size: tuple[int, int] = (1920, 1080),
+                 fps: int = 30, warmup_frames: int = 30, timeout_ms: int = 5000) -> None:
+        self.serial, self.playback = serial, playback
+        self.depth_size, self.color_size, self.fps = depth_size, color_size, fps
+        self.warmup_frames, self.timeout_ms = warmup_frames, timeout_ms
+        self.camera: Camera | None = None
+        self._pipeline = rs.pipeline()
+        self._align = rs.align(rs.stream.color)
+        self._depth_scale_mm = 1.0
+
+    def open(self) -> None:
+        """Start the streams and read the color intrinsics (those of the aligned depth)."""
+        config = rs.config()
+        if self.playback is not None:
+            if not Path(self.playback).is_file():
+                raise CaptureError(f"{self.playback}: no such RealSense recording")
+            config.enable_device_from_file(str(self.playback), repeat_playback=False)
+        else:
+            self._check_connected()
+            if self.serial:
+                config.enable_device(self.serial)
+        config.enable_stream(rs.stream.depth, *self.depth_size, rs.format.z16, self.fps)
+        config.enable_stream(rs.stream.color, *self.color_size, rs.format.rgb8, self.fps)
+        try:
+            profile = self._pipeline.start(config)
+        except RuntimeError as error:
+            raise CaptureError(f"RealSense: cannot stream depth {self.depth_size[0]}x{self.depth_size[1]} z16 and "
+                               f"color {self.color_size[0]}x{self.color_size[1]} rgb8 at {self.fps} fps ({error})") from None
+        device = profile.get_device()
+        if device.is_playback():
+            device.as_playback().set_real_time(False)  # every recorded frame, none dropped
+        self._depth_scale_mm = device.first_depth_sensor().get_depth_scale() * 1000.0
+        i = profile.get_stream(rs.stream.color).as_video_stream_profile().get_intrinsics()
+        self.camera = Camera(width=i.width, height=i.height, fx=i.fx, fy=i.fy, cx=i.ppx, cy=i.ppy)
+
+    def _check_connected(self) -> None:
+        devices = [(d.get_info(rs.camera_info.name), d.get_info(rs.camera_info.serial_number))
+                   for d in rs.context().query_devices()]
+        found = ", ".join(f"{name} (S/N {serial})" for name, serial in devices) or "none"
+        if not devices or (self.serial and self.serial not in {serial for _, serial in devices}):
+            wanted = f"with serial {self.serial}" if self.serial else "connected"
+            raise CaptureError(f"no RealSense camera {wanted} (devices found: {found}); plug the D435 into a USB 3 "
+                               "port")
+
+    def capture(self) -> tuple[np.ndarray, np.ndarray]:
+        """One shot: (H,W,3) uint8 RGB and (H,W) float32 depth in mm (NaN missing), H,W of color."""
+        for _ in range(self.warmup_frames):
+            self._wait()
+        frames = self._align.process(self._wait())
+        depth, color = frames.get_depth_frame(), frames.get_color_frame()
+        if not depth or not color:
+            raise CaptureError("RealSense: a frame set without depth or color")
+        z16 = np.asanyarray(depth.get_data())
+        depth_mm = np.where(z16 > 0, z16 * np.float32(self._depth_scale_mm), np.nan).astype(np.float32)
+        return np.array(np.asanyarray(color.get_data()), dtype=np.uint8), depth_mm
+
+    def _wait(self) -> rs.composite_frame:
+        try:
+            return self._pipeline.wait_for_frames(self.timeout_ms)
+        except RuntimeError as error:
+            raise CaptureError(f"RealSense camera lost: no frames for {self.timeout_ms} ms ({error})") from None
+
+    def close(self) -> None:
+        """Stop streaming (nothing to do when it never started)."""
+        try:
+            self._pipeline.stop()
+        except RuntimeError:
+            pass

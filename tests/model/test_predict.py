@@ -1,0 +1,44 @@
+"""Inference at the camera's resolution."""
+
+import numpy as np
+import pytorch_lightning as pl
+import pytest
+
+from depth_denoise.model.module import DenoiseModule
+from depth_denoise.model.predict import Denoiser
+
+
+def checkpoint(tmp_path, **hparams):
+    model = DenoiseModule(channels=4, **hparams)
+    trainer = pl.Trainer(max_epochs=1, logger=False, enable_checkpointing=False, enable_progress_bar=False)
+    trainer.strategy.connect(model)
+    trainer.save_checkpoint(tmp_path / "model.ckpt")
+    return tmp_path / "model.ckpt"
+
+
+def frame(height: int = 45, width: int = 61):
+    rng = np.random.default_rng(0)
+    rgb = rng.integers(0, 255, (height, width, 3), dtype=np.uint8)
+    depth = (600.0 + rng.normal(0.0, 5.0, (height, width))).astype(np.float32)
+    mask = np.zeros((height, width), dtype=bool)
+    mask[10:35, 15:50] = True
+    depth[20, 30] = np.nan  # a hole inside the objects
+    return rgb, depth, mask
+
+
+def test_an_untrained_residual_model_gives_back_the_full_size_lq_depth(tmp_path):
+    """Its correction starts at zero: at image scale 0.5 the LQ depth's full-size detail stays."""
+    rgb, depth, mask = frame()
+    out = Denoiser(checkpoint(tmp_path, residual=True), image_scale=0.5)(rgb, depth, mask)
+    assert out.shape == depth.shape and out.dtype == np.float32
+    inside = mask & np.isfinite(depth)
+    np.testing.assert_allclose(out[inside], depth[inside], atol=1e-3)
+    assert np.isnan(out[~mask]).all()
+    assert abs(out[20, 30] - np.nanmean(depth[mask])) < 30.0  # the hole is filled near the objects' depth
+
+
+@pytest.mark.parametrize("scale", [0.5, 1.0])
+def test_an_absolute_model_predicts_every_object_pixel(tmp_path, scale):
+    rgb, depth, mask = frame()
+    out = Denoiser(checkpoint(tmp_path, residual=False, relu_output=False), image_scale=scale)(rgb, depth, mask)
+    assert out.shape == depth.shape and np.isfinite(out[mask]).all() and np.isnan(out[~mask]).all()
