@@ -24,7 +24,7 @@ from depth_denoise.frames import FrameStore
 from depth_denoise.model.predict import Denoiser
 
 ROOT = Path(__file__).resolve().parents[1]
-BILATERAL = {"diameter_px": [5, 9, 15, 25], "sigma_depth_mm": [2.5, 5.0, 10.0, 20.0, 40.0],
+BILATERAL = {"diameter_px": [5, 9, 15, 25, 41], "sigma_depth_mm": [2.5, 5.0, 10.0, 20.0, 40.0],
              "sigma_space_px": [2.0, 5.0, 10.0, 20.0]}
 SPATIAL = {"filter_magnitude": [1, 2, 3, 5], "filter_smooth_alpha": [0.25, 0.5, 0.75, 1.0],
            "filter_smooth_delta": [4, 8, 20, 50]}

@@ -1,19 +1,19 @@
 # The evaluation on the test split. The baselines' parameters are the best of a grid searched on
-# the 22 non-test frames of conf/base's data (bench/baselines.py): median L1 7.36 mm (bilateral)
-# and 7.38 mm (realsense) against the input's 7.45 mm; stronger smoothing does worse, since most of
-# the error is a per-surface offset and low-frequency waviness that no local filter removes.
+# the 32 non-test frames of conf/base's data (bench/baselines.py): median L1 8.07 mm (bilateral)
+# and 8.21 mm (realsense) against the input's 8.26 mm. Smoothing cannot do much more: most of the
+# error is a per-surface offset and low-frequency waviness that no local filter removes.
 evaluate:
   error_maps: 3  # error-map PNGs of the first test frames (the first is also sample.png)
   crop_margin_px: 16  # figures show the objects' bounding box grown by this
   baselines:
     bilateral:  # cv2.bilateralFilter on float32 depth
-      diameter_px: 9
-      sigma_depth_mm: 5.0
-      sigma_space_px: 2.0
+      diameter_px: 25
+      sigma_depth_mm: 5.0  # smaller than a depth step between surfaces, which stays sharp
+      sigma_space_px: 20.0
     realsense:  # librealsense: depth → disparity, spatial, disparity → depth, hole filling
       stereo_baseline_mm: 50.0  # the D435's
       spatial:  # librealsense's option names and ranges
-        filter_magnitude: 2
+        filter_magnitude: 3
         filter_smooth_alpha: 0.75
         filter_smooth_delta: 8
         holes_fill: 0
