@@ -179,3 +179,18 @@ def test_the_capture_command_without_cameras_lists_the_devices_found(tmp_path):
     assert result.returncode == 2
     assert "no RealSense camera connected (devices found: none)" in result.stderr
     assert not (tmp_path / "frames").exists()
+
+
+def test_captured_pairs_and_rig_yml_run_through_the_dataset_pipeline_unchanged(recording, project):
+    from depth_denoise.frames import FrameStore
+    from tests.pipelines.test_dataset_pipeline import run
+
+    lq = RealSenseCamera(playback=recording[0], warmup_frames=1)
+    lq.open()
+    try:
+        capture_pairs(lq, FakeZivid(), project / "data" / "01_raw" / "frames", 1, wait=lambda prompt: None)
+    finally:
+        lq.close()
+    run(project, "dataset", {"dataset": {"workers": 1}}, to_outputs=["aligned_frames"])
+    store = FrameStore(project / "data" / "02_aligned" / "frames.zarr")
+    assert store.frame_ids == ["00000"] and store.lq_camera == lq.camera  # rig.yml over parameters_rig.yml

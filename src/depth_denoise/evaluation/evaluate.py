@@ -10,11 +10,11 @@ import pandas as pd
 from tqdm.auto import tqdm
 
 from depth_denoise.datasets import NpzFolder
+from depth_denoise.evaluation.baselines import RealSenseChain
+from depth_denoise.evaluation.metrics import METRICS, compared_pixels, frame_metrics, it_ot_percent, summarize
 from depth_denoise.files import NpzStream
 from depth_denoise.frames import FrameStore
 from depth_denoise.geometry import Camera
-from depth_denoise.evaluation.baselines import RealSenseChain
-from depth_denoise.evaluation.metrics import METRICS, frame_metrics, it_ot_percent, summarize
 
 logger = logging.getLogger(__name__)
 
@@ -73,7 +73,7 @@ def measure(store: FrameStore, frame_ids: list[str], predictions: NpzFolder,
         estimates = {INPUT: frame.lq_depth} | predictions.load(frame_id)
         references = {TARGET: frame.hq_depth} | ({GROUND_TRUTH: ground_truth(frame_id)} if ground_truth else {})
         for reference_name, reference in references.items():
-            pixels = int((frame.mask & np.isfinite(frame.lq_depth) & np.isfinite(reference)).sum())
+            pixels = int(compared_pixels(frame.lq_depth, reference, frame.mask).sum())
             for method, estimate in estimates.items():
                 try:
                     values = frame_metrics(estimate, frame.lq_depth, reference, frame.mask)

@@ -38,9 +38,8 @@ def sample_figure(frame: Frame, prediction: np.ndarray, frame_id: str, margin_px
     """LQ RGB, LQ depth, aligned HQ depth and the prediction, cropped to the objects, the depths
     inside the mask on one color scale (mm)."""
     rows, cols = _crop(frame, margin_px)
-    inside = lambda depth: np.where(frame.mask, depth, np.nan)[rows, cols]  # noqa: E731
-    panels = {"LQ depth (input)": inside(frame.lq_depth), "HQ depth (target)": inside(frame.hq_depth),
-              "prediction": inside(prediction)}
+    panels = {title: np.where(frame.mask, depth, np.nan)[rows, cols] for title, depth in (
+        ("LQ depth (input)", frame.lq_depth), ("HQ depth (target)", frame.hq_depth), ("prediction", prediction))}
     low, high = _limits(list(panels.values()), (2, 98))
     figure = Figure(figsize=(16, 4.2), layout="constrained")
     axes = figure.subplots(1, 4)
