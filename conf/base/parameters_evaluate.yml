@@ -3,7 +3,7 @@
 # and 8.21 mm (realsense) against the input's 8.26 mm. Smoothing cannot do much more: most of the
 # error is a per-surface offset and low-frequency waviness that no local filter removes.
 evaluate:
-  error_maps: 3  # error-map PNGs of the first test frames (the first is also sample.png)
+  error_maps: 3  # error-map PNGs of the first test frames (sample.png shows the one with most object pixels)
   crop_margin_px: 16  # figures show the objects' bounding box grown by this
   baselines:
     bilateral:  # cv2.bilateralFilter on float32 depth

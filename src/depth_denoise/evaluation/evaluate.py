@@ -29,7 +29,7 @@ def predict_frames(store: FrameStore, frame_ids: list[str], denoiser: Callable[.
     def items() -> Iterator[dict[str, np.ndarray]]:
         try:
             for frame_id in frame_ids:
-                frame = store[store.index(frame_id)]
+                frame = store.frame(frame_id)
                 yield {PREDICTION: denoiser(frame.lq_rgb, frame.lq_depth, frame.mask)} | {
                     name: method(frame.lq_depth) for name, method in methods.items()}
         finally:
@@ -69,7 +69,7 @@ def measure(store: FrameStore, frame_ids: list[str], predictions: NpzFolder,
     method (`input`, `prediction`, each baseline) with the `frame_metrics` and the pixel count."""
     rows = []
     for frame_id in tqdm(frame_ids, desc="metrics", unit="frame"):
-        frame = store[store.index(frame_id)]
+        frame = store.frame(frame_id)
         estimates = {INPUT: frame.lq_depth} | predictions.load(frame_id)
         references = {TARGET: frame.hq_depth} | ({GROUND_TRUTH: ground_truth(frame_id)} if ground_truth else {})
         for reference_name, reference in references.items():

@@ -140,6 +140,10 @@ class FrameStore:
     def __iter__(self) -> Iterator[Frame]:
         return (self[index] for index in range(len(self)))
 
+    def frame(self, frame_id: str) -> Frame:
+        """The frame named `frame_id`."""
+        return self[self.index(frame_id)]
+
     def index(self, frame_id: str) -> int:
         """Position of `frame_id` in the store."""
         try:

@@ -130,6 +130,6 @@ def augmentation_figures(augmented_frames: FrameStore, count: int) -> dict[str, 
     for frame_id in sources:
         first = f"{frame_id}_aug1"
         if first in augmented_frames.frame_ids:
-            figures[frame_id] = pair_figure(augmented_frames[augmented_frames.index(frame_id)],
-                                            augmented_frames[augmented_frames.index(first)], frame_id, first)
+            figures[frame_id] = pair_figure(augmented_frames.frame(frame_id),
+                                            augmented_frames.frame(first), frame_id, first)
     return figures

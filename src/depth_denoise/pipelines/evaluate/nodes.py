@@ -53,11 +53,11 @@ def box_plots(frame_metrics: pd.DataFrame) -> dict[str, Figure]:
 
 def frame_figures(masked_frames: FrameStore, split: dict[str, list[str]], predictions: NpzFolder,
                   params: dict[str, Any]) -> tuple[Figure, dict[str, Figure]]:
-    """The sample figure (the first test frame) and error maps of the first few test frames."""
-    shown = split["test"][: max(1, params["error_maps"])]
-    frames = {frame_id: masked_frames[masked_frames.index(frame_id)] for frame_id in shown}
-    first = shown[0]
-    sample = sample_figure(frames[first], predictions.load(first)["prediction"], first, params["crop_margin_px"])
-    errors = {frame_id: error_figure(frame, predictions.load(frame_id), frame_id, params["crop_margin_px"])
-              for frame_id, frame in frames.items()}
+    """The sample figure (the test frame with the most object pixels) and error maps of the first
+    few test frames."""
+    margin = params["crop_margin_px"]
+    sample_id = max(split["test"], key=lambda frame_id: int(masked_frames.frame(frame_id).mask.sum()))
+    sample = sample_figure(masked_frames.frame(sample_id), predictions.load(sample_id)["prediction"], sample_id, margin)
+    errors = {frame_id: error_figure(masked_frames.frame(frame_id), predictions.load(frame_id), frame_id, margin)
+              for frame_id in split["test"][: params["error_maps"]]}
     return sample, errors
