@@ -25,7 +25,7 @@ dataset:
   mask_overlays: 4  # PNGs of the first frames' masks in data/08_reporting/masks
   mask:  # object masks in point-cloud space; counts are voxels of voxel_m (resolution-independent)
     voxel_m: 0.003  # clustering grid; labels go back to every point
-    plane_distance_m: 0.005  # RANSAC inlier distance of the support plane (Open3D segment_plane)
+    plane_distance_m: 0.005  # RANSAC inlier distance of the support plane
     plane_iterations: 500
     min_height_m: 0.003  # the objects: points this far above the plane ...
     max_height_m: 0.4  # ... up to this height

@@ -118,3 +118,19 @@ def test_bad_mask_parameters_are_named():
         MaskParams.from_params({k: v for k, v in mask.items() if k != "region_angle_deg"})
     with pytest.raises(ValueError, match="min_height_m must be below"):
         MaskParams.from_params({**mask, "min_height_m": 0.5})
+
+
+def test_the_support_plane_is_refit_to_its_inliers_and_reproducible(params):
+    from depth_denoise.masking.mask import support_plane
+
+    rng = np.random.default_rng(3)
+    table = np.column_stack([rng.uniform(-0.3, 0.3, 20000), rng.uniform(-0.3, 0.3, 20000), np.zeros(20000)])
+    table[:, 2] = 0.8 + 0.2 * table[:, 1] + rng.normal(0.0, 0.001, 20000)  # tilted, 1 mm noise
+    clutter = rng.uniform([-0.1, -0.1, 0.5], [0.1, 0.1, 0.75], (6000, 3))  # an object in front
+    points = np.vstack([table, clutter])
+    plane = support_plane(points, params)
+    expected = np.array([0.0, 0.2, -1.0, 0.8]) / np.linalg.norm([0.0, 0.2, -1.0])
+    expected = expected if expected[3] > 0 else -expected
+    np.testing.assert_allclose(plane, expected, atol=2e-3)
+    assert all(np.array_equal(support_plane(points, params), plane) for _ in range(3))
+    assert support_plane(np.zeros((5, 3)), params) is None  # no plane through one point

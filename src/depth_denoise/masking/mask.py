@@ -1,7 +1,7 @@
 """The object mask of an aligned frame (paper §Masking), without hand-picked points.
 
 1. The aligned HQ cloud (in the LQ camera frame) is cropped to the space above the support
-   plane, found by RANSAC (Open3D `segment_plane`), and inside an optional box.
+   plane, found by a seeded RANSAC, and inside an optional box.
 2. Normals (Open3D) and normal-based region growing split it into smooth surfaces.
 3. Surfaces lying on the plane, or near configured background points, are rejected (fragments
    too small to form a surface, on sharply curved parts, only when they lie on the plane).
@@ -88,13 +88,28 @@ def voxelize(points: np.ndarray, voxel: float) -> tuple[np.ndarray, np.ndarray]:
     return centroids / counts[:, None], inverse
 
 
-def support_plane(points: np.ndarray, params: MaskParams) -> np.ndarray:
-    """The largest plane (a, b, c, d), unit normal facing the camera at the origin (d > 0)."""
-    o3d.utility.random.seed(params.seed)
-    plane, _ = _cloud(points).voxel_down_sample(2 * params.voxel_m).segment_plane(
-        params.plane_distance_m, 3, params.plane_iterations)
-    plane = np.asarray(plane, dtype=np.float64)
-    plane /= np.linalg.norm(plane[:3])
+def support_plane(points: np.ndarray, params: MaskParams) -> np.ndarray | None:
+    """The largest plane (a, b, c, d), unit normal facing the camera at the origin (d > 0), or
+    None when the points span no plane:
+    RANSAC over the cloud on a 2·voxel_m grid with a generator seeded by `params.seed` (Open3D's
+    `segment_plane` runs its trials in threads and is not reproducible), then a least-squares
+    refit to the inliers."""
+    sample, _ = voxelize(points, 2 * params.voxel_m)
+    rng = np.random.default_rng(params.seed)
+    corners = sample[rng.integers(0, len(sample), (params.plane_iterations, 3))]  # (K,3,3)
+    normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    lengths = np.linalg.norm(normals, axis=1)
+    normals, corners = normals[lengths > 0] / lengths[lengths > 0, None], corners[lengths > 0]
+    offsets = -np.einsum("kj,kj->k", normals, corners[:, 0])
+    if not len(normals):
+        return None
+    inliers = np.concatenate([(np.abs(sample @ normals[k:k + 64].T + offsets[k:k + 64]) < params.plane_distance_m)
+                              .sum(axis=0) for k in range(0, len(normals), 64)])  # 64 trials at a time
+    best = int(np.argmax(inliers))
+    fitted = sample[np.abs(sample @ normals[best] + offsets[best]) < params.plane_distance_m]
+    centre = fitted.mean(axis=0)
+    normal = np.linalg.svd(fitted - centre, full_matrices=False)[2][2]
+    plane = np.append(normal, -normal @ centre)
     return plane if plane[3] > 0 else -plane
 
 
@@ -130,6 +145,8 @@ def hq_object_points(points: np.ndarray, params: MaskParams) -> np.ndarray:
     if points.shape[0] < 3:
         return np.zeros(points.shape[0], dtype=bool)
     plane = support_plane(points, params)
+    if plane is None:
+        return np.zeros(points.shape[0], dtype=bool)
     height = points @ plane[:3] + plane[3]
     crop = (height > params.min_height_m) & (height < params.max_height_m)
     if params.box_min_m is not None:
