@@ -81,9 +81,12 @@ def _cloud(points: np.ndarray) -> o3d.geometry.PointCloud:
 
 def voxelize(points: np.ndarray, voxel: float) -> tuple[np.ndarray, np.ndarray]:
     """Centroids (M,3) of the occupied voxels and each point's voxel (N,)."""
+    if not len(points):
+        return np.zeros((0, 3)), np.zeros(0, dtype=np.intp)
     keys = np.floor(points / voxel).astype(np.int64)
-    _, inverse, counts = np.unique(keys, axis=0, return_inverse=True, return_counts=True)
-    inverse = inverse.reshape(-1)
+    keys -= keys.min(axis=0)
+    flat = np.ravel_multi_index(keys.T, keys.max(axis=0) + 1)  # one int64 per voxel: a 1-D unique
+    _, inverse, counts = np.unique(flat, return_inverse=True, return_counts=True)
     centroids = np.stack([np.bincount(inverse, weights=points[:, k]) for k in range(3)], axis=1)
     return centroids / counts[:, None], inverse
 
