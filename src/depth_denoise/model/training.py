@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import logging
-import os
 import shutil
 import time
 from pathlib import Path
@@ -16,6 +15,7 @@ from matplotlib.figure import Figure
 from pytorch_lightning.callbacks import ModelCheckpoint
 from pytorch_lightning.loggers import CSVLogger
 
+from depth_denoise.files import atomic_file
 from depth_denoise.model.data import FrameDataModule
 from depth_denoise.model.module import DenoiseModule
 
@@ -61,9 +61,8 @@ def train(augmented: Path, masked: Path, split: dict[str, list[str]], params: di
     trainer.fit(model, datamodule=data)
     seconds = time.perf_counter() - start
     best = models_dir / "best.ckpt"
-    temporary = best.with_name(f".best.ckpt.{os.getpid()}")
-    shutil.copyfile(checkpoint.best_model_path, temporary)
-    os.replace(temporary, best)
+    with open(checkpoint.best_model_path, "rb") as source, atomic_file(best) as file:
+        shutil.copyfileobj(source, file)
     validated = trainer.validate(model, datamodule=data, ckpt_path=str(best), verbose=False)[0]
     tested = trainer.test(model, datamodule=data, ckpt_path=str(best), verbose=False)[0]
     summary = {

@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import logging
-import os
-import tempfile
 from pathlib import Path
 from typing import Callable, Protocol
 
@@ -13,7 +11,7 @@ import numpy as np
 import yaml
 from tqdm.auto import tqdm
 
-from depth_denoise.files import npz_names
+from depth_denoise.files import atomic_file, npz_names
 from depth_denoise.frames import RawFrames, RawPair
 from depth_denoise.geometry import Camera
 
@@ -85,11 +83,8 @@ def write_rig(path: Path, lq: Camera, hq: Camera, frames: Path) -> None:
         if previous != recorded:
             raise CaptureError(f"{path} holds other cameras than the connected ones ({previous} vs {recorded}), "
                                f"and {frames} already holds frames taken with them: capture into another --out")
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    with os.fdopen(handle, "w") as file:
-        yaml.safe_dump(recorded, file, sort_keys=False)
-    os.replace(temporary, path)
+    with atomic_file(path) as file:
+        file.write(yaml.safe_dump(recorded, sort_keys=False).encode())
 
 
 def save_preview(path: Path, pair: RawPair) -> None:
@@ -100,10 +95,8 @@ def save_preview(path: Path, pair: RawPair) -> None:
     height = round(PREVIEW_WIDTH_PX * pair.lq_rgb.shape[0] / pair.lq_rgb.shape[1])
     strip = np.hstack([cv2.resize(tile, (PREVIEW_WIDTH_PX, height), interpolation=cv2.INTER_AREA) for tile in tiles])
     _, png = cv2.imencode(".png", strip)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    temporary = path.with_name(f".{path.name}.partial")
-    temporary.write_bytes(png.tobytes())
-    os.replace(temporary, path)
+    with atomic_file(path) as file:
+        file.write(png.tobytes())
 
 
 def _colored(depth: np.ndarray) -> np.ndarray:
