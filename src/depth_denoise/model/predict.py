@@ -32,18 +32,18 @@ class Denoiser:
         x = torch.from_numpy(network_input(rescale(lq_rgb, s, nearest=False), rescale(lq_depth, s, nearest=True),
                                            small_mask, h.depth_scale_mm, h.valid_channel))[None].to(self.module.device)
         depth = self.module(x)[0, 0].float().cpu().numpy()
+        # each pixel outside the mask takes its nearest inside value before interpolating, so the
+        # objects' border never mixes with background
+        nearest = tuple(ndimage.distance_transform_edt(~small_mask, return_distances=False, return_indices=True)) \
+            if small_mask.any() else slice(None)
         size = lq_depth.shape[::-1]
-        full = _upsample(depth, small_mask, size)
+        full = _upsample(depth[nearest], size)
         if h.residual:
             base = self.module.residual_base(x)[0, 0].float().cpu().numpy() * h.depth_scale_mm
-            full = np.where(np.isfinite(lq_depth), lq_depth + _upsample(depth - base, small_mask, size), full)
+            full = np.where(np.isfinite(lq_depth), lq_depth + _upsample((depth - base)[nearest], size), full)
         return np.where(mask, full, np.nan).astype(np.float32)
 
 
-def _upsample(image: np.ndarray, mask: np.ndarray, size: tuple[int, int]) -> np.ndarray:
-    """(h,w) values inside the mask → (H,W) = size[::-1], bilinear; each pixel outside the mask
-    first takes its nearest inside value, so the objects' border never mixes with background."""
-    if mask.any():
-        nearest = ndimage.distance_transform_edt(~mask, return_distances=False, return_indices=True)
-        image = image[tuple(nearest)]
+def _upsample(image: np.ndarray, size: tuple[int, int]) -> np.ndarray:
+    """(h,w) → (H,W) = size[::-1], bilinear."""
     return cv2.resize(image.astype(np.float32), size, interpolation=cv2.INTER_LINEAR)
