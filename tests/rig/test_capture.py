@@ -15,18 +15,11 @@ import yaml
 from depth_denoise.frames import RawFrames
 from depth_denoise.geometry import Camera
 from depth_denoise.rig.capture import CaptureError, capture_pairs, next_ids
-from depth_denoise.rig.realsense import RealSenseCamera
+from depth_denoise.rig.realsense import RealSenseCamera, intrinsics_of
 from depth_denoise.rig.zivid import ZividCamera, point_cloud_rgbd
 
 DEPTH_SIZE, COLOR_SIZE = (1280, 720), (1920, 1080)
 COLOR_INTRINSICS = {"fx": 1377.5, "fy": 1375.75, "cx": 960.0, "cy": 540.0}  # float32-exact
-
-
-def _intrinsics(size, fx, fy, cx, cy) -> rs.intrinsics:
-    i = rs.intrinsics()
-    i.width, i.height, i.fx, i.fy, i.ppx, i.ppy = *size, fx, fy, cx, cy
-    i.model, i.coeffs = rs.distortion.none, [0.0] * 5
-    return i
 
 
 def _stream(kind, uid, size, fmt, bpp, intrinsics) -> rs.video_stream:
@@ -42,11 +35,11 @@ def record(path: Path, depth_mm: np.ndarray, color: np.ndarray, frames: int) -> 
     device = rs.software_device()
     depth_sensor, color_sensor = device.add_sensor("Stereo Module"), device.add_sensor("RGB Camera")
     scale = DEPTH_SIZE[0] / COLOR_SIZE[0]
-    depth_profile = depth_sensor.add_video_stream(_stream(
-        rs.stream.depth, 0, DEPTH_SIZE, rs.format.z16, 2,
-        _intrinsics(DEPTH_SIZE, *(scale * v for v in COLOR_INTRINSICS.values()))))
+    color_camera = Camera(*COLOR_SIZE, **COLOR_INTRINSICS)
+    depth_profile = depth_sensor.add_video_stream(_stream(rs.stream.depth, 0, DEPTH_SIZE, rs.format.z16, 2,
+                                                          intrinsics_of(color_camera.scaled(scale))))
     color_profile = color_sensor.add_video_stream(_stream(rs.stream.color, 1, COLOR_SIZE, rs.format.rgb8, 3,
-                                                          _intrinsics(COLOR_SIZE, *COLOR_INTRINSICS.values())))
+                                                          intrinsics_of(color_camera)))
     depth_sensor.add_read_only_option(rs.option.depth_units, 0.001)
     identity = rs.extrinsics()
     identity.rotation, identity.translation = [1, 0, 0, 0, 1, 0, 0, 0, 1], [0, 0, 0]

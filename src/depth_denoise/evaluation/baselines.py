@@ -11,6 +11,7 @@ import numpy as np
 import pyrealsense2 as rs
 
 from depth_denoise.geometry import Camera
+from depth_denoise.rig.realsense import intrinsics_of
 
 #: z16 depth units of the software sensor (0.1 mm: finer than the data, so no rounding is added)
 DEPTH_UNITS_M = 1e-4
@@ -38,7 +39,7 @@ class RealSenseChain:
         stream = rs.video_stream()
         stream.type, stream.index, stream.uid = rs.stream.depth, 0, 0
         stream.width, stream.height, stream.fps = camera.width, camera.height, 30
-        stream.bpp, stream.fmt, stream.intrinsics = 2, rs.format.z16, _intrinsics(camera)
+        stream.bpp, stream.fmt, stream.intrinsics = 2, rs.format.z16, intrinsics_of(camera)
         self._profile = sensor.add_video_stream(stream).as_video_stream_profile()
         sensor.add_read_only_option(rs.option.depth_units, DEPTH_UNITS_M)
         sensor.add_read_only_option(rs.option.stereo_baseline, float(stereo_baseline_mm))
@@ -78,14 +79,6 @@ class RealSenseChain:
         """Stop the software sensor."""
         self._sensor.stop()
         self._sensor.close()
-
-
-def _intrinsics(camera: Camera) -> rs.intrinsics:
-    intrinsics = rs.intrinsics()
-    intrinsics.width, intrinsics.height = camera.width, camera.height
-    intrinsics.fx, intrinsics.fy, intrinsics.ppx, intrinsics.ppy = camera.fx, camera.fy, camera.cx, camera.cy
-    intrinsics.model, intrinsics.coeffs = rs.distortion.none, [0.0] * 5
-    return intrinsics
 
 
 def baselines(camera: Camera, params: dict[str, dict[str, Any]]) -> dict[str, Callable[[np.ndarray], np.ndarray]]:

@@ -10,7 +10,6 @@ import pandas as pd
 from tqdm.auto import tqdm
 
 from depth_denoise.datasets import NpzFolder
-from depth_denoise.evaluation.baselines import RealSenseChain
 from depth_denoise.evaluation.metrics import METRICS, compared_pixels, frame_metrics, it_ot_percent, summarize
 from depth_denoise.files import NpzStream
 from depth_denoise.frames import FrameStore
@@ -33,9 +32,8 @@ def predict_frames(store: FrameStore, frame_ids: list[str], denoiser: Callable[.
                 yield {PREDICTION: denoiser(frame.lq_rgb, frame.lq_depth, frame.mask)} | {
                     name: method(frame.lq_depth) for name, method in methods.items()}
         finally:
-            for method in methods.values():
-                if isinstance(method, RealSenseChain):
-                    method.close()
+            for method in methods.values():  # a method holding a device (the RealSense chain) closes it
+                getattr(method, "close", lambda: None)()
 
     return NpzStream(list(frame_ids), items())
 

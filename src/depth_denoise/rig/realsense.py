@@ -11,6 +11,20 @@ from depth_denoise.geometry import Camera
 from depth_denoise.rig.capture import CaptureError
 
 
+def intrinsics_of(camera: Camera) -> rs.intrinsics:
+    """librealsense's intrinsics of a pinhole camera (no distortion)."""
+    intrinsics = rs.intrinsics()
+    intrinsics.width, intrinsics.height = camera.width, camera.height
+    intrinsics.fx, intrinsics.fy, intrinsics.ppx, intrinsics.ppy = camera.fx, camera.fy, camera.cx, camera.cy
+    intrinsics.model, intrinsics.coeffs = rs.distortion.none, [0.0] * 5
+    return intrinsics
+
+
+def camera_from_intrinsics(i: rs.intrinsics) -> Camera:
+    """Our pinhole camera of librealsense's intrinsics (distortion coefficients left out)."""
+    return Camera(width=i.width, height=i.height, fx=i.fx, fy=i.fy, cx=i.ppx, cy=i.ppy)
+
+
 class RealSenseCamera:
     """Depth (z16) and color (rgb8) streams at `fps`, each shot taken after `warmup_frames`
     (auto exposure settles on the new scene), depth aligned to the color view by the SDK and
@@ -50,8 +64,7 @@ class RealSenseCamera:
         if device.is_playback():
             device.as_playback().set_real_time(False)  # every recorded frame, none dropped
         self._depth_scale_mm = device.first_depth_sensor().get_depth_scale() * 1000.0
-        i = profile.get_stream(rs.stream.color).as_video_stream_profile().get_intrinsics()
-        self.camera = Camera(width=i.width, height=i.height, fx=i.fx, fy=i.fy, cx=i.ppx, cy=i.ppy)
+        self.camera = camera_from_intrinsics(profile.get_stream(rs.stream.color).as_video_stream_profile().get_intrinsics())
 
     def _check_connected(self) -> None:
         devices = [(d.get_info(rs.camera_info.name), d.get_info(rs.camera_info.serial_number))
