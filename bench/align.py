@@ -19,7 +19,7 @@ import numpy as np
 from depth_denoise.frames import RawFrames, write_frame_store
 from depth_denoise.frames.align import Alignment
 from depth_denoise.pipelines.dataset.nodes import align_frames
-from depth_denoise.rig.cameras import rig_cameras, rig_extrinsic
+from depth_denoise.rig.configuration import rig_cameras, rig_extrinsic
 from common import one_core, parameters, peak_memory_mb
 
 REPEATS = 15

@@ -43,8 +43,7 @@ def main() -> None:
     torch.set_num_threads(1)  # more threads than cores would spin against each other
     store = FrameStore(ROOT / "data/03_masked/frames.zarr")
     test = set(json.loads((ROOT / "data/05_model_input/split.json").read_text())["test"])
-    empty = set(store.attrs.get("empty_frames", []))
-    frames = [store.frame(i) for i in store.frame_ids if i not in test | empty]
+    frames = [store.frame(i) for i in store.usable_frame_ids if i not in test]
     print(f"{len(frames)} tuning frames at {store.lq_camera.width}x{store.lq_camera.height}; "
           f"input median L1 {median_l1(frames, lambda d: d):.3f} mm")
     results = sorted((median_l1(frames, lambda d, p=p: bilateral(d, **p)), p) for p in grid(BILATERAL))

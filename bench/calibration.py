@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-from depth_denoise.calibration import calibrate
+from depth_denoise.calibration import CalibrationParams, calibrate
 from depth_denoise.geometry import rotation_angle_deg
 from depth_denoise.rig.simulated import SimulatedRig
 from common import parameters
@@ -32,7 +32,7 @@ def main() -> None:
             for icp in (False, True):
                 params = {**calibration, "method": method, "icp": {**calibration["icp"], "enabled": icp}}
                 start = time.perf_counter()
-                result = calibrate(captures, rig.lq, rig.hq, calibration["board"], params)
+                result = calibrate(captures, rig.lq, rig.hq, CalibrationParams.from_params(params))
                 seconds = time.perf_counter() - start
                 error = np.linalg.inv(rig.T_lq_from_hq) @ result.T_lq_from_hq
                 refined = "" if not icp else (" + ICP " + ("kept" if result.icp["accepted"] else "rejected"))

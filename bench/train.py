@@ -19,6 +19,8 @@ from pathlib import Path
 import torch
 
 from depth_denoise.model.module import DenoiseModule
+from depth_denoise.frames import FrameStore
+from depth_denoise.model.params import TrainParams
 from depth_denoise.model.training import train
 from common import parameters
 
@@ -68,8 +70,9 @@ def compare() -> None:
     for residual in (True, False):
         params = merged(base, {"model": {"residual": residual}})
         with tempfile.TemporaryDirectory() as tmp:
-            summary, _ = train(ROOT / "data" / "04_augmented" / "frames.zarr", ROOT / "data" / "03_masked" / "frames.zarr",
-                               split, params, Path(tmp))
+            summary = train(FrameStore(ROOT / "data" / "04_augmented" / "frames.zarr"),
+                            FrameStore(ROOT / "data" / "03_masked" / "frames.zarr"), split,
+                            TrainParams.from_params(params), Path(tmp)).summary
         print(f"{'residual' if residual else 'absolute'} depth: test L1 {summary['test_l1_mm']:.2f} mm "
               f"(input {summary['test_input_l1_mm']:.2f} mm), best val loss {summary['best_val_loss']:.2f}")
 

@@ -8,27 +8,22 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
+
+from tests.helpers import PROJECT, parameters
 
 os.environ["KEDRO_DISABLE_TELEMETRY"] = "true"
-
-PROJECT = Path(__file__).resolve().parents[1]
-
-
-def _parameters(name: str) -> dict:
-    return yaml.safe_load((PROJECT / "conf" / "base" / f"parameters_{name}.yml").read_text())
 
 
 @pytest.fixture
 def rig_params() -> dict:
     """conf/base rig parameters (full-size D435 and Zivid One+, the original extrinsic)."""
-    return _parameters("rig")["rig"]
+    return parameters("rig")["rig"]
 
 
 @pytest.fixture
 def simulate_params() -> dict:
     """conf/base simulate parameters, scaled down to tiny images for speed."""
-    params = _parameters("simulate")["simulate"]
+    params = parameters("simulate")["simulate"]
     params.update(num_frames=3, resolution_scale=0.1, workers=1)
     return params
 
@@ -36,7 +31,7 @@ def simulate_params() -> dict:
 @pytest.fixture
 def board_params() -> dict:
     """conf/base ChArUco board geometry."""
-    return _parameters("dataset")["dataset"]["calibration"]["board"]
+    return parameters("dataset")["dataset"]["calibration"]["board"]
 
 
 @pytest.fixture

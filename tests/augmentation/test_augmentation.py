@@ -2,9 +2,8 @@ import numpy as np
 import pytest
 
 from depth_denoise.augmentation import AugmentParams, augment_frame, sample_transform, split_frame_ids
-from depth_denoise.augmentation.augment import _rotation
 from depth_denoise.frames import Frame
-from depth_denoise.geometry import Camera, valid_depth
+from depth_denoise.geometry import Camera, rotation_xyz, valid_depth
 
 CAMERA = Camera(width=200, height=160, fx=180.0, fy=180.0, cx=99.5, cy=79.5)
 PARAMS = AugmentParams(num_augmentations=3, max_rotation_deg=5.0, max_translation_m=0.1, min_visible_fraction=0.5,
@@ -76,7 +75,7 @@ def test_every_sampled_transform_lies_within_the_bounds():
     angles, shifts = np.abs(angles), np.abs(shifts)
     assert angles.max() <= 5.0 + 1e-9 and angles.max() > 4.9  # the whole range is used
     assert shifts.max() <= 0.1 + 1e-12 and shifts.max() > 0.099
-    np.testing.assert_allclose(_rotation(np.radians([3.0, -2.0, 4.0])), _rotation(np.radians([3.0, -2.0, 4.0])))
+    np.testing.assert_allclose(rotation_xyz(np.radians([3.0, -2.0, 4.0])), rotation_xyz(np.radians([3.0, -2.0, 4.0])))
 
 
 def test_split_is_seeded_disjoint_and_checked():

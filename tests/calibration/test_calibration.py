@@ -3,23 +3,27 @@ import copy
 import numpy as np
 import pytest
 
-from depth_denoise.calibration import calibrate
+from depth_denoise.calibration import CalibrationParams, calibrate
 from depth_denoise.calibration.extrinsic import corner_points, refine_icp
 from depth_denoise.frames import RawPair
 from depth_denoise.geometry import Camera, rotation_angle_deg
 from depth_denoise.rig.simulated import SimulatedRig
+from tests.helpers import parameters
 
 
 @pytest.fixture(scope="module")
 def rendered():
     """Ten calibration captures of the simulated rig at conf/base resolution, rendered once."""
-    from tests.conftest import _parameters
-
-    simulate = {**_parameters("simulate")["simulate"], "resolution_scale": 0.25}
-    dataset = _parameters("dataset")["dataset"]
-    rig = SimulatedRig.from_params(simulate, _parameters("rig")["rig"], dataset["calibration"]["board"])
+    simulate = {**parameters("simulate")["simulate"], "resolution_scale": 0.25}
+    dataset = parameters("dataset")["dataset"]
+    rig = SimulatedRig.from_params(simulate, parameters("rig")["rig"], dataset["calibration"]["board"])
     captures = [(frame_id, rig.render_calibration(k)) for k, frame_id in enumerate(rig.calibration_ids)]
     return rig, captures, dataset["calibration"]
+
+
+def calibrate_with(captures, rig, params: dict, **changes):
+    """`calibrate` with the `dataset.calibration` parameters `params` changed by `changes`."""
+    return calibrate(captures, rig.lq, rig.hq, CalibrationParams.from_params({**params, **changes}))
 
 
 def errors(rig: SimulatedRig, T: np.ndarray) -> tuple[float, float]:
@@ -30,7 +34,7 @@ def errors(rig: SimulatedRig, T: np.ndarray) -> tuple[float, float]:
 def test_board_pose_meets_the_bar_on_ten_rendered_captures(rendered):
     rig, captures, params = rendered
     assert len(captures) == 10
-    result = calibrate(captures, rig.lq, rig.hq, params["board"], {**params, "method": "board_pose"})
+    result = calibrate_with(captures, rig, params, method="board_pose")
     rotation, translation = errors(rig, result.T_lq_from_hq)
     assert rotation <= 0.1 and translation <= 1.0
     assert result.num_frames == 10 and result.reprojection_rmse_px < 0.5
@@ -39,7 +43,7 @@ def test_board_pose_meets_the_bar_on_ten_rendered_captures(rendered):
 
 def test_depth_points_is_close_but_carries_the_lq_depth_noise(rendered):
     rig, captures, params = rendered
-    result = calibrate(captures, rig.lq, rig.hq, params["board"], {**params, "method": "depth_points"})
+    result = calibrate_with(captures, rig, params, method="depth_points")
     rotation, translation = errors(rig, result.T_lq_from_hq)
     assert rotation < 0.5 and translation < 5.0
     assert result.rmse_mm < params["inlier_threshold_mm"] and result.num_points > 100
@@ -47,8 +51,8 @@ def test_depth_points_is_close_but_carries_the_lq_depth_noise(rendered):
 
 def test_icp_is_kept_only_when_it_lowers_the_corner_residual(rendered):
     rig, captures, params = rendered
-    plain = calibrate(captures, rig.lq, rig.hq, params["board"], params)
-    with_icp = calibrate(captures, rig.lq, rig.hq, params["board"], {**params, "icp": {**params["icp"], "enabled": True}})
+    plain = calibrate_with(captures, rig, params)
+    with_icp = calibrate_with(captures, rig, params, **{"icp": {**params["icp"], "enabled": True}})
     icp = with_icp.icp
     assert icp["enabled"] and icp["accepted"] == (icp["rmse_after_mm"] < icp["rmse_before_mm"])
     assert plain.icp == {"enabled": False}
@@ -62,7 +66,8 @@ def test_icp_pulls_a_perturbed_extrinsic_towards_the_truth(rendered):
     rig, captures, params = rendered
     start = rig.T_lq_from_hq.copy()
     start[:3, 3] += [0.01, -0.005, 0.0]
-    refined = refine_icp(start, [pair for _, pair in captures], rig.lq, rig.hq, params["icp"])
+    refined = refine_icp(start, [pair for _, pair in captures], rig.lq, rig.hq,
+                         CalibrationParams.from_params(params).icp)
     assert errors(rig, refined)[1] < errors(rig, start)[1]
 
 
@@ -71,18 +76,18 @@ def test_captures_without_enough_corners_are_skipped_and_none_usable_is_an_error
     blank = copy.copy(captures[0][1])
     blank = RawPair(lq_rgb=np.zeros_like(blank.lq_rgb), lq_depth=blank.lq_depth, hq_rgb=blank.hq_rgb,
                     hq_depth=blank.hq_depth)
-    result = calibrate([("blank", blank), *captures[:3]], rig.lq, rig.hq, params["board"], params)
+    result = calibrate_with([("blank", blank), *captures[:3]], rig, params)
     assert "blank" in result.skipped and "fewer than dataset.calibration.min_corners" in result.skipped["blank"]
     assert result.num_frames == 3
     with pytest.raises(ValueError, match="no ChArUco corner was found in any calibration capture"):
-        calibrate([("blank", blank)], rig.lq, rig.hq, params["board"], params)
+        calibrate_with([("blank", blank)], rig, params)
     wrong_board = {**params["board"], "dictionary": "DICT_6X6_250"}
     with pytest.raises(ValueError, match="check dataset.calibration.board"):
-        calibrate(captures[:2], rig.lq, rig.hq, wrong_board, params)
+        calibrate_with(captures[:2], rig, params, board=wrong_board)
     with pytest.raises(ValueError, match="is not an OpenCV aruco dictionary"):
-        calibrate(captures[:2], rig.lq, rig.hq, {**params["board"], "dictionary": "DICT_NOPE"}, params)
+        calibrate_with(captures[:2], rig, params, board={**params["board"], "dictionary": "DICT_NOPE"})
     with pytest.raises(ValueError, match="dataset.calibration.method must be one of"):
-        calibrate(captures[:2], rig.lq, rig.hq, params["board"], {**params, "method": "magic"})
+        calibrate_with(captures[:2], rig, params, method="magic")
 
 
 def test_corner_depth_rejects_holes_and_edges():

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from depth_denoise.datasets import NpzFolder
-from depth_denoise.evaluation.evaluate import ground_truth_depths
+from depth_denoise.frames import NpzFolder
+from depth_denoise.evaluation.score import ground_truth_depths
 from depth_denoise.files import save_npz_atomic
 from depth_denoise.geometry import Camera
 

@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from depth_denoise.evaluation import frame_metrics, it_ot_percent, summarize
-from depth_denoise.evaluation.evaluate import headline, report
+from depth_denoise.evaluation.score import headline, report
 
 TARGET = np.full((2, 3), 500.0, dtype=np.float32)
 INPUT = TARGET + np.array([[0, 5, 10], [15, 20, 30]], dtype=np.float32)  # two pixels in each bin

@@ -7,47 +7,12 @@ import pytest
 from depth_denoise.frames import Frame
 from depth_denoise.geometry import Camera
 from depth_denoise.masking import MaskParams, object_mask, region_growing
-from depth_denoise.rig.simulated import look_at
-from tests.conftest import _parameters
-
-CAMERA = Camera(width=240, height=180, fx=220.0, fy=220.0, cx=119.5, cy=89.5)
-
+from depth_denoise.geometry import look_at
+from tests.helpers import CAMERA, box, parameters, render, sphere
 
 @pytest.fixture
 def params() -> MaskParams:
-    return MaskParams.from_params(_parameters("dataset")["dataset"]["mask"])
-
-
-def box(size, centre) -> o3d.t.geometry.TriangleMesh:
-    mesh = o3d.geometry.TriangleMesh.create_box(*size)
-    mesh.translate(np.array(centre) - np.array(size) / 2 * [1, 1, 0])
-    return o3d.t.geometry.TriangleMesh.from_legacy(mesh)
-
-
-def sphere(radius, centre) -> o3d.t.geometry.TriangleMesh:
-    mesh = o3d.geometry.TriangleMesh.create_sphere(radius, resolution=40).translate(centre)
-    return o3d.t.geometry.TriangleMesh.from_legacy(mesh)
-
-
-def render(meshes) -> tuple[Frame, np.ndarray]:
-    """A noise-free frame (LQ = HQ depth) of a 2 m table plus `meshes`, seen from 0.6 m looking
-    down at 50 degrees; and the per-pixel mesh labels (0 table, k the k-th mesh, -1 nothing)."""
-    scene = o3d.t.geometry.RaycastingScene()
-    table = o3d.geometry.TriangleMesh.create_box(2.0, 2.0, 0.001).translate((-1.0, -1.0, -0.001))
-    ids = [scene.add_triangles(o3d.t.geometry.TriangleMesh.from_legacy(table))]
-    ids += [scene.add_triangles(mesh) for mesh in meshes]
-    pose = look_at(np.array([0.0, -0.39, 0.46]), np.zeros(3))
-    rays = o3d.t.geometry.RaycastingScene.create_rays_pinhole(
-        o3d.core.Tensor(CAMERA.matrix + [[0, 0, 0.5], [0, 0, 0.5], [0, 0, 0]]),  # Open3D's pixel centres are at +0.5
-        o3d.core.Tensor(np.linalg.inv(pose)), CAMERA.width, CAMERA.height)
-    hit = scene.cast_rays(rays)
-    t = hit["t_hit"].numpy()
-    direction_z = (rays.numpy()[..., 3:] @ np.linalg.inv(pose)[:3, :3].T)[..., 2]
-    depth = np.where(np.isfinite(t), t * direction_z * 1000, np.nan).astype(np.float32)
-    lookup = {geometry: label for label, geometry in enumerate(ids)}
-    labels = np.vectorize(lambda g: lookup.get(g, -1))(hit["geometry_ids"].numpy())
-    rgb = np.full((*CAMERA.shape, 3), 128, np.uint8)
-    return Frame(lq_rgb=rgb, lq_depth=depth, hq_rgb=rgb, hq_depth=depth.copy()), labels
+    return MaskParams.from_params(parameters("dataset")["dataset"]["mask"])
 
 
 def iou(a: np.ndarray, b: np.ndarray) -> float:
@@ -111,10 +76,10 @@ def test_region_growing_splits_at_a_sharp_crease_and_keeps_a_smooth_curve():
 
 
 def test_bad_mask_parameters_are_named():
-    mask = _parameters("dataset")["dataset"]["mask"]
+    mask = parameters("dataset")["dataset"]["mask"]
     with pytest.raises(ValueError, match="dataset.mask.voxel_m must be positive"):
         MaskParams.from_params({**mask, "voxel_m": 0})
-    with pytest.raises(ValueError, match="dataset.mask.region_angle_deg are missing"):
+    with pytest.raises(ValueError, match="dataset.mask.region_angle_deg is missing"):
         MaskParams.from_params({k: v for k, v in mask.items() if k != "region_angle_deg"})
     with pytest.raises(ValueError, match="min_height_m must be below"):
         MaskParams.from_params({**mask, "min_height_m": 0.5})

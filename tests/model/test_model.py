@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 import torch
 
-from depth_denoise.frames import Frame, FrameStream, write_frame_store
+from depth_denoise.frames import Frame, FrameStore, FrameStream, write_frame_store
 from depth_denoise.geometry import Camera
 from depth_denoise.model.data import FrameDataset
 from depth_denoise.model.losses import masked_loss
@@ -99,12 +99,12 @@ def test_the_dataset_refuses_unknown_frames_and_unmasked_stores(tmp_path):
                   hq_rgb=np.zeros((6, 8, 3), np.uint8), hq_depth=np.ones((6, 8), np.float32))
     write_frame_store(tmp_path / "plain.zarr", FrameStream(["a"], camera, np.eye(4), iter([frame])))
     with pytest.raises(ValueError, match="has no masks"):
-        FrameDataset(tmp_path / "plain.zarr", ["a"], 1.0, 1000.0, False)
+        FrameDataset(FrameStore(tmp_path / "plain.zarr"), ["a"], 1.0, 1000.0, False)
     masked = Frame(**{**frame.arrays(), "mask": np.ones((6, 8), bool)})
     write_frame_store(tmp_path / "masked.zarr", FrameStream(["a"], camera, np.eye(4), iter([masked]), with_mask=True))
     with pytest.raises(ValueError, match="names frames the store does not hold: b"):
-        FrameDataset(tmp_path / "masked.zarr", ["a", "b"], 1.0, 1000.0, False)
-    sample = FrameDataset(tmp_path / "masked.zarr", ["a"], 1.0, 1000.0, True)[0]
+        FrameDataset(FrameStore(tmp_path / "masked.zarr"), ["a", "b"], 1.0, 1000.0, False)
+    sample = FrameDataset(FrameStore(tmp_path / "masked.zarr"), ["a"], 1.0, 1000.0, True)[0]
     assert sample["input"].shape == (6, 6, 8) and sample["target"].shape == (1, 6, 8)
     with pytest.raises(FileNotFoundError, match="no frame store"):
-        FrameDataset(tmp_path / "absent.zarr", ["a"], 1.0, 1000.0, False)
+        FrameStore(tmp_path / "absent.zarr")

@@ -16,21 +16,7 @@ from kedro.framework.startup import bootstrap_project
 
 from depth_denoise.frames import FrameStore, RawFrames
 from depth_denoise.geometry import Camera, overlap_box
-
-TINY = {"num_frames": 3, "num_calibration_frames": 0, "resolution_scale": 0.1, "workers": 1}
-NOISE_FREE = {
-    "lq_noise": {"subpixel": 0.0, "waviness_px": 0.0, "dropout": 0.0, "projector_shadow_dropout": 0.0,
-                 "multipath_mm": 0.0, "material_bias_mm": {m: [0.0, 0.0] for m in (
-                     "default", "cardboard", "metal", "wood", "ceramic", "plastic", "fruit", "foam")}},
-    "hq_noise": {"sigma_mm": 0.0, "dropout": 0.0},
-}
-
-
-def run(project: Path, pipeline: str, params: dict | None = None, nodes: list[str] | None = None,
-        to_outputs: list[str] | None = None) -> None:
-    bootstrap_project(project)
-    with KedroSession.create(project_path=project, runtime_params=params or {}) as session:
-        session.run(pipeline_name=pipeline, node_names=nodes, to_outputs=to_outputs)
+from tests.helpers import NOISE_FREE, TINY, run
 
 
 def aligned(project: Path) -> FrameStore:

@@ -4,15 +4,14 @@ import numpy as np
 
 from depth_denoise.frames import FrameStore, FrameStream, write_frame_store
 from depth_denoise.pipelines.dataset.nodes import mask_frames, mask_overlays
-from tests.conftest import _parameters
-from tests.masking.test_masking import CAMERA, render, sphere
+from tests.helpers import CAMERA, parameters, render, sphere
 
 
 def test_a_frame_without_objects_is_flagged_not_fatal(tmp_path, caplog):
     with_object, _ = render([sphere(0.04, (0.0, 0.0, 0.04))])
     without, _ = render([])
     write_frame_store(tmp_path / "aligned.zarr", FrameStream(["a", "b"], CAMERA, np.eye(4), iter([with_object, without])))
-    mask = _parameters("dataset")["dataset"]["mask"]
+    mask = parameters("dataset")["dataset"]["mask"]
     with caplog.at_level(logging.WARNING):
         write_frame_store(tmp_path / "masked.zarr", mask_frames(FrameStore(tmp_path / "aligned.zarr"), mask, 2))
     masked = FrameStore(tmp_path / "masked.zarr")

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from depth_denoise.model.module import load_model
-from tests.pipelines.test_dataset_pipeline import TINY, run
+from tests.helpers import TINY, run
 
 
 METRIC_MAP = {"l1", "l1_0_10", "l1_10_20", "l1_20_inf", "mse", "rmse"}

@@ -18,6 +18,7 @@ from depth_denoise.geometry import Camera
 from depth_denoise.rig.capture import CaptureError, capture_pairs, next_ids
 from depth_denoise.rig.realsense import RealSenseCamera, intrinsics_of
 from depth_denoise.rig.zivid import ZividCamera, point_cloud_rgbd
+from tests.helpers import run
 
 DEPTH_SIZE, COLOR_SIZE = (1280, 720), (1920, 1080)
 COLOR_INTRINSICS = {"fx": 1377.5, "fy": 1375.75, "cx": 960.0, "cy": 540.0}  # float32-exact
@@ -182,7 +183,6 @@ def test_the_capture_command_without_cameras_lists_the_devices_found(tmp_path):
 
 def test_captured_pairs_and_rig_yml_run_through_the_dataset_pipeline_unchanged(recording, project):
     from depth_denoise.frames import FrameStore
-    from tests.pipelines.test_dataset_pipeline import run
 
     lq = RealSenseCamera(playback=recording[0], warmup_frames=1)
     lq.open()

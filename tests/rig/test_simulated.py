@@ -5,8 +5,9 @@ import pytest
 from depth_denoise.frames.align import Alignment
 from depth_denoise.geometry import valid_depth, warp
 from depth_denoise.rig.scene import ycb_mesh, ycb_names
-from depth_denoise.calibration import charuco_board
-from depth_denoise.rig.simulated import SimulatedRig, look_at
+from depth_denoise.calibration import BoardParams, charuco_board
+from depth_denoise.geometry import look_at
+from depth_denoise.rig.simulated import SimulatedRig
 
 QUIET = {"subpixel": 0.0, "waviness_px": 0.0, "dropout": 0.0, "projector_shadow_dropout": 0.0,
          "multipath_mm": 0.0, "grazing_deg": [89.0, 90.0], "disparity_step_px": 1e-6, "depth_unit_mm": 1e-6,
@@ -64,7 +65,7 @@ def test_noise_free_lq_and_hq_agree_through_the_true_extrinsic(simulate_params, 
 
 def test_calibration_board_is_detected_in_both_views(simulate_params, rig_params, board_params):
     rig = rig_with(simulate_params, rig_params, board_params, resolution_scale=0.25)
-    detector = cv2.aruco.CharucoDetector(charuco_board(board_params))
+    detector = cv2.aruco.CharucoDetector(charuco_board(BoardParams.from_params(board_params)))
     corners = (board_params["squares_x"] - 1) * (board_params["squares_y"] - 1)
     for index in range(3):
         pair = rig.render_calibration(index)

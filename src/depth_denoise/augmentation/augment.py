@@ -8,13 +8,20 @@ points (a fourth color channel).
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass, replace
-from typing import Any, Mapping
+from typing import Any, Iterator, Mapping
 
 import numpy as np
 
-from depth_denoise.frames.store import Frame, StoreTask
-from depth_denoise.geometry import Camera, unproject, valid_depth, warp_within
+from depth_denoise.frames.store import Frame, FrameStore, FrameStream
+from depth_denoise.geometry import Camera, objects_box, rotation_xyz, unproject, valid_depth, warp_within
+from depth_denoise.parallel import ordered_map
+from depth_denoise.params import parse_params
+
+logger = logging.getLogger(__name__)
+
+AUGMENTED_TAG = "_aug"  # augmentation k of frame <id> is <id>_aug<k>
 
 
 @dataclass(frozen=True)
@@ -29,29 +36,32 @@ class AugmentParams:
     context_px: int | None  # pixels around the objects that move with them; None: the whole frame
     seed: int
 
-    @classmethod
-    def from_params(cls, params: Mapping[str, Any]) -> AugmentParams:
-        values = {key: params[key] for key in cls.__dataclass_fields__}
-        k = values["num_augmentations"]
+    def __post_init__(self) -> None:
+        k = self.num_augmentations
         if isinstance(k, bool) or not isinstance(k, int) or k < 0:
             raise ValueError(f"parameter dataset.augment.num_augmentations must be an integer >= 0, got {k!r}")
         for key in ("max_rotation_deg", "max_translation_m", "min_visible_fraction"):
-            if values[key] < 0:
-                raise ValueError(f"parameter dataset.augment.{key} must not be negative, got {values[key]}")
-        if values["context_px"] is not None and values["context_px"] < 0:
-            raise ValueError(f"parameter dataset.augment.context_px must be >= 0 or null, got {values['context_px']}")
-        if values["max_tries"] < 1:
-            raise ValueError(f"parameter dataset.augment.max_tries must be at least 1, got {values['max_tries']}")
-        return cls(**values)
+            if getattr(self, key) < 0:
+                raise ValueError(f"parameter dataset.augment.{key} must not be negative, got {getattr(self, key)}")
+        if self.context_px is not None and self.context_px < 0:
+            raise ValueError(f"parameter dataset.augment.context_px must be >= 0 or null, got {self.context_px}")
+        if self.max_tries < 1:
+            raise ValueError(f"parameter dataset.augment.max_tries must be at least 1, got {self.max_tries}")
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any]) -> AugmentParams:
+        """From `dataset.augment`; raises naming a missing, unknown or bad parameter."""
+        return parse_params(cls, params, "dataset.augment")
 
 
-def _rotation(angles: np.ndarray) -> np.ndarray:
-    """3x3 rotation R = Rz Ry Rx of angles (3,) radians about x, y, z."""
-    (cx, cy, cz), (sx, sy, sz) = np.cos(angles), np.sin(angles)
-    rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
-    ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
-    rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
-    return rz @ ry @ rx
+def augmented_id(source_id: str, k: int) -> str:
+    """The frame id of augmentation `k` of `source_id`: `<source_id>_aug<k>`, the source itself for k = 0."""
+    return f"{source_id}{AUGMENTED_TAG}{k}" if k else source_id
+
+
+def source_id(frame_id: str) -> str:
+    """The source frame id of an augmented store's frame id (`augmented_id`'s inverse)."""
+    return frame_id.split(AUGMENTED_TAG)[0]
 
 
 def sample_transform(rng: np.random.Generator, centre: np.ndarray, params: AugmentParams) -> np.ndarray:
@@ -61,17 +71,9 @@ def sample_transform(rng: np.random.Generator, centre: np.ndarray, params: Augme
     angles = np.radians(rng.uniform(-params.max_rotation_deg, params.max_rotation_deg, 3))
     translation = rng.uniform(-params.max_translation_m, params.max_translation_m, 3)
     T = np.eye(4)
-    T[:3, :3] = _rotation(angles)
+    T[:3, :3] = rotation_xyz(angles)
     T[:3, 3] = centre - T[:3, :3] @ centre + translation
     return T
-
-
-def objects_box(mask: np.ndarray, margin: int) -> tuple[int, int, int, int]:
-    """(u0, v0, width, height): the mask's bounding box grown by `margin` pixels, in the image."""
-    rows, cols = np.nonzero(mask.any(axis=1))[0], np.nonzero(mask.any(axis=0))[0]
-    top, left = max(rows[0] - margin, 0), max(cols[0] - margin, 0)
-    bottom, right = min(rows[-1] + 1 + margin, mask.shape[0]), min(cols[-1] + 1 + margin, mask.shape[1])
-    return int(left), int(top), int(right - left), int(bottom - top)
 
 
 def augment_frame(frame: Frame, camera: Camera, T: np.ndarray, context_px: int | None = None) -> Frame:
@@ -107,10 +109,13 @@ def objects_centre(frame: Frame, camera: Camera) -> np.ndarray:
     raise ValueError("the frame's mask holds no point with depth: it cannot be augmented")
 
 
-class Augmenter(StoreTask):
+@dataclass(frozen=True)
+class Augmenter:
     """Augmentation `k` (1..K) of source frame `index` of a masked store (`k = 0`: the source
-    itself), `params`: AugmentParams; seeded by (seed, index, k), so results do not depend on the
-    order or the workers."""
+    itself); seeded by (seed, index, k), so results do not depend on the order or the workers."""
+
+    store: FrameStore
+    params: AugmentParams
 
     def __call__(self, task: tuple[int, int]) -> tuple[Frame, bool]:
         """(frame, True), or (the source, False) when every draw moved the objects out of view."""
@@ -127,3 +132,21 @@ class Augmenter(StoreTask):
             if augmented.mask.sum() >= needed:
                 return augmented, True
         return replace(source), False
+
+
+def augment_store(masked: FrameStore, train_ids: list[str], params: AugmentParams, workers: int) -> FrameStream:
+    """Each training pair and K random rigid motions of it in 3D, in `workers` processes,
+    streamed in order as `<id>` and `<id>_aug<k>`; validation and test frames never enter it."""
+    tasks = [(masked.index(frame_id), k) for frame_id in train_ids for k in range(params.num_augmentations + 1)]
+    ids = [augmented_id(masked.frame_ids[index], k) for index, k in tasks]
+    results = ordered_map(Augmenter(masked, params), tasks, workers)
+
+    def frames() -> Iterator[Frame]:
+        for frame_id, (frame, moved) in zip(ids, results):
+            if not moved:
+                logger.warning("%s: every draw of %d moved the objects out of view; the source is used as is",
+                               frame_id, params.max_tries)
+            yield frame
+
+    return FrameStream(frame_ids=ids, lq_camera=masked.lq_camera, extrinsic=masked.extrinsic, frames=frames(),
+                       with_mask=True)

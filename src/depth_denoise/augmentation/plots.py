@@ -2,19 +2,17 @@
 
 from __future__ import annotations
 
-import numpy as np
 from matplotlib.figure import Figure
 
+from depth_denoise.figures import color_limits, overlay
 from depth_denoise.frames.store import Frame
-from depth_denoise.masking.plots import overlay
 
 
 def pair_figure(source: Frame, augmented: Frame, source_id: str, augmented_id: str) -> Figure:
     """A source frame above its augmentation: LQ RGB with the mask, LQ depth, aligned HQ depth."""
     figure = Figure(figsize=(12, 6.4))
     axes = figure.subplots(2, 3)
-    depths = np.concatenate([f.hq_depth[f.mask] for f in (source, augmented)])
-    low, high = np.nanpercentile(depths, [2, 98]) if np.isfinite(depths).any() else (0.0, 1.0)
+    low, high = color_limits(frame.hq_depth[frame.mask] for frame in (source, augmented))
     for row, frame, name in ((axes[0], source, source_id), (axes[1], augmented, augmented_id)):
         row[0].imshow(overlay(frame))
         row[0].set_title(f"{name}: LQ RGB and mask")

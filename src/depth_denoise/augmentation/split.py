@@ -2,9 +2,25 @@
 
 from __future__ import annotations
 
-from typing import Sequence
+from dataclasses import dataclass
+from typing import Any, Mapping, Sequence
 
 import numpy as np
+
+from depth_denoise.params import parse_params
+
+
+@dataclass(frozen=True)
+class SplitParams:
+    """`dataset.split`: the train / val / test fractions of the source frames and the seed."""
+
+    fractions: tuple[float, ...]
+    seed: int
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any]) -> SplitParams:
+        """From `dataset.split`; raises naming a missing or unknown parameter."""
+        return parse_params(cls, params, "dataset.split")
 
 
 def split_frame_ids(frame_ids: Sequence[str], fractions: Sequence[float], seed: int) -> dict[str, list[str]]:

@@ -8,22 +8,41 @@ from typing import Any, Mapping
 import cv2
 import numpy as np
 
-BOARD_KEYS = ("squares_x", "squares_y", "square_m", "marker_m", "dictionary")
+from depth_denoise.params import parse_params
+
+@dataclass(frozen=True)
+class BoardParams:
+    """`dataset.calibration.board`: the ChArUco board (squares, square and marker size in m, the
+    aruco dictionary's name)."""
+
+    squares_x: int
+    squares_y: int
+    square_m: float
+    marker_m: float
+    dictionary: str
+
+    def __post_init__(self) -> None:
+        if not hasattr(cv2.aruco, str(self.dictionary)):
+            raise ValueError(f"parameter dataset.calibration.board.dictionary: {self.dictionary!r} is not an "
+                             "OpenCV aruco dictionary (e.g. DICT_4X4_50)")
+        if not 0 < self.marker_m < self.square_m:
+            raise ValueError("parameter dataset.calibration.board needs 0 < marker_m < square_m")
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any]) -> BoardParams:
+        """From `dataset.calibration.board`; raises naming a missing, unknown or bad parameter."""
+        return parse_params(cls, params, "dataset.calibration.board")
+
+    @property
+    def size_m(self) -> tuple[float, float]:
+        """The board's (width, height) in metres."""
+        return self.squares_x * self.square_m, self.squares_y * self.square_m
 
 
-def charuco_board(board: Mapping[str, Any]) -> cv2.aruco.CharucoBoard:
-    """The board of `dataset.calibration.board` (squares, square and marker size in m, dictionary)."""
-    missing = [key for key in BOARD_KEYS if key not in board]
-    if missing:
-        raise ValueError(f"parameter dataset.calibration.board lacks {', '.join(missing)}")
-    if not hasattr(cv2.aruco, str(board["dictionary"])):
-        raise ValueError(f"parameter dataset.calibration.board.dictionary: {board['dictionary']!r} is not an "
-                         "OpenCV aruco dictionary (e.g. DICT_4X4_50)")
-    if not 0 < board["marker_m"] < board["square_m"]:
-        raise ValueError("parameter dataset.calibration.board needs 0 < marker_m < square_m")
-    dictionary = cv2.aruco.getPredefinedDictionary(getattr(cv2.aruco, board["dictionary"]))
-    return cv2.aruco.CharucoBoard((board["squares_x"], board["squares_y"]), board["square_m"], board["marker_m"],
-                                  dictionary)
+def charuco_board(board: BoardParams) -> cv2.aruco.CharucoBoard:
+    """OpenCV's board of `dataset.calibration.board`."""
+    dictionary = cv2.aruco.getPredefinedDictionary(getattr(cv2.aruco, board.dictionary))
+    return cv2.aruco.CharucoBoard((board.squares_x, board.squares_y), board.square_m, board.marker_m, dictionary)
 
 
 @dataclass(frozen=True)

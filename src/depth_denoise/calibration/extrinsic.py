@@ -23,14 +23,49 @@ import cv2
 import numpy as np
 import open3d as o3d
 
-from depth_denoise.calibration.charuco import charuco_board, detect_corners
+from depth_denoise.calibration.charuco import BoardParams, charuco_board, detect_corners
 from depth_denoise.frames import RawPair
 from depth_denoise.geometry import Camera, fit_rigid_robust, rigid_residuals, unproject
 from depth_denoise.geometry.projection import MM_PER_M
+from depth_denoise.params import parse_params
 
 logger = logging.getLogger(__name__)
 
 METHODS = ("board_pose", "depth_points")
+
+
+@dataclass(frozen=True)
+class IcpParams:
+    """`dataset.calibration.icp`: the optional point-to-plane ICP refinement."""
+
+    enabled: bool
+    voxel_m: float
+    max_distance_m: float
+    max_depth_m: float  # only the board: points farther away (the room) stay out
+
+
+@dataclass(frozen=True)
+class CalibrationParams:
+    """`dataset.calibration`: the method, the corners' depth checks, RANSAC, ICP and the board."""
+
+    method: str
+    min_corners: int
+    depth_window_px: int
+    max_depth_step_mm: float
+    inlier_threshold_mm: float
+    ransac_iterations: int
+    seed: int
+    icp: IcpParams
+    board: BoardParams
+
+    def __post_init__(self) -> None:
+        if self.method not in METHODS:
+            raise ValueError(f"parameter dataset.calibration.method must be one of {METHODS}, got {self.method!r}")
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any]) -> CalibrationParams:
+        """From `dataset.calibration`; raises naming a missing, unknown or bad parameter."""
+        return parse_params(cls, params, "dataset.calibration")
 
 
 @dataclass(frozen=True)
@@ -99,14 +134,14 @@ def corner_points(depth: np.ndarray, pixels: np.ndarray, camera: Camera, window:
 
 
 def frame_corners(frame_id: str, pair: RawPair, lq: Camera, hq: Camera, detector: cv2.aruco.CharucoDetector,
-                  params: Mapping[str, Any]) -> tuple[FrameCorners | None, str]:
+                  params: CalibrationParams) -> tuple[FrameCorners | None, str]:
     """The corners of one capture seen in both views, or None and the reason it is skipped."""
     lq_corners, hq_corners = detect_corners(pair.lq_rgb, detector), detect_corners(pair.hq_rgb, detector)
     ids, lq_pixels, hq_pixels = lq_corners.common(hq_corners)
-    if len(ids) < params["min_corners"]:
+    if len(ids) < params.min_corners:
         return None, (f"{len(ids)} corners seen by both cameras (LQ {len(lq_corners.ids)}, HQ "
-                      f"{len(hq_corners.ids)}), fewer than dataset.calibration.min_corners = {params['min_corners']}")
-    window, step = params["depth_window_px"], params["max_depth_step_mm"]
+                      f"{len(hq_corners.ids)}), fewer than dataset.calibration.min_corners = {params.min_corners}")
+    window, step = params.depth_window_px, params.max_depth_step_mm
     return FrameCorners(frame_id, ids, lq_pixels, hq_pixels,
                         corner_points(pair.lq_depth, lq_pixels, lq, window, step),
                         corner_points(pair.hq_depth, hq_pixels, hq, window, step)), ""
@@ -141,29 +176,27 @@ def fit_board_pose(frames: list[FrameCorners], board: cv2.aruco.CharucoBoard, lq
     return T, float(error)
 
 
-def refine_icp(T: np.ndarray, pairs: list[RawPair], lq: Camera, hq: Camera, params: Mapping[str, Any]) -> np.ndarray:
+def refine_icp(T: np.ndarray, pairs: list[RawPair], lq: Camera, hq: Camera, params: IcpParams) -> np.ndarray:
     """Point-to-plane ICP of the HQ depth clouds onto the LQ ones (all captures at once, points
     nearer than `max_depth_m`: the board, not the room behind it), from T."""
     def cloud(camera: Camera, key: str) -> o3d.geometry.PointCloud:
         points = np.concatenate([unproject(getattr(pair, key), camera)[0] for pair in pairs])
-        points = points[points[:, 2] < params["max_depth_m"]]
-        return o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points)).voxel_down_sample(params["voxel_m"])
+        points = points[points[:, 2] < params.max_depth_m]
+        return o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points)).voxel_down_sample(params.voxel_m)
 
-    voxel = params["voxel_m"]
+    voxel = params.voxel_m
     source, target = cloud(hq, "hq_depth"), cloud(lq, "lq_depth")
     target.estimate_normals(o3d.geometry.KDTreeSearchParamHybrid(radius=4 * voxel, max_nn=30))
     result = o3d.pipelines.registration.registration_icp(
-        source, target, params["max_distance_m"], T, o3d.pipelines.registration.TransformationEstimationPointToPlane())
+        source, target, params.max_distance_m, T, o3d.pipelines.registration.TransformationEstimationPointToPlane())
     return np.asarray(result.transformation)
 
 
-def calibrate(captures: Iterable[tuple[str, RawPair]], lq: Camera, hq: Camera, board_params: Mapping[str, Any],
-              params: Mapping[str, Any]) -> CalibrationResult:
-    """The extrinsic from calibration captures by `params["method"]` (dataset.calibration)."""
-    method = params["method"]
-    if method not in METHODS:
-        raise ValueError(f"parameter dataset.calibration.method must be one of {METHODS}, got {method!r}")
-    board = charuco_board(board_params)
+def calibrate(captures: Iterable[tuple[str, RawPair]], lq: Camera, hq: Camera,
+              params: CalibrationParams) -> CalibrationResult:
+    """The extrinsic from calibration captures by `params.method`."""
+    method = params.method
+    board = charuco_board(params.board)
     detector = cv2.aruco.CharucoDetector(board)
     frames, pairs, skipped = [], [], {}
     for frame_id, pair in captures:
@@ -174,7 +207,7 @@ def calibrate(captures: Iterable[tuple[str, RawPair]], lq: Camera, hq: Camera, b
             skipped[frame_id] = reason
             continue
         frames.append(corners)
-        if params["icp"]["enabled"]:
+        if params.icp.enabled:
             pairs.append(pair)
     if not frames:
         if all(reason.startswith("0 corners") for reason in skipped.values()):
@@ -183,17 +216,17 @@ def calibrate(captures: Iterable[tuple[str, RawPair]], lq: Camera, hq: Camera, b
         raise ValueError(f"no usable calibration capture ({len(skipped)} skipped): {skipped}")
 
     hq_points, lq_points, index = _correspondences(frames)
-    threshold = params["inlier_threshold_mm"] / MM_PER_M
+    threshold = params.inlier_threshold_mm / MM_PER_M
     reprojection = None
     if method == "depth_points":
-        rng = np.random.default_rng(params["seed"])
-        T, _ = fit_rigid_robust(hq_points, lq_points, threshold, params["ransac_iterations"], rng)
+        rng = np.random.default_rng(params.seed)
+        T, _ = fit_rigid_robust(hq_points, lq_points, threshold, params.ransac_iterations, rng)
     else:
         T, reprojection = fit_board_pose(frames, board, lq, hq)
 
     icp: dict[str, Any] = {"enabled": False}
-    if params["icp"]["enabled"]:
-        refined = refine_icp(T, pairs, lq, hq, params["icp"])
+    if params.icp.enabled:
+        refined = refine_icp(T, pairs, lq, hq, params.icp)
         judged = rigid_residuals(T, hq_points, lq_points) < threshold  # one set of corners for both
 
         def corner_rmse(transform: np.ndarray) -> float:
@@ -207,7 +240,7 @@ def calibrate(captures: Iterable[tuple[str, RawPair]], lq: Camera, hq: Camera, b
         T = refined if after < before else T
 
     distance = rigid_residuals(T, hq_points, lq_points) * MM_PER_M
-    inliers = distance < params["inlier_threshold_mm"]
+    inliers = distance < params.inlier_threshold_mm
     per_frame = {frame.frame_id: distance[index == k] for k, frame in enumerate(frames)}
     return CalibrationResult(
         T_lq_from_hq=T,

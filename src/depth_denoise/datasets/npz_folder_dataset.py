@@ -5,25 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 from kedro.io import AbstractDataset
 
 from depth_denoise.files import NpzStream, npz_names, write_npz_folder
-
-
-class NpzFolder:
-    """The `.npz` files of a folder by name, each loaded when asked for."""
-
-    def __init__(self, folder: Path) -> None:
-        self.folder = Path(folder)
-
-    @property
-    def names(self) -> list[str]:
-        return npz_names(self.folder)
-
-    def load(self, name: str) -> dict[str, np.ndarray]:
-        with np.load(self.folder / f"{name}.npz") as npz:
-            return {key: npz[key] for key in npz.files}
+from depth_denoise.frames import NpzFolder
 
 
 class NpzFolderDataset(AbstractDataset[NpzStream, NpzFolder]):

@@ -6,9 +6,10 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from depth_denoise.augmentation.augment import objects_box
 from depth_denoise.evaluation.metrics import METRICS
+from depth_denoise.figures import color_limits
 from depth_denoise.frames import Frame
+from depth_denoise.geometry import objects_box
 
 UNITS = {"mse": "mm²"}
 
@@ -40,7 +41,7 @@ def sample_figure(frame: Frame, prediction: np.ndarray, frame_id: str, margin_px
     rows, cols = _crop(frame, margin_px)
     panels = {title: np.where(frame.mask, depth, np.nan)[rows, cols] for title, depth in (
         ("LQ depth (input)", frame.lq_depth), ("HQ depth (target)", frame.hq_depth), ("prediction", prediction))}
-    low, high = _limits(list(panels.values()), (2, 98))
+    low, high = color_limits(panels.values())
     figure = Figure(figsize=(16, 4.2), layout="constrained")
     axes = figure.subplots(1, 4)
     axes[0].imshow(frame.lq_rgb[rows, cols])
@@ -60,7 +61,7 @@ def error_figure(frame: Frame, estimates: dict[str, np.ndarray], frame_id: str, 
     rows, cols = _crop(frame, margin_px)
     errors = {name: np.abs(np.where(frame.mask, depth, np.nan) - frame.hq_depth)[rows, cols]
               for name, depth in ({"input": frame.lq_depth} | estimates).items()}
-    _, high = _limits(list(errors.values()), (0, 98))
+    _, high = color_limits(errors.values(), (0, 98))
     figure = Figure(figsize=(4 * len(errors), 4), layout="constrained")
     axes = np.atleast_1d(figure.subplots(1, len(errors)))
     for ax, (name, error) in zip(axes, errors.items(), strict=True):
@@ -70,7 +71,3 @@ def error_figure(frame: Frame, estimates: dict[str, np.ndarray], frame_id: str, 
     figure.colorbar(shown, ax=list(axes), fraction=0.02, label="error (mm)")
     return figure
 
-
-def _limits(images: list[np.ndarray], percentiles: tuple[float, float]) -> tuple[float, float]:
-    values = np.concatenate([image[np.isfinite(image)] for image in images])
-    return tuple(np.percentile(values, percentiles)) if values.size else (0.0, 1.0)

@@ -4,14 +4,34 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any, Mapping
 
 import numpy as np
 
 from depth_denoise.frames.raw import RawPair, load_raw_pair
 from depth_denoise.frames.store import Frame
-from depth_denoise.geometry import Camera, warp
+from depth_denoise.geometry import Camera, overlap_box, warp
+from depth_denoise.params import parse_params
 
 OUTPUT_MODES = ("full", "overlap")
+
+
+@dataclass(frozen=True)
+class AlignParams:
+    """`dataset.align`: the output's extent (`full` LQ image, or the `overlap` both cameras see
+    at every depth in `overlap_depth_range_m`)."""
+
+    output: str
+    overlap_depth_range_m: tuple[float, float]
+
+    def __post_init__(self) -> None:
+        if self.output not in OUTPUT_MODES:
+            raise ValueError(f"parameter dataset.align.output must be one of {OUTPUT_MODES}, got {self.output!r}")
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any]) -> AlignParams:
+        """From `dataset.align`; raises naming a missing, unknown or bad parameter."""
+        return parse_params(cls, params, "dataset.align")
 
 
 @dataclass(frozen=True)
@@ -23,6 +43,12 @@ class Alignment:
     hq: Camera
     T_lq_from_hq: np.ndarray
     box: tuple[int, int, int, int] | None = None
+
+    @classmethod
+    def from_params(cls, lq: Camera, hq: Camera, T_lq_from_hq: np.ndarray, params: AlignParams) -> Alignment:
+        """The alignment of `params.output`: the full LQ image, or its box both cameras see."""
+        box = overlap_box(hq, lq, T_lq_from_hq, params.overlap_depth_range_m) if params.output == "overlap" else None
+        return cls(lq=lq, hq=hq, T_lq_from_hq=T_lq_from_hq, box=box)
 
     @property
     def output_camera(self) -> Camera:

@@ -55,7 +55,7 @@ def _rgb(rgb: np.ndarray, source: str, key: str) -> np.ndarray:
     return rgb
 
 
-def _pair(arrays: dict[str, np.ndarray], source: str) -> RawPair:
+def _checked_pair(arrays: dict[str, np.ndarray], source: str) -> RawPair:
     for kind in ("lq", "hq"):
         rgb, depth = arrays[f"{kind}_rgb"], arrays[f"{kind}_depth"]
         if rgb.shape[:2] != depth.shape[:2]:
@@ -82,7 +82,7 @@ def _read_npz(path: Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
 
 def load_raw_pair(path: Path) -> RawPair:
     """Read a raw pair; depth 0 or NaN becomes NaN, depth in mm."""
-    return _pair(_read_npz(Path(path), RAW_KEYS), str(path))
+    return _checked_pair(_read_npz(Path(path), RAW_KEYS), str(path))
 
 
 def load_original_pair(path: Path) -> RawPair:
@@ -91,7 +91,7 @@ def load_original_pair(path: Path) -> RawPair:
     renamed = {ours: arrays[theirs] for theirs, ours in ORIGINAL_KEYS.items()}
     for key in ("lq_rgb", "hq_rgb"):
         renamed[key] = np.ascontiguousarray(_rgb(renamed[key], str(path), key)[..., ::-1])
-    return _pair(renamed, str(path))
+    return _checked_pair(renamed, str(path))
 
 
 def save_raw_pair(path: Path, pair: RawPair) -> None:
@@ -118,3 +118,19 @@ class RawFrames:
 
     def save(self, frame_id: str, pair: RawPair) -> None:
         save_raw_pair(self.path(frame_id), pair)
+
+
+class NpzFolder:
+    """The `.npz` files of a folder by name (e.g. the simulated ground truth), each loaded when
+    asked for."""
+
+    def __init__(self, folder: Path) -> None:
+        self.folder = Path(folder)
+
+    @property
+    def names(self) -> list[str]:
+        return npz_names(self.folder)
+
+    def load(self, name: str) -> dict[str, np.ndarray]:
+        with np.load(self.folder / f"{name}.npz") as npz:
+            return {key: npz[key] for key in npz.files}

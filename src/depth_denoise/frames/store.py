@@ -94,6 +94,8 @@ def write_frame_store(path: Path, stream: FrameStream) -> None:
                                  f"the store expects {expected}")
             arrays[key][index] = values
         if stream.with_mask and not frame.mask.any():
+            logger.warning("Frame %s: no object found, its mask is empty (left out of training)",
+                           stream.frame_ids[index])
             empty.append(stream.frame_ids[index])
         written += 1
     if written != len(stream.frame_ids):
@@ -110,13 +112,15 @@ def write_frame_store(path: Path, stream: FrameStream) -> None:
 
 
 class FrameStore:
-    """A finished frame store opened read-only; frames are read lazily, one chunk each."""
+    """A finished frame store opened read-only; frames are read lazily, one chunk each. It
+    pickles as its path and attrs (the zarr handle is reopened on first use), so worker
+    processes and data loaders take the store itself."""
 
     def __init__(self, path: Path) -> None:
         self.path = Path(path)
         if not (self.path / "zarr.json").is_file():
             raise FileNotFoundError(f"{self.path}: no frame store here (has its stage run?)")
-        self._group = zarr.open_group(self.path, mode="r")
+        self._group: zarr.Group | None = zarr.open_group(self.path, mode="r")
         attrs = self._group.attrs.asdict()
         missing = [key for key in ("frame_ids", "lq_camera", "extrinsic") if key not in attrs]
         if missing:
@@ -127,14 +131,35 @@ class FrameStore:
         self.extrinsic = np.asarray(attrs["extrinsic"], dtype=np.float64)
         self.has_mask = "mask" in self._group
 
+    def __getstate__(self) -> dict[str, Any]:
+        return {**self.__dict__, "_group": None}
+
+    @property
+    def group(self) -> zarr.Group:
+        """The zarr group, opened on first use in this process."""
+        if self._group is None:
+            self._group = zarr.open_group(self.path, mode="r")
+        return self._group
+
+    @property
+    def empty_frames(self) -> list[str]:
+        """Ids of the frames whose mask is empty (no object found): never trained on or split."""
+        return list(self.attrs.get("empty_frames", []))
+
+    @property
+    def usable_frame_ids(self) -> list[str]:
+        """The store's frame ids less its `empty_frames`, in store order."""
+        empty = set(self.empty_frames)
+        return [frame_id for frame_id in self.frame_ids if frame_id not in empty]
+
     def __len__(self) -> int:
         return len(self.frame_ids)
 
     def __getitem__(self, index: int) -> Frame:
         if not -len(self) <= index < len(self):
             raise IndexError(f"{self.path}: frame index {index} out of range for {len(self)} frames")
-        arrays = {key: self._group[key][index] for key in (*RGB_KEYS, *DEPTH_KEYS)}
-        mask = self._group["mask"][index] if self.has_mask else None
+        arrays = {key: self.group[key][index] for key in (*RGB_KEYS, *DEPTH_KEYS)}
+        mask = self.group["mask"][index] if self.has_mask else None
         return Frame(**arrays, mask=mask)
 
     def __iter__(self) -> Iterator[Frame]:
@@ -150,22 +175,3 @@ class FrameStore:
             return self.frame_ids.index(frame_id)
         except ValueError:
             raise KeyError(f"{self.path}: no frame {frame_id!r}") from None
-
-
-class StoreTask:
-    """Per-frame work over a frame store that runs in worker processes: only the store's path and
-    the parameters are pickled, and each process opens the store once, on first use."""
-
-    def __init__(self, store: Path, params: Any) -> None:
-        self.store_path = Path(store)
-        self.params = params
-        self._store: FrameStore | None = None
-
-    def __getstate__(self) -> dict[str, Any]:
-        return {**self.__dict__, "_store": None}
-
-    @property
-    def store(self) -> FrameStore:
-        if self._store is None:
-            self._store = FrameStore(self.store_path)
-        return self._store

@@ -1,5 +1,6 @@
 """Pure-numpy camera geometry: pinhole cameras, unproject / transform / reproject, rigid fits."""
 
+from depth_denoise.geometry.boxes import objects_box
 from depth_denoise.geometry.camera import Camera
 from depth_denoise.geometry.projection import (
     overlap_box,
@@ -12,22 +13,31 @@ from depth_denoise.geometry.projection import (
     warp_within,
 )
 from depth_denoise.geometry.rigid import (
+    axis_rotation,
     fit_rigid,
     fit_rigid_robust,
+    look_at,
     rigid_residuals,
     rotation_angle_deg,
+    rotation_xyz,
+    translation,
     validate_extrinsic,
 )
 
 __all__ = [
     "Camera",
+    "axis_rotation",
     "fit_rigid",
     "fit_rigid_robust",
+    "look_at",
+    "objects_box",
     "overlap_box",
     "pixel_rays",
     "reproject",
     "rigid_residuals",
     "rotation_angle_deg",
+    "rotation_xyz",
+    "translation",
     "transform",
     "unproject",
     "valid_depth",

@@ -64,6 +64,12 @@ class Camera:
         z = np.broadcast_to(np.asarray(z, dtype=np.float64), np.shape(u))
         return np.column_stack([(u - self.cx) / self.fx * z, (v - self.cy) / self.fy * z, z])
 
+    def project(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Sub-pixel coordinates (u, v) (...) of points (...,3) in the camera frame (any units):
+        u = fx x / z + cx, v = fy y / z + cy, in the points' dtype; `lift`'s inverse."""
+        x, y, z = points[..., 0], points[..., 1], points[..., 2]
+        return self.fx * x / z + self.cx, self.fy * y / z + self.cy
+
     def scaled(self, scale: float) -> Camera:
         """The same camera at `scale` times the resolution (pixel centres kept consistent)."""
         if not scale > 0:

@@ -251,8 +251,7 @@ def warp_within(
     guess = target.lift(cols, rows, z)
     back = transform(guess, np.linalg.inv(T))
     with np.errstate(divide="ignore", invalid="ignore"):
-        u = np.rint(source.fx * back[:, 0] / back[:, 2] + source.cx)
-        v = np.rint(source.fy * back[:, 1] / back[:, 2] + source.cy)
+        u, v = np.rint(source.project(back))
     inside = (back[:, 2] > 0) & (u >= 0) & (u < source.width) & (v >= 0) & (v < source.height)
     u, v = u.astype(np.intp)[inside], v.astype(np.intp)[inside]
     rows, cols, back = rows[inside], cols[inside], back[inside]

@@ -79,3 +79,41 @@ def rotation_angle_deg(R: np.ndarray) -> float:
     (arccos of the trace is not)."""
     sine = np.linalg.norm([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
     return float(np.degrees(np.arctan2(sine, np.trace(R) - 1)))
+
+
+def translation(offset: np.ndarray) -> np.ndarray:
+    """4x4 transform moving by `offset` (3,), in the offset's units."""
+    T = np.eye(4)
+    T[:3, 3] = offset
+    return T
+
+
+def axis_rotation(axis: int, angle: float) -> np.ndarray:
+    """3x3 rotation by `angle` radians about coordinate axis 0, 1 or 2."""
+    c, s = np.cos(angle), np.sin(angle)
+    i, j = [k for k in range(3) if k != axis]
+    R = np.eye(3)
+    R[i, i], R[i, j], R[j, i], R[j, j] = c, -s, s, c
+    return R
+
+
+def rotation_xyz(angles: np.ndarray) -> np.ndarray:
+    """3x3 rotation R = Rz Ry Rx of angles (3,) radians about x, y, z."""
+    (cx, cy, cz), (sx, sy, sz) = np.cos(angles), np.sin(angles)
+    rx = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
+    ry = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
+    rz = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
+    return rz @ ry @ rx
+
+
+def look_at(eye: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """4x4 world-from-camera pose at `eye` looking at `target` (camera x right, y down, z ahead;
+    world z up)."""
+    forward = (target - eye) / np.linalg.norm(target - eye)
+    right = np.cross(forward, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    down = np.cross(forward, right)
+    pose = np.eye(4)
+    pose[:3, :3] = np.column_stack([right, down, forward])
+    pose[:3, 3] = eye
+    return pose

@@ -17,7 +17,7 @@ are physical (voxels of surface), not pixels: the thresholds hold at any resolut
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass, replace
 from typing import Any, Mapping
 
 import numpy as np
@@ -25,9 +25,11 @@ import open3d as o3d
 from scipy.ndimage import binary_fill_holes
 from scipy.spatial import cKDTree
 
-from depth_denoise.frames.store import Frame, StoreTask
+from depth_denoise.frames.store import Frame, FrameStore, FrameStream
 from depth_denoise.geometry import Camera, unproject, valid_depth
 from depth_denoise.masking.region_growing import region_growing
+from depth_denoise.parallel import ordered_map
+from depth_denoise.params import parse_params
 
 
 @dataclass(frozen=True)
@@ -56,23 +58,17 @@ class MaskParams:
     lq_dbscan_min_points: int
     seed: int
 
+    def __post_init__(self) -> None:
+        for name in ("voxel_m", "plane_distance_m", "dbscan_eps_m", "lq_dbscan_eps_m", "region_angle_deg"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"parameter dataset.mask.{name} must be positive, got {getattr(self, name)}")
+        if not self.min_height_m < self.max_height_m:
+            raise ValueError("parameters dataset.mask.min_height_m must be below dataset.mask.max_height_m")
+
     @classmethod
     def from_params(cls, params: Mapping[str, Any]) -> MaskParams:
-        """From `dataset.mask`; raises naming a missing or bad parameter."""
-        names = [f.name for f in fields(cls)]
-        missing = [name for name in names if name not in params]
-        if missing:
-            raise ValueError(f"parameters dataset.mask.{', dataset.mask.'.join(missing)} are missing")
-        values = {name: params[name] for name in names}
-        for name in ("voxel_m", "plane_distance_m", "dbscan_eps_m", "lq_dbscan_eps_m", "region_angle_deg"):
-            if not values[name] > 0:
-                raise ValueError(f"parameter dataset.mask.{name} must be positive, got {values[name]}")
-        if not values["min_height_m"] < values["max_height_m"]:
-            raise ValueError("parameters dataset.mask.min_height_m must be below dataset.mask.max_height_m")
-        for name in ("box_min_m", "box_max_m"):
-            values[name] = None if values[name] is None else tuple(values[name])
-        values["background_points_m"] = tuple(tuple(p) for p in values["background_points_m"] or ())
-        return cls(**values)
+        """From `dataset.mask`; raises naming a missing, unknown or bad parameter."""
+        return parse_params(cls, params, "dataset.mask")
 
 
 def _cloud(points: np.ndarray) -> o3d.geometry.PointCloud:
@@ -213,9 +209,21 @@ def object_mask(frame: Frame, camera: Camera, params: MaskParams) -> np.ndarray:
     return hq_mask & ~contradicted
 
 
-class FrameMasker(StoreTask):
-    """Masks frame `index` of an aligned frame store (`params`: MaskParams)."""
+@dataclass(frozen=True)
+class FrameMasker:
+    """Masks frame `index` of an aligned frame store (picklable: runs in worker processes)."""
+
+    store: FrameStore
+    params: MaskParams
 
     def __call__(self, index: int) -> Frame:
         frame = self.store[index]
         return replace(frame, mask=object_mask(frame, self.store.lq_camera, self.params))
+
+
+def mask_store(aligned: FrameStore, params: MaskParams, workers: int) -> FrameStream:
+    """Every aligned frame with its object mask, in `workers` processes, streamed in order (a
+    frame without objects keeps an empty mask: the store flags it in `empty_frames`)."""
+    frames = ordered_map(FrameMasker(aligned, params), range(len(aligned)), workers)
+    return FrameStream(frame_ids=aligned.frame_ids, lq_camera=aligned.lq_camera, extrinsic=aligned.extrinsic,
+                       frames=frames, with_mask=True)

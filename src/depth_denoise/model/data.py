@@ -2,35 +2,31 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-from typing import Any
-
 import numpy as np
 import pytorch_lightning as pl
 import torch
 from torch.utils.data import DataLoader, Dataset
 
 from depth_denoise.frames import FrameStore
-from depth_denoise.frames.store import StoreTask
 from depth_denoise.model.inputs import network_input, rescale
+from depth_denoise.model.params import TrainParams
 
 
-class FrameDataset(StoreTask, Dataset):
+class FrameDataset(Dataset):
     """Frames `ids` of a store as network samples: input (C,H,W), target and LQ depth (1,H,W) mm
     (NaN where missing) and mask (1,H,W) bool, all scaled by `image_scale`."""
 
-    def __init__(self, store: Path, ids: list[str], image_scale: float, depth_scale_mm: float,
+    def __init__(self, store: FrameStore, ids: list[str], image_scale: float, depth_scale_mm: float,
                  valid_channel: bool) -> None:
-        opened = FrameStore(store)
-        if not opened.has_mask:
-            raise ValueError(f"{store}: the frame store has no masks (train on the masked or augmented store)")
-        unknown = sorted(set(ids) - set(opened.frame_ids))
+        if not store.has_mask:
+            raise ValueError(f"{store.path}: the frame store has no masks (train on the masked or augmented store)")
+        unknown = sorted(set(ids) - set(store.frame_ids))
         if unknown:
-            raise ValueError(f"{store}: the split names frames the store does not hold: {', '.join(unknown[:5])}")
+            raise ValueError(f"{store.path}: the split names frames the store does not hold: {', '.join(unknown[:5])}")
         if not ids:
-            raise ValueError(f"{store}: no frames to train or validate on")
-        super().__init__(store, None)
-        self.indices = [opened.index(frame_id) for frame_id in ids]
+            raise ValueError(f"{store.path}: no frames to train or validate on")
+        self.store = store
+        self.indices = [store.index(frame_id) for frame_id in ids]
         self.image_scale, self.depth_scale_mm, self.valid_channel = image_scale, depth_scale_mm, valid_channel
 
     def __len__(self) -> int:
@@ -38,9 +34,9 @@ class FrameDataset(StoreTask, Dataset):
 
     def __getitem__(self, item: int) -> dict[str, torch.Tensor]:
         frame = self.store[self.indices[item]]
-        s = self.image_scale
-        rgb, mask = rescale(frame.lq_rgb, s, nearest=False), rescale(frame.mask, s, nearest=True)
-        lq, hq = rescale(frame.lq_depth, s, nearest=True), rescale(frame.hq_depth, s, nearest=True)
+        scale = self.image_scale
+        rgb, mask = rescale(frame.lq_rgb, scale, nearest=False), rescale(frame.mask, scale, nearest=True)
+        lq, hq = rescale(frame.lq_depth, scale, nearest=True), rescale(frame.hq_depth, scale, nearest=True)
         return {
             "input": torch.from_numpy(network_input(rgb, lq, mask, self.depth_scale_mm, self.valid_channel)),
             "lq_depth": torch.from_numpy(lq[None].astype(np.float32)),
@@ -53,24 +49,23 @@ class FrameDataModule(pl.LightningDataModule):
     """Training frames from the augmented store (all but empty masks), validation and test frames
     from the masked store by `split` (lists of source frame ids)."""
 
-    def __init__(self, augmented: Path, masked: Path, split: dict[str, list[str]], params: dict[str, Any]) -> None:
+    def __init__(self, augmented: FrameStore, masked: FrameStore, split: dict[str, list[str]],
+                 params: TrainParams) -> None:
         super().__init__()
-        self.augmented, self.masked, self.split, self.params = Path(augmented), Path(masked), split, params
+        self.augmented, self.masked, self.split, self.params = augmented, masked, split, params
 
-    def _dataset(self, store: Path, ids: list[str]) -> FrameDataset:
-        p = self.params
-        return FrameDataset(store, ids, p["image_scale"], p["depth_scale_mm"], p["valid_channel"])
+    def _dataset(self, store: FrameStore, ids: list[str]) -> FrameDataset:
+        params = self.params
+        return FrameDataset(store, ids, params.image_scale, params.model.depth_scale_mm, params.model.valid_channel)
 
     def setup(self, stage: str | None = None) -> None:
-        augmented = FrameStore(self.augmented)
-        empty = set(augmented.attrs.get("empty_frames", []))
-        self.train_set = self._dataset(self.augmented, [i for i in augmented.frame_ids if i not in empty])
+        self.train_set = self._dataset(self.augmented, self.augmented.usable_frame_ids)
         self.val_set = self._dataset(self.masked, self.split["val"])
         self.test_set = self._dataset(self.masked, self.split["test"])
 
     def _loader(self, dataset: FrameDataset, shuffle: bool) -> DataLoader:
-        workers = self.params["loader_workers"]
-        return DataLoader(dataset, batch_size=self.params["batch_size"], shuffle=shuffle, num_workers=workers,
+        workers = self.params.loader_workers
+        return DataLoader(dataset, batch_size=self.params.batch_size, shuffle=shuffle, num_workers=workers,
                           persistent_workers=workers > 0)
 
     def train_dataloader(self) -> DataLoader:

@@ -7,6 +7,14 @@ import numpy as np
 
 from depth_denoise.geometry import valid_depth
 
+#: the network input's channels (`network_input`): RGB 0-2, LQ depth, mask, optionally valid depth
+DEPTH_CHANNEL, MASK_CHANNEL, VALID_CHANNEL = 3, 4, 5
+
+
+def input_channels(valid_channel: bool) -> int:
+    """How many channels `network_input` stacks: 5, or 6 with the valid-depth channel."""
+    return VALID_CHANNEL + 1 if valid_channel else VALID_CHANNEL
+
 
 def network_input(lq_rgb: np.ndarray, lq_depth: np.ndarray, mask: np.ndarray, depth_scale_mm: float,
                   valid_channel: bool) -> np.ndarray:

@@ -9,6 +9,7 @@ import pytorch_lightning as pl
 import torch
 import torch.nn.functional as F
 
+from depth_denoise.model.inputs import DEPTH_CHANNEL, MASK_CHANNEL, input_channels
 from depth_denoise.model.losses import masked_loss
 from depth_denoise.model.unet import UNet
 
@@ -27,7 +28,7 @@ class DenoiseModule(pl.LightningModule):
             raise ValueError(f"parameter train.optimizer must be one of {OPTIMIZERS}, got {optimizer!r}")
         masked_loss(torch.zeros(1), torch.zeros(1), torch.ones(1, dtype=torch.bool), loss)  # checks the name
         self.save_hyperparameters()
-        self.net = UNet(in_channels=6 if valid_channel else 5, channels=channels, bilinear=bilinear,
+        self.net = UNet(in_channels=input_channels(valid_channel), channels=channels, bilinear=bilinear,
                         input_skips=input_skips)
         if residual:  # start from the identity: the LQ depth itself, corrected as training goes
             torch.nn.init.zeros_(self.net.out.weight)
@@ -44,7 +45,7 @@ class DenoiseModule(pl.LightningModule):
     def residual_base(x: torch.Tensor) -> torch.Tensor:
         """(B,1,H,W): the LQ depth channel, its holes inside the mask filled with the mean LQ
         depth of the image's objects (what the correction starts from)."""
-        depth, mask = x[:, 3:4], x[:, 4:5] > 0
+        depth, mask = x[:, DEPTH_CHANNEL:DEPTH_CHANNEL + 1], x[:, MASK_CHANNEL:MASK_CHANNEL + 1] > 0
         valid = mask & (depth > 0)
         mean = (depth * valid).sum(dim=(2, 3), keepdim=True) / valid.sum(dim=(2, 3), keepdim=True).clamp(min=1)
         return torch.where(mask & ~valid, mean, depth)
@@ -71,12 +72,13 @@ class DenoiseModule(pl.LightningModule):
         self._step(batch, "test")
 
     def configure_optimizers(self) -> dict[str, Any]:
-        h = self.hparams
-        if h.optimizer == "rmsprop":
-            optimizer = torch.optim.RMSprop(self.parameters(), lr=h.learning_rate, momentum=0.9, weight_decay=1e-8)
+        hparams = self.hparams
+        if hparams.optimizer == "rmsprop":
+            optimizer = torch.optim.RMSprop(self.parameters(), lr=hparams.learning_rate, momentum=0.9,
+                                            weight_decay=1e-8)
         else:
-            optimizer = torch.optim.Adam(self.parameters(), lr=h.learning_rate)
-        scheduler = torch.optim.lr_scheduler.ReduceLROnPlateau(optimizer, patience=h.lr_patience)
+            optimizer = torch.optim.Adam(self.parameters(), lr=hparams.learning_rate)
+        scheduler = torch.optim.lr_scheduler.ReduceLROnPlateau(optimizer, patience=hparams.lr_patience)
         return {"optimizer": optimizer, "lr_scheduler": {"scheduler": scheduler, "monitor": "val/loss"}}
 
 

@@ -27,10 +27,11 @@ class Denoiser:
     def __call__(self, lq_rgb: np.ndarray, lq_depth: np.ndarray, mask: np.ndarray) -> np.ndarray:
         """(H,W,3) uint8 RGB, (H,W) depth mm (NaN missing), (H,W) bool objects → (H,W) float32
         denoised depth in mm inside the mask (holes filled), NaN outside."""
-        h, s = self.module.hparams, self.image_scale
-        small_mask = rescale(mask, s, nearest=True)
-        x = torch.from_numpy(network_input(rescale(lq_rgb, s, nearest=False), rescale(lq_depth, s, nearest=True),
-                                           small_mask, h.depth_scale_mm, h.valid_channel))[None].to(self.module.device)
+        hparams, scale = self.module.hparams, self.image_scale
+        small_mask = rescale(mask, scale, nearest=True)
+        x = torch.from_numpy(network_input(rescale(lq_rgb, scale, nearest=False), rescale(lq_depth, scale, nearest=True),
+                                           small_mask, hparams.depth_scale_mm, hparams.valid_channel))[None]
+        x = x.to(self.module.device)
         depth = self.module(x)[0, 0].float().cpu().numpy()
         # each pixel outside the mask takes its nearest inside value before interpolating, so the
         # objects' border never mixes with background
@@ -38,8 +39,8 @@ class Denoiser:
             if small_mask.any() else slice(None)
         size = lq_depth.shape[::-1]
         full = _upsample(depth[nearest], size)
-        if h.residual:
-            base = self.module.residual_base(x)[0, 0].float().cpu().numpy() * h.depth_scale_mm
+        if hparams.residual:
+            base = self.module.residual_base(x)[0, 0].float().cpu().numpy() * hparams.depth_scale_mm
             full = np.where(np.isfinite(lq_depth), lq_depth + _upsample((depth - base)[nearest], size), full)
         return np.where(mask, full, np.nan).astype(np.float32)
 

@@ -5,56 +5,44 @@ from __future__ import annotations
 import logging
 import shutil
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import pandas as pd
 import pytorch_lightning as pl
 import torch
-from matplotlib.figure import Figure
 from pytorch_lightning.callbacks import ModelCheckpoint
 from pytorch_lightning.loggers import CSVLogger
 
 from depth_denoise.files import atomic_file
+from depth_denoise.frames import FrameStore
 from depth_denoise.model.data import FrameDataModule
 from depth_denoise.model.module import DenoiseModule
+from depth_denoise.model.params import TrainParams
 
 logger = logging.getLogger(__name__)
 
 
-def data_params(params: dict[str, Any]) -> dict[str, Any]:
-    """What the data module needs of `train`: loading and the input's form."""
-    return {key: params[key] for key in ("image_scale", "batch_size", "loader_workers")} | {
-        key: params["model"][key] for key in ("depth_scale_mm", "valid_channel")}
+@dataclass(frozen=True)
+class Training:
+    """What `train` did: its summary (data/06_models/model.json) and Lightning's per-epoch log."""
+
+    summary: dict[str, Any]
+    metrics_csv: Path
 
 
-def loss_figure(metrics_csv: Path) -> Figure:
-    """Training and validation loss per epoch from Lightning's CSV log."""
-    metrics = pd.read_csv(metrics_csv)
-    figure = Figure(figsize=(7, 4))
-    axes = figure.subplots()
-    for column, label in (("train/loss_epoch", "train"), ("val/loss", "validation")):
-        if column in metrics:
-            series = metrics[["epoch", column]].dropna()
-            axes.plot(series["epoch"], series[column], marker="o", label=label)
-    axes.set(xlabel="epoch", ylabel="masked loss (mm)", title="training")
-    axes.legend()
-    figure.tight_layout()
-    return figure
-
-
-def train(augmented: Path, masked: Path, split: dict[str, list[str]], params: dict[str, Any],
-          models_dir: Path) -> tuple[dict[str, Any], Figure]:
+def train(augmented: FrameStore, masked: FrameStore, split: dict[str, list[str]], params: TrainParams,
+          models_dir: Path) -> Training:
     """Fit the model, keep the best checkpoint (validation loss) as `models_dir/best.ckpt`, test it
-    on the test split; returns a summary and the loss-curve figure."""
-    pl.seed_everything(params["seed"], workers=True)
-    data = FrameDataModule(augmented, masked, split, data_params(params))
-    model = DenoiseModule(**params["model"])
+    on the test split."""
+    pl.seed_everything(params.seed, workers=True)
+    data = FrameDataModule(augmented, masked, split, params)
+    model = DenoiseModule(**params.model.arguments())
     checkpoint = ModelCheckpoint(dirpath=models_dir, filename="epoch{epoch:03d}", monitor="val/loss", mode="min",
                                  save_top_k=1, auto_insert_metric_name=False)
     csv = CSVLogger(models_dir, name="logs")
     gpu = torch.cuda.is_available()
-    trainer = pl.Trainer(max_epochs=params["max_epochs"], accelerator="auto", devices=1,
+    trainer = pl.Trainer(max_epochs=params.max_epochs, accelerator="auto", devices=1,
                          precision="16-mixed" if gpu else "32-true", callbacks=[checkpoint], logger=csv,
                          log_every_n_steps=1, deterministic=not gpu, enable_model_summary=False)
     start = time.perf_counter()
@@ -67,7 +55,7 @@ def train(augmented: Path, masked: Path, split: dict[str, list[str]], params: di
     tested = trainer.test(model, datamodule=data, ckpt_path=str(best), verbose=False)[0]
     summary = {
         "checkpoint": best.name,
-        "image_scale": params["image_scale"],
+        "image_scale": params.image_scale,
         "best_val_loss": float(checkpoint.best_model_score),
         "epochs": trainer.current_epoch,
         "train_samples": len(data.train_set),
@@ -80,4 +68,4 @@ def train(augmented: Path, masked: Path, split: dict[str, list[str]], params: di
     }
     logger.info("Best checkpoint %s: val loss %.3f; test L1 %.2f mm (input %.2f mm)", best,
                 summary["best_val_loss"], summary["test_l1_mm"], summary["test_input_l1_mm"])
-    return summary, loss_figure(Path(csv.log_dir) / "metrics.csv")
+    return Training(summary, Path(csv.log_dir) / "metrics.csv")

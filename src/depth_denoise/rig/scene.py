@@ -112,7 +112,7 @@ def _plane(corners: np.ndarray) -> o3d.t.geometry.TriangleMesh:
 
 
 @dataclass(frozen=True)
-class Hits:
+class RayHits:
     """What each pixel's ray hits: depth (H,W) float32 mm (NaN: nothing), world points (H,W,3)
     float32 and unit normals (H,W,3) float32 in metres, labels (H,W) int16 (NOTHING, TABLE, ...),
     and the cosine between ray and normal (H,W) float32."""
@@ -148,7 +148,7 @@ class Scene:
         for label, mesh in geometry.items():
             self._labels[self._raycaster.add_triangles(mesh)] = label
 
-    def cast(self, camera: Camera, T_world_from_camera: np.ndarray) -> Hits:
+    def cast(self, camera: Camera, T_world_from_camera: np.ndarray) -> RayHits:
         """Ray cast every pixel of `camera` posed at `T_world_from_camera` (4x4, metres)."""
         camera_rays, inverse_length = _camera_rays(camera)
         directions = camera_rays @ T_world_from_camera[:3, :3].T.astype(np.float32)
@@ -165,7 +165,7 @@ class Scene:
         points[~hit] = np.nan
         cos_incidence = np.abs(np.einsum("ij,ij->i", normals, directions)) * inverse_length
         shape = camera.shape
-        return Hits(
+        return RayHits(
             depth=(t_hit * np.float32(MM_PER_M)).reshape(shape),
             points=points.reshape(*shape, 3),
             normals=normals.reshape(*shape, 3),
@@ -189,7 +189,7 @@ class Scene:
         return (valid & ~occluded).reshape(points.shape[:-1])
 
 
-def shade(hits: Hits, scene: Scene, light: np.ndarray, texture_frequency: float) -> np.ndarray:
+def shade(hits: RayHits, scene: Scene, light: np.ndarray, texture_frequency: float) -> np.ndarray:
     """(H,W,3) uint8 colors: per-label base color, Lambertian shading under a distant light from
     direction `light` (3,), a procedural 3D texture (view-consistent, so stereo and the masker
     see it), and the board's own image where the board is hit."""

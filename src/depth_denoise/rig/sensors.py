@@ -40,15 +40,9 @@ from typing import Any, Mapping
 import cv2
 import numpy as np
 
-from depth_denoise.geometry import Camera
-from depth_denoise.rig.scene import FIRST_OBJECT, Hits, Scene
-
-
-def translation(offset: np.ndarray) -> np.ndarray:
-    """4x4 transform moving by `offset` (3,) metres."""
-    T = np.eye(4)
-    T[:3, 3] = offset
-    return T
+from depth_denoise.geometry import Camera, translation
+from depth_denoise.params import parse_params
+from depth_denoise.rig.scene import FIRST_OBJECT, RayHits, Scene
 
 
 def _odd(size: float) -> int:
@@ -103,26 +97,22 @@ class StereoModel:
     disparity_step_px: float  # the matcher's subpixel step
     depth_unit_mm: float  # z16 depth unit
 
-    @classmethod
-    def from_params(cls, params: Mapping[str, Any]) -> StereoModel:
-        """From `simulate.lq_noise`."""
-        values = dict(params)
-        values["depth_imager"] = Camera.from_dict(values["depth_imager"], "simulate.lq_noise.depth_imager")
-        for key in ("depth_imager_offset_m", "projector_offset_m", "grazing_deg"):
-            values[key] = tuple(values[key])
-        values["material_bias_mm"] = {name: tuple(span) for name, span in values["material_bias_mm"].items()}
-        values["object_materials"] = dict(values["object_materials"])
-        unknown = set(values["object_materials"].values()) - set(values["material_bias_mm"])
-        if unknown or "default" not in values["material_bias_mm"]:
+    def __post_init__(self) -> None:
+        unknown = set(self.object_materials.values()) - set(self.material_bias_mm)
+        if unknown or "default" not in self.material_bias_mm:
             raise ValueError("parameter simulate.lq_noise.material_bias_mm needs a 'default' range and one per "
                              f"material of object_materials (missing: {sorted(unknown) or ['default']})")
         for key in ("baseline_m", "disparity_step_px", "depth_unit_mm", "multipath_height_m"):
-            if not values[key] > 0:
-                raise ValueError(f"parameter simulate.lq_noise.{key} must be positive, got {values[key]}")
+            if not getattr(self, key) > 0:
+                raise ValueError(f"parameter simulate.lq_noise.{key} must be positive, got {getattr(self, key)}")
         for key in ("subpixel", "waviness_px", "dropout", "projector_shadow_dropout", "angle_gain"):
-            if values[key] < 0:
-                raise ValueError(f"parameter simulate.lq_noise.{key} must not be negative, got {values[key]}")
-        return cls(**values)
+            if getattr(self, key) < 0:
+                raise ValueError(f"parameter simulate.lq_noise.{key} must not be negative, got {getattr(self, key)}")
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any]) -> StereoModel:
+        """From `simulate.lq_noise`; raises naming a missing, unknown or bad parameter."""
+        return parse_params(cls, params, "simulate.lq_noise")
 
     def rms_mm(self, z_m: float) -> float:
         """Predicted depth RMS (mm) on a fronto-parallel plane at `z_m` metres, after the plane
@@ -131,7 +121,7 @@ class StereoModel:
         sigma_px = np.sqrt(self.subpixel**2 + self.waviness_px**2 + self.disparity_step_px**2 / 12)
         return float(np.hypot(1000.0 * z_m**2 * sigma_px / (f * b), self.depth_unit_mm / np.sqrt(12)))
 
-    def render(self, scene: Scene, color: Hits, T_world_from_color: np.ndarray, scale: float,
+    def render(self, scene: Scene, color: RayHits, T_world_from_color: np.ndarray, scale: float,
                rng: np.random.Generator) -> np.ndarray:
         """Depth (H,W) float32 mm in the color camera's view (NaN: no depth), as the D435 streams
         it aligned to color. `color`: the color camera's hits (its view of the scene); `scale`:
@@ -192,9 +182,8 @@ def resample_to_color(measured: np.ndarray, true_depth: np.ndarray, imager: Came
     with np.errstate(divide="ignore", invalid="ignore"):  # NaN points: where the color camera sees nothing
         local = points.reshape(-1, 3) @ T_depth_from_world[:3, :3].T.astype(np.float32)
         local += T_depth_from_world[:3, 3].astype(np.float32)
-        x, y, z = local.T
-        u = np.rint(imager.fx * x / z + imager.cx)
-        v = np.rint(imager.fy * y / z + imager.cy)
+        z = local[:, 2]
+        u, v = np.rint(imager.project(local))
         inside = (z > 0) & (u >= 0) & (u < imager.width) & (v >= 0) & (v < imager.height)
         index = np.where(inside, v * imager.width + u, 0).astype(np.intp)
         depth = measured.reshape(-1)[index]
@@ -216,17 +205,16 @@ class StructuredLightModel:
     grazing_deg: tuple[float, float]
     dropout: float
 
+    def __post_init__(self) -> None:
+        if self.sigma_mm < 0:
+            raise ValueError(f"parameter simulate.hq_noise.sigma_mm must not be negative, got {self.sigma_mm}")
+
     @classmethod
     def from_params(cls, params: Mapping[str, Any]) -> StructuredLightModel:
-        """From `simulate.hq_noise`."""
-        values = dict(params)
-        if values["sigma_mm"] < 0:
-            raise ValueError(f"parameter simulate.hq_noise.sigma_mm must not be negative, got {values['sigma_mm']}")
-        values["projector_offset_m"] = tuple(values["projector_offset_m"])
-        values["grazing_deg"] = tuple(values["grazing_deg"])
-        return cls(**values)
+        """From `simulate.hq_noise`; raises naming a missing, unknown or bad parameter."""
+        return parse_params(cls, params, "simulate.hq_noise")
 
-    def render(self, scene: Scene, hits: Hits, T_world_from_camera: np.ndarray,
+    def render(self, scene: Scene, hits: RayHits, T_world_from_camera: np.ndarray,
                rng: np.random.Generator) -> np.ndarray:
         """Depth (H,W) float32 mm (NaN: no data) of the HQ camera's `hits`."""
         projector = (T_world_from_camera @ [*self.projector_offset_m, 1.0])[:3]

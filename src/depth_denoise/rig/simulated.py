@@ -17,39 +17,18 @@ from typing import Any, Mapping
 import cv2
 import numpy as np
 
-from depth_denoise.calibration.charuco import charuco_board
+from depth_denoise.calibration.charuco import BoardParams, charuco_board
 from depth_denoise.frames import RawPair
-from depth_denoise.geometry import Camera, validate_extrinsic
-from depth_denoise.rig.scene import FIRST_OBJECT, Board, Hits, Placement, Scene, shade, ycb_mesh
+from depth_denoise.geometry import Camera, axis_rotation, look_at, validate_extrinsic
+from depth_denoise.rig.scene import FIRST_OBJECT, Board, RayHits, Placement, Scene, shade, ycb_mesh
+from depth_denoise.params import parse_params
 from depth_denoise.rig.sensors import StereoModel, StructuredLightModel
 
 STREAM_SCENE, STREAM_NOISE, STREAM_CALIBRATION, STREAM_WALL = 0, 1, 2, 3  # random streams of a frame
 
 
-def look_at(eye: np.ndarray, target: np.ndarray) -> np.ndarray:
-    """4x4 world-from-camera pose at `eye` looking at `target` (camera x right, y down, z ahead;
-    world z up)."""
-    forward = (target - eye) / np.linalg.norm(target - eye)
-    right = np.cross(forward, [0.0, 0.0, 1.0])
-    right /= np.linalg.norm(right)
-    down = np.cross(forward, right)
-    pose = np.eye(4)
-    pose[:3, :3] = np.column_stack([right, down, forward])
-    pose[:3, 3] = eye
-    return pose
-
-
-def rotation(axis: int, angle: float) -> np.ndarray:
-    """3x3 rotation by `angle` radians about coordinate axis 0, 1 or 2."""
-    c, s = np.cos(angle), np.sin(angle)
-    i, j = [k for k in range(3) if k != axis]
-    R = np.eye(3)
-    R[i, i], R[i, j], R[j, i], R[j, j] = c, -s, s, c
-    return R
-
-
 @dataclass(frozen=True)
-class View:
+class RigPose:
     """The rig's pose for one frame: LQ and HQ camera poses (4x4 world-from-camera), the rig's
     eye (the light comes from its direction) and the aimed table point."""
 
@@ -60,55 +39,109 @@ class View:
 
 
 @dataclass(frozen=True)
+class BoardPoseParams:
+    """`simulate.calibration`: how the ChArUco board is held in front of the rig."""
+
+    distance_m: tuple[float, float]
+    tilt_deg: float  # about the board's x and y axes, each up to this far
+    roll_deg: float
+    texture_px_per_m: float
+    supersampling: int  # color rendered at k x and area-averaged: sharp, sub-pixel-true corners
+
+
+@dataclass(frozen=True)
+class SimulateParams:
+    """`simulate` (conf/base/parameters_simulate.yml, each key commented there)."""
+
+    num_frames: int
+    num_calibration_frames: int
+    seed: int
+    resolution_scale: float
+    workers: int | None
+    true_extrinsic: list[list[float]] | None
+    objects: tuple[str, ...]
+    objects_per_scene: tuple[int, int]
+    on_side_probability: float
+    placement_radius_m: float
+    placement_tries: int
+    position_tries: int
+    view_margin: float
+    distance_m: tuple[float, float]
+    tilt_deg: tuple[float, float]
+    azimuth_deg: float
+    wall_distance_m: tuple[float, float]
+    texture_frequency: float
+    calibration: BoardPoseParams
+    lq_noise: StereoModel
+    hq_noise: StructuredLightModel
+
+    def __post_init__(self) -> None:
+        scale = self.resolution_scale
+        if isinstance(scale, bool) or not isinstance(scale, (int, float)) or not scale > 0:
+            raise ValueError(f"parameter simulate.resolution_scale must be positive, got {scale!r}")
+        for key in ("num_frames", "num_calibration_frames"):
+            if not isinstance(getattr(self, key), int) or getattr(self, key) < 0:
+                raise ValueError(f"parameter simulate.{key} must be a non-negative integer, got {getattr(self, key)!r}")
+        low, high = self.objects_per_scene
+        if not 1 <= low <= high <= len(self.objects):
+            raise ValueError("parameter simulate.objects_per_scene must be [min, max] with 1 <= min <= max <= "
+                             f"the number of simulate.objects, got {list(self.objects_per_scene)}")
+        for key in ("placement_radius_m", "texture_frequency"):
+            if not getattr(self, key) > 0:
+                raise ValueError(f"parameter simulate.{key} must be positive, got {getattr(self, key)}")
+        for name in self.objects:
+            ycb_mesh(name)
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any]) -> SimulateParams:
+        """From `simulate`; raises naming a missing, unknown or bad parameter."""
+        return parse_params(cls, params, "simulate")
+
+
+@dataclass(frozen=True)
 class SimulatedRig:
-    """The simulate parameters, resolved and checked."""
+    """The simulated rig: its cameras at the simulated resolution, the true extrinsic, the
+    `simulate` parameters and the calibration board."""
 
     lq: Camera
     hq: Camera
     T_lq_from_hq: np.ndarray
-    stereo: StereoModel
-    structured_light: StructuredLightModel
-    params: Mapping[str, Any]
-    board: Mapping[str, Any]
+    params: SimulateParams
+    board: BoardParams | None
 
     @classmethod
     def from_params(cls, simulate: Mapping[str, Any], rig: Mapping[str, Any],
                     board: Mapping[str, Any] | None = None) -> SimulatedRig:
         """Cameras from `rig` scaled by `simulate.resolution_scale`; raises naming a bad parameter."""
-        scale = simulate["resolution_scale"]
-        if isinstance(scale, bool) or not isinstance(scale, (int, float)) or not scale > 0:
-            raise ValueError(f"parameter simulate.resolution_scale must be positive, got {scale!r}")
-        for key in ("num_frames", "num_calibration_frames"):
-            if not isinstance(simulate[key], int) or simulate[key] < 0:
-                raise ValueError(f"parameter simulate.{key} must be a non-negative integer, got {simulate[key]!r}")
-        low, high = simulate["objects_per_scene"]
-        if not 1 <= low <= high <= len(simulate["objects"]):
-            raise ValueError("parameter simulate.objects_per_scene must be [min, max] with 1 <= min <= max <= "
-                             f"the number of simulate.objects, got {simulate['objects_per_scene']}")
-        for key in ("placement_radius_m", "texture_frequency"):
-            if not simulate[key] > 0:
-                raise ValueError(f"parameter simulate.{key} must be positive, got {simulate[key]}")
-        for name in simulate["objects"]:
-            ycb_mesh(name)
-        lq = Camera.from_dict(rig["lq"], "rig.lq").scaled(scale)
-        hq = Camera.from_dict(rig["hq"], "rig.hq").scaled(scale)
-        if simulate.get("true_extrinsic") is not None:
-            T = validate_extrinsic(simulate["true_extrinsic"], "parameter simulate.true_extrinsic")
+        params = SimulateParams.from_params(simulate)
+        lq = Camera.from_dict(rig["lq"], "rig.lq").scaled(params.resolution_scale)
+        hq = Camera.from_dict(rig["hq"], "rig.hq").scaled(params.resolution_scale)
+        if params.true_extrinsic is not None:
+            T = validate_extrinsic(params.true_extrinsic, "parameter simulate.true_extrinsic")
         else:
             T = validate_extrinsic(rig["extrinsic"], "parameter rig.extrinsic")
-        return cls(lq, hq, T, StereoModel.from_params(simulate["lq_noise"]),
-                   StructuredLightModel.from_params(simulate["hq_noise"]), dict(simulate), dict(board or {}))
+        return cls(lq, hq, T, params, None if board is None else BoardParams.from_params(board))
+
+    @property
+    def stereo(self) -> StereoModel:
+        """The LQ (D435) sensor model."""
+        return self.params.lq_noise
+
+    @property
+    def structured_light(self) -> StructuredLightModel:
+        """The HQ (Zivid) sensor model."""
+        return self.params.hq_noise
 
     # --- frame ids -------------------------------------------------------------------------
 
     @property
     def frame_ids(self) -> list[str]:
         """Ids of frames 0, 1, ...: zero-padded indices."""
-        return [f"{index:05d}" for index in range(self.params["num_frames"])]
+        return [f"{index:05d}" for index in range(self.params.num_frames)]
 
     @property
     def calibration_ids(self) -> list[str]:
-        return [f"calib_{index:03d}" for index in range(self.params["num_calibration_frames"])]
+        return [f"calib_{index:03d}" for index in range(self.params.num_calibration_frames)]
 
     def recorded_rig(self) -> dict[str, Any]:
         """What goes to `data/01_raw/rig.yml`: the cameras as simulated."""
@@ -116,94 +149,94 @@ class SimulatedRig:
 
     # --- scenes ----------------------------------------------------------------------------
 
-    def _view(self, rng: np.random.Generator) -> View:
-        p = self.params
-        distance = rng.uniform(*p["distance_m"])
-        tilt = np.radians(rng.uniform(*p["tilt_deg"]))
-        azimuth = np.radians(rng.uniform(-1.0, 1.0) * p["azimuth_deg"])
+    def _view(self, rng: np.random.Generator) -> RigPose:
+        params = self.params
+        distance = rng.uniform(*params.distance_m)
+        tilt = np.radians(rng.uniform(*params.tilt_deg))
+        azimuth = np.radians(rng.uniform(-1.0, 1.0) * params.azimuth_deg)
         eye = distance * np.array([np.sin(azimuth) * np.cos(tilt), -np.cos(azimuth) * np.cos(tilt), np.sin(tilt)])
         target = np.zeros(3)
         rig_pose = look_at(eye, target)
         # the rig aims the point between its two cameras at the target
         lq = rig_pose @ np.linalg.inv(self._midpoint())
-        return View(lq=lq, hq=lq @ self.T_lq_from_hq, eye=eye, target=target)
+        return RigPose(lq=lq, hq=lq @ self.T_lq_from_hq, eye=eye, target=target)
 
     def _midpoint(self) -> np.ndarray:
         T = np.eye(4)
         T[:3, 3] = self.T_lq_from_hq[:3, 3] / 2
         return T
 
-    def _in_both_views(self, point: np.ndarray, view: View, margin: float) -> bool:
+    def _in_both_views(self, point: np.ndarray, view: RigPose, margin: float) -> bool:
         for camera, pose in ((self.lq, view.lq), (self.hq, view.hq)):
-            x, y, z = np.linalg.inv(pose)[:3] @ np.append(point, 1.0)
-            u, v = camera.fx * x / z + camera.cx, camera.fy * y / z + camera.cy
-            if not (z > 0 and margin * camera.width <= u <= (1 - margin) * camera.width
+            local = np.linalg.inv(pose)[:3] @ np.append(point, 1.0)
+            u, v = camera.project(local)
+            if not (local[2] > 0 and margin * camera.width <= u <= (1 - margin) * camera.width
                     and margin * camera.height <= v <= (1 - margin) * camera.height):
                 return False
         return True
 
-    def _placements(self, rng: np.random.Generator, view: View) -> list[Placement]:
+    def _placements(self, rng: np.random.Generator, view: RigPose) -> list[Placement]:
         """1-4 objects resting without overlap inside both views; a draw that does not fit is
         drawn again (a close rig sees little table), up to `simulate.placement_tries` times."""
-        p = self.params
-        for _ in range(p["placement_tries"]):
+        params = self.params
+        for _ in range(params.placement_tries):
             placed = self._try_placements(rng, view)
             if placed is not None:
                 return placed
-        raise ValueError(f"could not place objects without overlap inside both views in {p['placement_tries']} "
+        raise ValueError(f"could not place objects without overlap inside both views in {params.placement_tries} "
                          "tries: raise simulate.placement_radius_m or lower simulate.objects_per_scene")
 
-    def _try_placements(self, rng: np.random.Generator, view: View) -> list[Placement] | None:
-        p = self.params
-        count = int(rng.integers(p["objects_per_scene"][0], p["objects_per_scene"][1] + 1))
+    def _try_placements(self, rng: np.random.Generator, view: RigPose) -> list[Placement] | None:
+        params = self.params
+        count = int(rng.integers(params.objects_per_scene[0], params.objects_per_scene[1] + 1))
         candidates = []
-        for name in rng.choice(p["objects"], size=count, replace=False):
-            on_side = rng.random() < p["on_side_probability"]
+        for name in rng.choice(params.objects, size=count, replace=False):
+            on_side = rng.random() < params.on_side_probability
             candidates.append(Placement(str(name), 0.0, 0.0, 0.0, int(rng.integers(1, 3)) if on_side else 0))
         placed: list[Placement] = []
         for candidate in sorted(candidates, key=lambda c: -c.radius):  # the largest is hardest to fit
-            for _ in range(p["position_tries"]):
-                x, y = view.target[:2] + rng.uniform(-p["placement_radius_m"], p["placement_radius_m"], 2)
+            for _ in range(params.position_tries):
+                x, y = view.target[:2] + rng.uniform(-params.placement_radius_m, params.placement_radius_m, 2)
                 clear = all(np.hypot(x - q.x, y - q.y) > candidate.radius + q.radius for q in placed)
-                if clear and self._in_both_views(np.array([x, y, 0.03]), view, p["view_margin"]):
+                if clear and self._in_both_views(np.array([x, y, 0.03]), view, params.view_margin):
                     placed.append(replace(candidate, x=float(x), y=float(y), yaw=float(rng.uniform(0, 2 * np.pi))))
                     break
             else:
                 return None
         return placed
 
-    def scene(self, index: int) -> tuple[Scene, View]:
+    def scene(self, index: int) -> tuple[Scene, RigPose]:
         """The scene and rig pose of frame `index`."""
-        rng = np.random.default_rng([self.params["seed"], STREAM_SCENE, index])
+        rng = np.random.default_rng([self.params.seed, STREAM_SCENE, index])
         view = self._view(rng)
-        wall_y = float(rng.uniform(*self.params["wall_distance_m"]))
+        wall_y = float(rng.uniform(*self.params.wall_distance_m))
         return Scene(self._placements(rng, view), wall_y), view
 
     # --- rendering -------------------------------------------------------------------------
 
-    def _color(self, scene: Scene, view: View, camera: Camera, pose: np.ndarray, hits: Hits,
+    def _color(self, scene: Scene, view: RigPose, camera: Camera, pose: np.ndarray, hits: RayHits,
                supersampling: int) -> np.ndarray:
         """The camera's RGB image; with supersampling k > 1 rendered at k times the resolution and
         area-averaged, as a sensor integrates over its pixels (sharp edges for sub-pixel work)."""
-        light, frequency = view.eye - view.target, self.params["texture_frequency"]
+        light, frequency = view.eye - view.target, self.params.texture_frequency
         if supersampling <= 1:
             return shade(hits, scene, light, frequency)
         fine = shade(scene.cast(camera.scaled(supersampling), pose), scene, light, frequency)
         return cv2.resize(fine, (camera.width, camera.height), interpolation=cv2.INTER_AREA)
 
-    def _lq_view(self, scene: Scene, view: View, rng: np.random.Generator,
+    def _lq_view(self, scene: Scene, view: RigPose, rng: np.random.Generator,
                  supersampling: int) -> tuple[np.ndarray, np.ndarray]:
         hits = scene.cast(self.lq, view.lq)
         rgb = self._color(scene, view, self.lq, view.lq, hits, supersampling)
-        return rgb, self.stereo.render(scene, hits, view.lq, self.params["resolution_scale"], rng)
+        return rgb, self.stereo.render(scene, hits, view.lq, self.params.resolution_scale, rng)
 
-    def _hq_view(self, scene: Scene, view: View, rng: np.random.Generator,
+    def _hq_view(self, scene: Scene, view: RigPose, rng: np.random.Generator,
                  supersampling: int) -> tuple[np.ndarray, np.ndarray]:
         hits = scene.cast(self.hq, view.hq)
         rgb = self._color(scene, view, self.hq, view.hq, hits, supersampling)
         return rgb, self.structured_light.render(scene, hits, view.hq, rng)
 
-    def _pair(self, scene: Scene, view: View, key: list[int], supersampling: int = 1) -> RawPair:
+    def _render_pair(self, scene: Scene, view: RigPose, key: list[int], supersampling: int = 1) -> RawPair:
         """Both cameras' views, rendered in two threads (numpy and Open3D release the GIL), each
         with its own random stream `key + [camera]`, so the bytes do not depend on timing."""
         with ThreadPoolExecutor(max_workers=2) as pool:
@@ -215,7 +248,7 @@ class SimulatedRig:
     def render(self, index: int) -> RawPair:
         """Raw pair of frame `index`."""
         scene, view = self.scene(index)
-        return self._pair(scene, view, [self.params["seed"], STREAM_NOISE, index])
+        return self._render_pair(scene, view, [self.params.seed, STREAM_NOISE, index])
 
     def ground_truth(self, index: int) -> dict[str, np.ndarray]:
         """Frame `index`'s truth in the LQ view: noise-free `lq_depth` (mm, NaN: nothing), object
@@ -233,30 +266,30 @@ class SimulatedRig:
     def render_calibration(self, index: int) -> RawPair:
         """Calibration capture `index`: the ChArUco board of `dataset.calibration.board` held in
         front of the rig at a varied pose, seen by both cameras through their noise models."""
-        p, board = self.params["calibration"], self.board
-        rng = np.random.default_rng([self.params["seed"], STREAM_CALIBRATION, index])
+        params, board = self.params.calibration, self.board
+        rng = np.random.default_rng([self.params.seed, STREAM_CALIBRATION, index])
         view = self._view(rng)
         rig_pose = view.lq @ self._midpoint()
-        distance = rng.uniform(*p["distance_m"])
-        R = rig_pose[:3, :3] @ rotation(0, np.radians(rng.uniform(-1, 1) * p["tilt_deg"])) \
-            @ rotation(1, np.radians(rng.uniform(-1, 1) * p["tilt_deg"])) \
-            @ rotation(2, np.radians(rng.uniform(-1, 1) * p["roll_deg"]))
+        distance = rng.uniform(*params.distance_m)
+        R = rig_pose[:3, :3] @ axis_rotation(0, np.radians(rng.uniform(-1, 1) * params.tilt_deg)) \
+            @ axis_rotation(1, np.radians(rng.uniform(-1, 1) * params.tilt_deg)) \
+            @ axis_rotation(2, np.radians(rng.uniform(-1, 1) * params.roll_deg))
         pose = np.eye(4)
         pose[:3, :3] = R
         pose[:3, 3] = rig_pose[:3, 3] + distance * rig_pose[:3, 2]
-        size = (board["squares_x"] * board["square_m"], board["squares_y"] * board["square_m"])
-        pixels_per_m = p["texture_px_per_m"]
+        size = board.size_m
+        pixels_per_m = params.texture_px_per_m
         image = charuco_board(board).generateImage((round(size[0] * pixels_per_m), round(size[1] * pixels_per_m)))
-        wall_y = float(rng.uniform(*self.params["wall_distance_m"]))
+        wall_y = float(rng.uniform(*self.params.wall_distance_m))
         scene = Scene([], wall_y, Board(pose=pose, size=size, image=image), table=False)
-        return self._pair(scene, view, [self.params["seed"], STREAM_CALIBRATION, index], p["supersampling"])
+        return self._render_pair(scene, view, [self.params.seed, STREAM_CALIBRATION, index], params.supersampling)
 
     def render_wall(self, distance_m: float, index: int = 0) -> tuple[RawPair, np.ndarray, np.ndarray]:
         """The rig facing a flat wall `distance_m` away, as Intel measures depth RMS: the raw pair
         and the true LQ and HQ depth (mm) of that wall."""
         rig_pose = look_at(np.array([0.0, 0.0, 1.0]), np.array([0.0, distance_m, 1.0]))
         lq = rig_pose @ np.linalg.inv(self._midpoint())
-        view = View(lq=lq, hq=lq @ self.T_lq_from_hq, eye=rig_pose[:3, 3], target=np.array([0.0, distance_m, 1.0]))
+        view = RigPose(lq=lq, hq=lq @ self.T_lq_from_hq, eye=rig_pose[:3, 3], target=np.array([0.0, distance_m, 1.0]))
         scene = Scene([], distance_m, table=False)
-        pair = self._pair(scene, view, [self.params["seed"], STREAM_WALL, index])
+        pair = self._render_pair(scene, view, [self.params.seed, STREAM_WALL, index])
         return pair, scene.cast(self.lq, view.lq).depth, scene.cast(self.hq, view.hq).depth

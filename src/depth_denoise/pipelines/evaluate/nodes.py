@@ -9,9 +9,17 @@ from typing import Any
 import pandas as pd
 from matplotlib.figure import Figure
 
-from depth_denoise.datasets import NpzFolder
+from depth_denoise.frames import NpzFolder
 from depth_denoise.evaluation import baselines, box_figure, error_figure, headline, sample_figure
-from depth_denoise.evaluation.evaluate import GROUND_TRUTH, TARGET, ground_truth_depths, measure, predict_frames, report
+from depth_denoise.evaluation.score import (
+    GROUND_TRUTH,
+    TARGET,
+    EvaluateParams,
+    ground_truth_depths,
+    measure,
+    predict_frames,
+    report,
+)
 from depth_denoise.files import NpzStream
 from depth_denoise.frames import FrameStore
 from depth_denoise.geometry import Camera
@@ -21,13 +29,13 @@ logger = logging.getLogger(__name__)
 
 
 def predict(masked_frames: FrameStore, split: dict[str, list[str]], model: dict[str, Any], models_dir: Path,
-            params: dict[str, Any]) -> NpzStream:
+            evaluate_params: dict[str, Any]) -> NpzStream:
     """The model's and each baseline's depth for every test frame (data/07_model_output)."""
     if "image_scale" not in model:
         raise ValueError(f"{models_dir / 'model.json'}: no image_scale (written by an older version): train again")
+    params = EvaluateParams.from_params(evaluate_params)
     denoiser = Denoiser(models_dir / model["checkpoint"], model["image_scale"])
-    return predict_frames(masked_frames, split["test"], denoiser, baselines(masked_frames.lq_camera,
-                                                                             params["baselines"]))
+    return predict_frames(masked_frames, split["test"], denoiser, baselines(masked_frames.lq_camera, params.baselines))
 
 
 def measure_frames(masked_frames: FrameStore, split: dict[str, list[str]], predictions: NpzFolder,
@@ -52,12 +60,13 @@ def box_plots(frame_metrics: pd.DataFrame) -> dict[str, Figure]:
 
 
 def frame_figures(masked_frames: FrameStore, split: dict[str, list[str]], predictions: NpzFolder,
-                  params: dict[str, Any]) -> tuple[Figure, dict[str, Figure]]:
+                  evaluate_params: dict[str, Any]) -> tuple[Figure, dict[str, Figure]]:
     """The sample figure (the test frame with the most object pixels) and error maps of the first
     few test frames."""
-    margin = params["crop_margin_px"]
+    params = EvaluateParams.from_params(evaluate_params)
+    margin = params.crop_margin_px
     sample_id = max(split["test"], key=lambda frame_id: int(masked_frames.frame(frame_id).mask.sum()))
     sample = sample_figure(masked_frames.frame(sample_id), predictions.load(sample_id)["prediction"], sample_id, margin)
     errors = {frame_id: error_figure(masked_frames.frame(frame_id), predictions.load(frame_id), frame_id, margin)
-              for frame_id in split["test"][: params["error_maps"]]}
+              for frame_id in split["test"][: params.error_maps]}
     return sample, errors

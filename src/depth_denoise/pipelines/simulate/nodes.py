@@ -9,17 +9,13 @@ from depth_denoise.parallel import ordered_map, resolve_workers
 from depth_denoise.rig.simulated import SimulatedRig
 
 
-def _rig(simulate: dict[str, Any], rig: dict[str, Any], board: dict[str, Any]) -> SimulatedRig:
-    return SimulatedRig.from_params(simulate, rig, board)
-
-
 def simulate_frames(
     simulate: dict[str, Any], rig: dict[str, Any], board: dict[str, Any]
 ) -> tuple[NpzStream, dict[str, Any]]:
     """Render `simulate.num_frames` raw pairs (streamed to data/01_raw/frames) and the cameras
     they were rendered with (data/01_raw/rig.yml)."""
-    simulated = _rig(simulate, rig, board)
-    workers = resolve_workers(simulate["workers"], "simulate.workers")
+    simulated = SimulatedRig.from_params(simulate, rig, board)
+    workers = resolve_workers(simulated.params.workers, "simulate.workers")
     pairs = ordered_map(simulated.render, range(len(simulated.frame_ids)), workers)
     return NpzStream(simulated.frame_ids, (pair.arrays() for pair in pairs)), simulated.recorded_rig()
 
@@ -27,8 +23,8 @@ def simulate_frames(
 def simulate_calibration(simulate: dict[str, Any], rig: dict[str, Any], board: dict[str, Any]) -> NpzStream:
     """Render `simulate.num_calibration_frames` captures of the ChArUco board
     (data/01_raw/calibration)."""
-    simulated = _rig(simulate, rig, board)
-    workers = resolve_workers(simulate["workers"], "simulate.workers")
+    simulated = SimulatedRig.from_params(simulate, rig, board)
+    workers = resolve_workers(simulated.params.workers, "simulate.workers")
     pairs = ordered_map(simulated.render_calibration, range(len(simulated.calibration_ids)), workers)
     return NpzStream(simulated.calibration_ids, (pair.arrays() for pair in pairs))
 
@@ -38,7 +34,7 @@ def simulate_ground_truth(
 ) -> tuple[NpzStream, dict[str, Any]]:
     """Noise-free LQ depth, object masks and ids of every frame, and the true extrinsic
     (data/01_raw/ground_truth: for the evaluation only)."""
-    simulated = _rig(simulate, rig, board)
-    workers = resolve_workers(simulate["workers"], "simulate.workers")
+    simulated = SimulatedRig.from_params(simulate, rig, board)
+    workers = resolve_workers(simulated.params.workers, "simulate.workers")
     truths = ordered_map(simulated.ground_truth, range(len(simulated.frame_ids)), workers)
     return NpzStream(simulated.frame_ids, truths), {"T_lq_from_hq": simulated.T_lq_from_hq.tolist()}

@@ -8,11 +8,14 @@ from typing import Any
 from matplotlib.figure import Figure
 
 from depth_denoise.frames import FrameStore
+from depth_denoise.model.params import TrainParams
+from depth_denoise.model.plots import loss_figure
 from depth_denoise.model.training import train
 
 
 def train_model(augmented_frames: FrameStore, masked_frames: FrameStore, split: dict[str, list[str]],
-                models_dir: Path, params: dict[str, Any]) -> tuple[dict[str, Any], Figure]:
+                models_dir: Path, train_params: dict[str, Any]) -> tuple[dict[str, Any], Figure]:
     """Train the UNet (Lightning writes the checkpoints to data/06_models); a summary of the run
     and the loss curve."""
-    return train(augmented_frames.path, masked_frames.path, split, params, models_dir)
+    training = train(augmented_frames, masked_frames, split, TrainParams.from_params(train_params), models_dir)
+    return training.summary, loss_figure(training.metrics_csv)

@@ -3,22 +3,38 @@
 from __future__ import annotations
 
 import logging
-from typing import Any, Callable, Iterator
+from dataclasses import dataclass
+from typing import Any, Callable, Iterator, Mapping
 
 import numpy as np
 import pandas as pd
 from tqdm.auto import tqdm
 
-from depth_denoise.datasets import NpzFolder
+from depth_denoise.frames import NpzFolder
 from depth_denoise.evaluation.metrics import METRICS, compared_pixels, frame_metrics, it_ot_percent, summarize
 from depth_denoise.files import NpzStream
 from depth_denoise.frames import FrameStore
 from depth_denoise.geometry import Camera
+from depth_denoise.params import parse_params
 
 logger = logging.getLogger(__name__)
 
 INPUT, PREDICTION = "input", "prediction"
 TARGET, GROUND_TRUTH = "target", "ground_truth"
+
+
+@dataclass(frozen=True)
+class EvaluateParams:
+    """`evaluate`: the figures, and the baselines by name with their own parameters."""
+
+    error_maps: int  # error-map PNGs of the first test frames
+    crop_margin_px: int  # figures show the objects' bounding box grown by this
+    baselines: dict[str, dict[str, Any]]
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any]) -> EvaluateParams:
+        """From `evaluate`; raises naming a missing or unknown parameter."""
+        return parse_params(cls, params, "evaluate")
 
 
 def predict_frames(store: FrameStore, frame_ids: list[str], denoiser: Callable[..., np.ndarray],

@@ -1,0 +1,96 @@
+"""Random hyperparameter search over the paper's space (it trained 100 models), with Optuna."""
+
+from __future__ import annotations
+
+import logging
+import tempfile
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any, Mapping
+
+import optuna
+
+from depth_denoise.frames import FrameStore
+from depth_denoise.model.params import TrainParams
+from depth_denoise.model.training import train
+from depth_denoise.params import parse_params
+
+logger = logging.getLogger(__name__)
+
+SAMPLERS = ("random", "tpe")
+
+
+@dataclass(frozen=True)
+class SearchSpace:
+    """`hpo.space`: ranges ([low, high]) and choices of the searched hyperparameters."""
+
+    learning_rate: tuple[float, float]  # log-uniform
+    loss: tuple[str, ...]
+    lr_patience: tuple[int, int]
+    channels: tuple[int, ...]
+    image_scale: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class HpoParams:
+    """`hpo`: trials per run, epochs per trial, the sampler, and the study's name and storage."""
+
+    trials: int
+    max_epochs: int
+    sampler: str
+    seed: int
+    study_name: str
+    storage: str | None  # an RDB URL shared by many machines; None: data/06_models/hpo.db
+    space: SearchSpace
+
+    def __post_init__(self) -> None:
+        if self.sampler not in SAMPLERS:
+            raise ValueError(f"parameter hpo.sampler must be one of {SAMPLERS}, got {self.sampler!r}")
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any]) -> HpoParams:
+        """From `hpo`; raises naming a missing, unknown or bad parameter."""
+        return parse_params(cls, params, "hpo")
+
+
+def suggest(trial: optuna.Trial, space: SearchSpace) -> dict[str, Any]:
+    """One point of the space: `train` overrides (`image_scale` and `model.*`)."""
+    model = {
+        "learning_rate": trial.suggest_float("learning_rate", *space.learning_rate, log=True),
+        "loss": trial.suggest_categorical("loss", space.loss),
+        "bilinear": trial.suggest_categorical("bilinear", [True, False]),
+        "lr_patience": trial.suggest_int("lr_patience", *space.lr_patience),
+        "relu_output": trial.suggest_categorical("relu_output", [True, False]),
+        "channels": trial.suggest_categorical("channels", space.channels),
+        "input_skips": trial.suggest_categorical("input_skips", [True, False]),
+        "valid_channel": trial.suggest_categorical("valid_channel", [True, False]),
+    }
+    return {"image_scale": trial.suggest_categorical("image_scale", space.image_scale), "model": model}
+
+
+def with_overrides(params: TrainParams, overrides: dict[str, Any]) -> TrainParams:
+    """`train` parameters with a trial's overrides."""
+    return replace(params, image_scale=overrides["image_scale"], model=replace(params.model, **overrides["model"]))
+
+
+def search(augmented: FrameStore, masked: FrameStore, split: dict[str, list[str]], params: TrainParams,
+           hpo: HpoParams, models_dir: Path) -> dict[str, Any]:
+    """Run `hpo.trials` more trials of a resumable study (an RDB URL in `hpo.storage` lets many
+    machines share it; default data/06_models/hpo.db), each a short training scored by its
+    validation L1; returns the best trial's `train` overrides and score."""
+    sampler = (optuna.samplers.RandomSampler(seed=hpo.seed) if hpo.sampler == "random"
+               else optuna.samplers.TPESampler(seed=hpo.seed))
+    storage = hpo.storage or f"sqlite:///{models_dir / 'hpo.db'}"
+    study = optuna.create_study(study_name=hpo.study_name, storage=storage, sampler=sampler, direction="minimize",
+                                load_if_exists=True)
+
+    def objective(trial: optuna.Trial) -> float:
+        trial_params = with_overrides(replace(params, max_epochs=hpo.max_epochs), suggest(trial, hpo.space))
+        with tempfile.TemporaryDirectory() as tmp:
+            return train(augmented, masked, split, trial_params, Path(tmp)).summary["val_l1_mm"]
+
+    study.optimize(objective, n_trials=hpo.trials)
+    best = study.best_trial
+    logger.info("Best of %d trials: #%d, validation L1 %.2f mm", len(study.trials), best.number, best.value)
+    return {"val_l1_mm": best.value, "trial": best.number, "trials": len(study.trials),
+            "train": suggest(optuna.trial.FixedTrial(best.params), hpo.space)}

@@ -1,0 +1,73 @@
+"""Helpers shared by the test files: the project's parameters, Kedro runs on a project copy, and
+synthetic scenes for masking."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import open3d as o3d
+import yaml
+from kedro.framework.session import KedroSession
+from kedro.framework.startup import bootstrap_project
+
+from depth_denoise.frames import Frame
+from depth_denoise.geometry import Camera, look_at
+
+PROJECT = Path(__file__).resolve().parents[1]
+
+TINY = {"num_frames": 3, "num_calibration_frames": 0, "resolution_scale": 0.1, "workers": 1}
+NOISE_FREE = {
+    "lq_noise": {"subpixel": 0.0, "waviness_px": 0.0, "dropout": 0.0, "projector_shadow_dropout": 0.0,
+                 "multipath_mm": 0.0, "material_bias_mm": {m: [0.0, 0.0] for m in (
+                     "default", "cardboard", "metal", "wood", "ceramic", "plastic", "fruit", "foam")}},
+    "hq_noise": {"sigma_mm": 0.0, "dropout": 0.0},
+}
+
+
+
+def parameters(name: str) -> dict:
+    """conf/base/parameters_<name>.yml as a dict."""
+    return yaml.safe_load((PROJECT / "conf" / "base" / f"parameters_{name}.yml").read_text())
+
+
+def run(project: Path, pipeline: str, params: dict | None = None, nodes: list[str] | None = None,
+        to_outputs: list[str] | None = None) -> None:
+    bootstrap_project(project)
+    with KedroSession.create(project_path=project, runtime_params=params or {}) as session:
+        session.run(pipeline_name=pipeline, node_names=nodes, to_outputs=to_outputs)
+
+
+CAMERA = Camera(width=240, height=180, fx=220.0, fy=220.0, cx=119.5, cy=89.5)
+
+
+def box(size, centre) -> o3d.t.geometry.TriangleMesh:
+    mesh = o3d.geometry.TriangleMesh.create_box(*size)
+    mesh.translate(np.array(centre) - np.array(size) / 2 * [1, 1, 0])
+    return o3d.t.geometry.TriangleMesh.from_legacy(mesh)
+
+
+def sphere(radius, centre) -> o3d.t.geometry.TriangleMesh:
+    mesh = o3d.geometry.TriangleMesh.create_sphere(radius, resolution=40).translate(centre)
+    return o3d.t.geometry.TriangleMesh.from_legacy(mesh)
+
+
+def render(meshes) -> tuple[Frame, np.ndarray]:
+    """A noise-free frame (LQ = HQ depth) of a 2 m table plus `meshes`, seen from 0.6 m looking
+    down at 50 degrees; and the per-pixel mesh labels (0 table, k the k-th mesh, -1 nothing)."""
+    scene = o3d.t.geometry.RaycastingScene()
+    table = o3d.geometry.TriangleMesh.create_box(2.0, 2.0, 0.001).translate((-1.0, -1.0, -0.001))
+    ids = [scene.add_triangles(o3d.t.geometry.TriangleMesh.from_legacy(table))]
+    ids += [scene.add_triangles(mesh) for mesh in meshes]
+    pose = look_at(np.array([0.0, -0.39, 0.46]), np.zeros(3))
+    rays = o3d.t.geometry.RaycastingScene.create_rays_pinhole(
+        o3d.core.Tensor(CAMERA.matrix + [[0, 0, 0.5], [0, 0, 0.5], [0, 0, 0]]),  # Open3D's pixel centres are at +0.5
+        o3d.core.Tensor(np.linalg.inv(pose)), CAMERA.width, CAMERA.height)
+    hit = scene.cast_rays(rays)
+    t = hit["t_hit"].numpy()
+    direction_z = (rays.numpy()[..., 3:] @ np.linalg.inv(pose)[:3, :3].T)[..., 2]
+    depth = np.where(np.isfinite(t), t * direction_z * 1000, np.nan).astype(np.float32)
+    lookup = {geometry: label for label, geometry in enumerate(ids)}
+    labels = np.vectorize(lambda g: lookup.get(g, -1))(hit["geometry_ids"].numpy())
+    rgb = np.full((*CAMERA.shape, 3), 128, np.uint8)
+    return Frame(lq_rgb=rgb, lq_depth=depth, hq_rgb=rgb, hq_depth=depth.copy()), labels
