@@ -27,6 +27,7 @@ demo: setup
 	@$(BIN)/depth-denoise report
 
 test: setup
+	$(BIN)/ruff check .
 	$(BIN)/python -m pytest
 
 bench: setup

@@ -16,11 +16,11 @@ from pathlib import Path
 
 import numpy as np
 
+from common import one_core, parameters, peak_memory_mb
 from depth_denoise.frames import RawFrames, write_frame_store
 from depth_denoise.frames.align import Alignment
 from depth_denoise.pipelines.dataset.nodes import align_frames
 from depth_denoise.rig.configuration import rig_cameras, rig_extrinsic
-from common import one_core, parameters, peak_memory_mb
 
 REPEATS = 15
 COUNTS = (5, 20)

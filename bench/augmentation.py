@@ -15,16 +15,11 @@ from pathlib import Path
 
 import numpy as np
 
+from common import one_core, parameters, peak_memory_mb
 from depth_denoise.augmentation import AugmentParams, augment_frame, sample_transform
 from depth_denoise.augmentation.augment import objects_centre
 from depth_denoise.frames import FrameStore, FrameStream, write_frame_store
 from depth_denoise.pipelines.dataset.nodes import augment_frames
-from common import one_core, parameters, peak_memory_mb
-
-
-
-
-
 
 
 def stage(store: Path, k: int) -> None:

@@ -35,7 +35,7 @@ def median_l1(frames: list, method) -> float:
 
 
 def grid(space: dict) -> list[dict]:
-    return [dict(zip(space, values)) for values in itertools.product(*space.values())]
+    return [dict(zip(space, values, strict=True)) for values in itertools.product(*space.values())]
 
 
 def main() -> None:

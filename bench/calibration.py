@@ -12,13 +12,10 @@ import time
 
 import numpy as np
 
+from common import parameters
 from depth_denoise.calibration import CalibrationParams, calibrate
 from depth_denoise.geometry import rotation_angle_deg
 from depth_denoise.rig.simulated import SimulatedRig
-from common import parameters
-
-
-
 
 
 def main() -> None:

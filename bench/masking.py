@@ -13,14 +13,11 @@ import time
 
 import numpy as np
 
+from common import one_core, parameters
 from depth_denoise.frames.align import Alignment
 from depth_denoise.geometry import valid_depth
 from depth_denoise.masking import MaskParams, object_mask
 from depth_denoise.rig.simulated import SimulatedRig
-from common import one_core, parameters
-
-
-
 
 
 def iou(a: np.ndarray, b: np.ndarray) -> float:

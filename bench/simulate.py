@@ -23,9 +23,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from common import parameters, peak_memory_mb  # noqa: E402
 from depth_denoise.frames.align import Alignment  # noqa: E402
 from depth_denoise.rig.simulated import SimulatedRig  # noqa: E402
-from common import parameters, peak_memory_mb  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "bench" / "out"

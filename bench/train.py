@@ -18,11 +18,11 @@ from pathlib import Path
 
 import torch
 
-from depth_denoise.model.module import DenoiseModule
+from common import parameters
 from depth_denoise.frames import FrameStore
+from depth_denoise.model.module import DenoiseModule
 from depth_denoise.model.params import TrainParams
 from depth_denoise.model.training import train
-from common import parameters
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -38,7 +38,8 @@ def throughput() -> None:
     base = parameters("train")
     device = "cuda" if torch.cuda.is_available() else "cpu"
     name = torch.cuda.get_device_name() if device == "cuda" else f"CPU, {torch.get_num_threads()} threads"
-    for label, model_params in (("conf/base", base["model"]), ("paper", merged(base, parameters("train", "paper"))["model"])):
+    paper = merged(base, parameters("train", "paper"))["model"]
+    for label, model_params in (("conf/base", base["model"]), ("paper", paper)):
         model = DenoiseModule(**model_params).to(device)
         optimizer = model.configure_optimizers()["optimizer"]
         batch = base["batch_size"]

@@ -11,7 +11,8 @@ import dataclasses
 import difflib
 import types
 import typing
-from typing import Any, Mapping, TypeVar, Union
+from collections.abc import Mapping
+from typing import Any, TypeVar, Union
 
 P = TypeVar("P")
 
@@ -54,7 +55,7 @@ def _convert(hint: Any, value: Any, section: str) -> Any:
         items = args[:1] * len(value) if len(args) == 2 and args[1] is Ellipsis else args
         if len(items) != len(value):
             raise ValueError(f"parameter {section} must have {len(items)} entries, got {list(value)}")
-        return tuple(_convert(item, entry, section) for item, entry in zip(items, value))
+        return tuple(_convert(item, entry, section) for item, entry in zip(items, value, strict=True))
     if origin in (dict, Mapping, typing.get_origin(Mapping[str, Any])) and isinstance(value, Mapping):
         _, item = typing.get_args(hint) or (Any, Any)
         return {key: _convert(item, entry, f"{section}.{key}") for key, entry in value.items()}

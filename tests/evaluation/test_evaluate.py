@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from depth_denoise.frames import NpzFolder
 from depth_denoise.evaluation.score import ground_truth_depths
 from depth_denoise.files import save_npz_atomic
+from depth_denoise.frames import NpzFolder
 from depth_denoise.geometry import Camera
 
 FULL = Camera(width=12, height=10, fx=10.0, fy=10.0, cx=6.0, cy=5.0)

@@ -42,7 +42,7 @@ def test_store_matches_the_data_contract(tmp_path):
     assert group.attrs["extrinsic"] == np.eye(4).tolist()
     store = FrameStore(tmp_path / "frames.zarr")
     assert len(store) == 3 and store.lq_camera == CAMERA and store.index("f1") == 1
-    for got, want in zip(store, written):
+    for got, want in zip(store, written, strict=True):
         for key, values in want.arrays().items():
             np.testing.assert_array_equal(getattr(got, key), values)
 
@@ -83,3 +83,13 @@ def test_stream_and_ids_must_agree(tmp_path):
     with pytest.raises(ValueError, match="frame a lq_depth has shape"):
         write_frame_store(tmp_path / "s.zarr", stream([wrong], ids=["a"]))
     assert not (tmp_path / "s.zarr").exists()
+
+
+def test_a_store_pickles_as_its_path_and_reopens(tmp_path):
+    import pickle
+
+    write_frame_store(tmp_path / "frames.zarr", stream(frames(2, with_mask=True), with_mask=True))
+    store = FrameStore(tmp_path / "frames.zarr")
+    copy = pickle.loads(pickle.dumps(store))
+    assert copy._group is None and copy.frame_ids == store.frame_ids  # no zarr handle travels
+    np.testing.assert_array_equal(copy[1].mask, store[1].mask)

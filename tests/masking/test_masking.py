@@ -1,14 +1,11 @@
 """Masking on synthetic scenes of primitives on a table, ray cast with Open3D."""
 
 import numpy as np
-import open3d as o3d
 import pytest
 
-from depth_denoise.frames import Frame
-from depth_denoise.geometry import Camera
 from depth_denoise.masking import MaskParams, object_mask, region_growing
-from depth_denoise.geometry import look_at
 from tests.helpers import CAMERA, box, parameters, render, sphere
+
 
 @pytest.fixture
 def params() -> MaskParams:

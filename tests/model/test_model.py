@@ -108,3 +108,35 @@ def test_the_dataset_refuses_unknown_frames_and_unmasked_stores(tmp_path):
     assert sample["input"].shape == (6, 6, 8) and sample["target"].shape == (1, 6, 8)
     with pytest.raises(FileNotFoundError, match="no frame store"):
         FrameStore(tmp_path / "absent.zarr")
+
+
+def test_one_batch_of_training_and_validation_runs_through_lightning(tmp_path):
+    """Lightning's fast_dev_run on CPU: the data module, the module's steps and its optimizer."""
+    import pytorch_lightning as pl
+
+    from depth_denoise.model.data import FrameDataModule
+    from depth_denoise.model.params import TrainParams
+    from tests.helpers import parameters
+
+    camera = Camera(width=32, height=24, fx=30.0, fy=30.0, cx=16.0, cy=12.0)
+    rng = np.random.default_rng(0)
+    frames = []
+    for _ in range(3):
+        depth = rng.uniform(600, 800, camera.shape).astype(np.float32)
+        frames.append(Frame(lq_rgb=rng.integers(0, 255, (*camera.shape, 3), dtype=np.uint8), lq_depth=depth + 5,
+                            hq_rgb=np.zeros((*camera.shape, 3), np.uint8), hq_depth=depth,
+                            mask=np.ones(camera.shape, bool)))
+    ids = ["a", "b", "c"]
+    write_frame_store(tmp_path / "masked.zarr", FrameStream(ids, camera, np.eye(4), iter(frames), with_mask=True))
+    store = FrameStore(tmp_path / "masked.zarr")
+    train = parameters("train")["train"]
+    params = TrainParams.from_params({**train, "batch_size": 2, "loader_workers": 0, "image_scale": 1.0,
+                                      "model": {**train["model"], "channels": 4}})
+    data = FrameDataModule(store, store, {"train": ids, "val": ["a"], "test": ["b"]}, params)
+    module = DenoiseModule(**params.model.arguments())
+    before = [p.detach().clone() for p in module.parameters()]
+    trainer = pl.Trainer(fast_dev_run=True, accelerator="cpu", logger=False, enable_checkpointing=False,
+                         enable_progress_bar=False, enable_model_summary=False)
+    trainer.fit(module, datamodule=data)
+    assert trainer.callback_metrics["train/loss"].isfinite()
+    assert any(not torch.equal(a, b) for a, b in zip(before, module.parameters(), strict=True))

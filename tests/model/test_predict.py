@@ -1,8 +1,8 @@
 """Inference at the camera's resolution."""
 
 import numpy as np
-import pytorch_lightning as pl
 import pytest
+import pytorch_lightning as pl
 
 from depth_denoise.model.module import DenoiseModule
 from depth_denoise.model.predict import Denoiser

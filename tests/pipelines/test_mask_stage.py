@@ -10,7 +10,8 @@ from tests.helpers import CAMERA, parameters, render, sphere
 def test_a_frame_without_objects_is_flagged_not_fatal(tmp_path, caplog):
     with_object, _ = render([sphere(0.04, (0.0, 0.0, 0.04))])
     without, _ = render([])
-    write_frame_store(tmp_path / "aligned.zarr", FrameStream(["a", "b"], CAMERA, np.eye(4), iter([with_object, without])))
+    stream = FrameStream(["a", "b"], CAMERA, np.eye(4), iter([with_object, without]))
+    write_frame_store(tmp_path / "aligned.zarr", stream)
     mask = parameters("dataset")["dataset"]["mask"]
     with caplog.at_level(logging.WARNING):
         write_frame_store(tmp_path / "masked.zarr", mask_frames(FrameStore(tmp_path / "aligned.zarr"), mask, 2))

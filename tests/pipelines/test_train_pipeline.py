@@ -6,7 +6,6 @@ import pytest
 from depth_denoise.model.module import load_model
 from tests.helpers import TINY, run
 
-
 METRIC_MAP = {"l1", "l1_0_10", "l1_10_20", "l1_20_inf", "mse", "rmse"}
 
 

@@ -25,7 +25,7 @@ def test_the_exported_graph_has_every_pipeline_layers_and_stages_in_order(projec
     for edge in graph["edges"]:
         if edge["source"] in default and edge["target"] in default:
             predecessors.setdefault(names[edge["target"]], set()).add(names[edge["source"]])
-    for earlier, later in zip(STAGES, STAGES[1:]):  # each stage feeds the next through the datasets
+    for earlier, later in zip(STAGES, STAGES[1:], strict=False):  # each stage feeds the next through the datasets
         assert earlier in ancestors(later, predecessors), (earlier, later)
     assert "train" not in ancestors("simulate_frames", predecessors)
 

@@ -50,12 +50,13 @@ def record(path: Path, depth_mm: np.ndarray, color: np.ndarray, frames: int) -> 
     device.register_info(rs.camera_info.serial_number, "0001")
     recorder = rs.recorder(str(path), device)
     sensors = recorder.query_sensors()
-    for sensor, profile in zip(sensors, (depth_profile, color_profile)):
+    for sensor, profile in zip(sensors, (depth_profile, color_profile), strict=True):
         sensor.open(profile)
         sensor.start(lambda frame: None)
     z16 = np.ascontiguousarray(np.nan_to_num(depth_mm).astype(np.uint16))
     for number in range(1, frames + 1):
-        for sensor, pixels, bpp, profile in ((depth_sensor, z16, 2, depth_profile), (color_sensor, color, 3, color_profile)):
+        shots = ((depth_sensor, z16, 2, depth_profile), (color_sensor, color, 3, color_profile))
+        for sensor, pixels, bpp, profile in shots:
             frame = rs.software_video_frame()
             frame.pixels, frame.bpp, frame.stride = pixels, bpp, bpp * pixels.shape[1]
             frame.timestamp, frame.frame_number = number * 1000 / 30, number

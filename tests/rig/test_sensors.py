@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
 
+from depth_denoise.geometry import look_at
 from depth_denoise.rig.scene import BOARD, Board, Scene
 from depth_denoise.rig.sensors import StereoModel, StructuredLightModel
-from depth_denoise.geometry import look_at
 from depth_denoise.rig.simulated import SimulatedRig
 
 

@@ -2,11 +2,10 @@ import cv2
 import numpy as np
 import pytest
 
-from depth_denoise.frames.align import Alignment
-from depth_denoise.geometry import valid_depth, warp
-from depth_denoise.rig.scene import ycb_mesh, ycb_names
 from depth_denoise.calibration import BoardParams, charuco_board
-from depth_denoise.geometry import look_at
+from depth_denoise.frames.align import Alignment
+from depth_denoise.geometry import look_at, valid_depth, warp
+from depth_denoise.rig.scene import ycb_mesh, ycb_names
 from depth_denoise.rig.simulated import SimulatedRig
 
 QUIET = {"subpixel": 0.0, "waviness_px": 0.0, "dropout": 0.0, "projector_shadow_dropout": 0.0,
@@ -100,7 +99,8 @@ def test_look_at_points_the_optical_axis_at_the_target():
     ({"num_frames": -1}, "simulate.num_frames must be a non-negative integer"),
     ({"objects_per_scene": [0, 2]}, "simulate.objects_per_scene"),
     ({"placement_radius_m": 0}, "simulate.placement_radius_m must be positive"),
-    ({"true_extrinsic": np.diag([1.0, 1.0, -1.0, 1.0]).tolist()}, "simulate.true_extrinsic rotation has determinant -1"),
+    ({"true_extrinsic": np.diag([1.0, 1.0, -1.0, 1.0]).tolist()},
+     "simulate.true_extrinsic rotation has determinant -1"),
 ])
 def test_bad_parameters_are_named(simulate_params, rig_params, change, message):
     with pytest.raises(ValueError, match=message):

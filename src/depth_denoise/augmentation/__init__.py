@@ -1,8 +1,8 @@
 """Split by source frame and augmentation in 3D (paper §Augmentation)."""
 
 from depth_denoise.augmentation.augment import (
-    AugmentParams,
     Augmenter,
+    AugmentParams,
     augment_frame,
     augment_store,
     augmented_id,

@@ -9,8 +9,9 @@ points (a fourth color channel).
 from __future__ import annotations
 
 import logging
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, replace
-from typing import Any, Iterator, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -128,7 +129,8 @@ class Augmenter:
         centre = objects_centre(source, camera)
         needed = self.params.min_visible_fraction * source.mask.sum()
         for _ in range(self.params.max_tries):
-            augmented = augment_frame(source, camera, sample_transform(rng, centre, self.params), self.params.context_px)
+            T = sample_transform(rng, centre, self.params)
+            augmented = augment_frame(source, camera, T, self.params.context_px)
             if augmented.mask.sum() >= needed:
                 return augmented, True
         return replace(source), False
@@ -142,7 +144,7 @@ def augment_store(masked: FrameStore, train_ids: list[str], params: AugmentParam
     results = ordered_map(Augmenter(masked, params), tasks, workers)
 
     def frames() -> Iterator[Frame]:
-        for frame_id, (frame, moved) in zip(ids, results):
+        for frame_id, (frame, moved) in zip(ids, results, strict=True):
             if not moved:
                 logger.warning("%s: every draw of %d moved the objects out of view; the source is used as is",
                                frame_id, params.max_tries)

@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any
 
 import cv2
 import numpy as np
 
 from depth_denoise.params import parse_params
+
 
 @dataclass(frozen=True)
 class BoardParams:

@@ -16,8 +16,9 @@ kept only when it lowers the corner correspondences' RMSE, which ICP itself does
 from __future__ import annotations
 
 import logging
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
-from typing import Any, Iterable, Mapping
+from typing import Any
 
 import cv2
 import numpy as np

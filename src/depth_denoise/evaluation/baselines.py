@@ -3,8 +3,9 @@ own post-processing chain, both on (H,W) float32 depth in mm with NaN for missin
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from functools import partial
-from typing import Any, Callable
+from typing import Any
 
 import cv2
 import numpy as np

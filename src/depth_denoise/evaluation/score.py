@@ -3,17 +3,17 @@
 from __future__ import annotations
 
 import logging
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
-from typing import Any, Callable, Iterator, Mapping
+from typing import Any
 
 import numpy as np
 import pandas as pd
 from tqdm.auto import tqdm
 
-from depth_denoise.frames import NpzFolder
 from depth_denoise.evaluation.metrics import METRICS, compared_pixels, frame_metrics, it_ot_percent, summarize
 from depth_denoise.files import NpzStream
-from depth_denoise.frames import FrameStore
+from depth_denoise.frames import FrameStore, NpzFolder
 from depth_denoise.geometry import Camera
 from depth_denoise.params import parse_params
 

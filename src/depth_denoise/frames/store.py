@@ -10,14 +10,15 @@ so a killed run never leaves a store that looks finished.
 from __future__ import annotations
 
 import logging
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable, Iterator
+from typing import Any
 
 import numpy as np
 import zarr
-from zarr.codecs import BloscCodec
 from tqdm.auto import tqdm
+from zarr.codecs import BloscCodec
 
 from depth_denoise.files import partial_folder, replace_folder
 from depth_denoise.geometry import Camera

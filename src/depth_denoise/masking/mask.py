@@ -17,8 +17,9 @@ are physical (voxels of surface), not pixels: the thresholds hold at any resolut
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, replace
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 import open3d as o3d

@@ -29,8 +29,8 @@ class Denoiser:
         denoised depth in mm inside the mask (holes filled), NaN outside."""
         hparams, scale = self.module.hparams, self.image_scale
         small_mask = rescale(mask, scale, nearest=True)
-        x = torch.from_numpy(network_input(rescale(lq_rgb, scale, nearest=False), rescale(lq_depth, scale, nearest=True),
-                                           small_mask, hparams.depth_scale_mm, hparams.valid_channel))[None]
+        rgb, depth = rescale(lq_rgb, scale, nearest=False), rescale(lq_depth, scale, nearest=True)
+        x = torch.from_numpy(network_input(rgb, depth, small_mask, hparams.depth_scale_mm, hparams.valid_channel))[None]
         x = x.to(self.module.device)
         depth = self.module(x)[0, 0].float().cpu().numpy()
         # each pixel outside the mask takes its nearest inside value before interpolating, so the

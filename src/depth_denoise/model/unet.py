@@ -58,6 +58,6 @@ class UNet(nn.Module):
                 h = torch.cat([h, pooled], dim=1)
             features.append(down(h))
         h = features.pop()
-        for up, conv in zip(self.up, self.up_conv):
+        for up, conv in zip(self.up, self.up_conv, strict=True):
             h = conv(torch.cat([features.pop(), up(h)], dim=1))
         return self.out(h)[..., :height, :width]

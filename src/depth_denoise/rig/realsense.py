@@ -59,12 +59,14 @@ class RealSenseCamera:
             profile = self._pipeline.start(config)
         except RuntimeError as error:
             raise CaptureError(f"RealSense: cannot stream depth {self.depth_size[0]}x{self.depth_size[1]} z16 and "
-                               f"color {self.color_size[0]}x{self.color_size[1]} rgb8 at {self.fps} fps ({error})") from None
+                               f"color {self.color_size[0]}x{self.color_size[1]} rgb8 at {self.fps} fps "
+                               f"({error})") from None
         device = profile.get_device()
         if device.is_playback():
             device.as_playback().set_real_time(False)  # every recorded frame, none dropped
         self._depth_scale_mm = device.first_depth_sensor().get_depth_scale() * 1000.0
-        self.camera = camera_from_intrinsics(profile.get_stream(rs.stream.color).as_video_stream_profile().get_intrinsics())
+        color = profile.get_stream(rs.stream.color).as_video_stream_profile()
+        self.camera = camera_from_intrinsics(color.get_intrinsics())
 
     def _check_connected(self) -> None:
         devices = [(d.get_info(rs.camera_info.name), d.get_info(rs.camera_info.serial_number))

@@ -34,8 +34,9 @@ simulated resolution, so the depth statistics in mm do not depend on `resolution
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any
 
 import cv2
 import numpy as np

@@ -10,9 +10,10 @@ bytes whatever the number of workers, and ground truth renders the very scene of
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
-from typing import Any, Mapping
+from typing import Any
 
 import cv2
 import numpy as np
@@ -20,8 +21,8 @@ import numpy as np
 from depth_denoise.calibration.charuco import BoardParams, charuco_board
 from depth_denoise.frames import RawPair
 from depth_denoise.geometry import Camera, axis_rotation, look_at, validate_extrinsic
-from depth_denoise.rig.scene import FIRST_OBJECT, Board, RayHits, Placement, Scene, shade, ycb_mesh
 from depth_denoise.params import parse_params
+from depth_denoise.rig.scene import FIRST_OBJECT, Board, Placement, RayHits, Scene, shade, ycb_mesh
 from depth_denoise.rig.sensors import StereoModel, StructuredLightModel
 
 STREAM_SCENE, STREAM_NOISE, STREAM_CALIBRATION, STREAM_WALL = 0, 1, 2, 3  # random streams of a frame

@@ -60,7 +60,8 @@ class ZividCamera:
         try:
             self._device = self._application.connect_camera()
         except RuntimeError as error:
-            raise CaptureError(f"cannot connect to the Zivid camera (devices found: {', '.join(found)}): {error}") from None
+            raise CaptureError(f"cannot connect to the Zivid camera (devices found: {', '.join(found)}): "
+                               f"{error}") from None
         if self.settings_file is not None:
             try:
                 self._settings = zivid.Settings.load(str(self.settings_file))

@@ -7,12 +7,19 @@ from typing import Any
 
 from matplotlib.figure import Figure
 
-from depth_denoise.augmentation import AugmentParams, SplitParams, augment_store, augmented_id, source_id, split_frame_ids
+from depth_denoise.augmentation import (
+    AugmentParams,
+    SplitParams,
+    augment_store,
+    augmented_id,
+    source_id,
+    split_frame_ids,
+)
 from depth_denoise.augmentation.plots import pair_figure
 from depth_denoise.calibration import CalibrationParams, calibrate
 from depth_denoise.calibration.plots import residual_figure
 from depth_denoise.frames import FrameStore, FrameStream, RawFrames
-from depth_denoise.frames.align import AlignParams, Alignment
+from depth_denoise.frames.align import Alignment, AlignParams
 from depth_denoise.masking import MaskParams, mask_store
 from depth_denoise.masking.plots import mask_figure
 from depth_denoise.parallel import ordered_map, resolve_workers
@@ -61,7 +68,8 @@ def mask_frames(aligned_frames: FrameStore, mask_params: dict[str, Any], workers
 
 def mask_overlays(masked_frames: FrameStore, count: int) -> dict[str, Figure]:
     """Figures of the first `count` masked frames, by frame id."""
-    return {frame_id: mask_figure(masked_frames[k], frame_id) for k, frame_id in enumerate(masked_frames.frame_ids[:count])}
+    return {frame_id: mask_figure(masked_frames[index], frame_id)
+            for index, frame_id in enumerate(masked_frames.frame_ids[:count])}
 
 
 def split_frames(masked_frames: FrameStore, split_params: dict[str, Any]) -> dict[str, list[str]]:

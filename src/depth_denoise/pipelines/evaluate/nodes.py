@@ -9,7 +9,6 @@ from typing import Any
 import pandas as pd
 from matplotlib.figure import Figure
 
-from depth_denoise.frames import NpzFolder
 from depth_denoise.evaluation import baselines, box_figure, error_figure, headline, sample_figure
 from depth_denoise.evaluation.score import (
     GROUND_TRUTH,
@@ -21,7 +20,7 @@ from depth_denoise.evaluation.score import (
     report,
 )
 from depth_denoise.files import NpzStream
-from depth_denoise.frames import FrameStore
+from depth_denoise.frames import FrameStore, NpzFolder
 from depth_denoise.geometry import Camera
 from depth_denoise.model.predict import Denoiser
 

@@ -11,7 +11,8 @@ from depth_denoise.model.params import TrainParams
 
 
 def search_hyperparameters(augmented_frames: FrameStore, masked_frames: FrameStore, split: dict[str, list[str]],
-                           models_dir: Path, train_params: dict[str, Any], hpo_params: dict[str, Any]) -> dict[str, Any]:
+                           models_dir: Path, train_params: dict[str, Any],
+                           hpo_params: dict[str, Any]) -> dict[str, Any]:
     """More trials of the resumable study; the best `train` overrides so far."""
     return search(augmented_frames, masked_frames, split, TrainParams.from_params(train_params),
                   HpoParams.from_params(hpo_params), models_dir)

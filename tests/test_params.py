@@ -1,0 +1,22 @@
+"""Typed parameter sections: unknown, misspelled and missing keys are named."""
+
+import pytest
+
+from depth_denoise.model.params import TrainParams
+from tests.helpers import parameters
+
+
+def test_a_misspelled_key_is_named_with_the_closest_known_one():
+    train = parameters("train")["train"]
+    with pytest.raises(ValueError, match=r"parameter train.max_epoch is not known \(did you mean max_epochs\?\)"):
+        TrainParams.from_params({**train, "max_epoch": 3})
+    with pytest.raises(ValueError, match=r"train.model.chanels is not known \(did you mean channels\?\)"):
+        TrainParams.from_params({**train, "model": {**train["model"], "chanels": 8}})
+    with pytest.raises(ValueError, match="parameter train.seed is missing"):
+        TrainParams.from_params({k: v for k, v in train.items() if k != "seed"})
+
+
+def test_sections_become_typed_values():
+    params = TrainParams.from_params(parameters("train")["train"])
+    assert params.model.channels == parameters("train")["train"]["model"]["channels"]
+    assert params.model.arguments()["loss"] == params.model.loss
