@@ -34,6 +34,12 @@ def parse_params(cls: type[P], values: Any, section: str) -> P:
     return cls(**{key: _convert(hints[key], value, f"{section}.{key}") for key, value in values.items()})
 
 
+def check_choice(value: Any, choices: tuple[Any, ...], parameter: str) -> None:
+    """Raise naming `parameter` unless `value` is one of `choices`."""
+    if value not in choices:
+        raise ValueError(f"parameter {parameter} must be one of {choices}, got {value!r}")
+
+
 def _did_you_mean(key: str, known: Mapping[str, Any]) -> str:
     close = difflib.get_close_matches(key, list(known), n=1, cutoff=0.6)
     return f" (did you mean {close[0]}?)" if close else f" (known keys: {', '.join(known)})"

@@ -28,7 +28,7 @@ from depth_denoise.calibration.charuco import BoardParams, charuco_board, detect
 from depth_denoise.frames import RawPair
 from depth_denoise.geometry import Camera, fit_rigid_robust, rigid_residuals, unproject
 from depth_denoise.geometry.projection import MM_PER_M
-from depth_denoise.params import parse_params
+from depth_denoise.params import check_choice, parse_params
 
 logger = logging.getLogger(__name__)
 
@@ -60,8 +60,7 @@ class CalibrationParams:
     board: BoardParams
 
     def __post_init__(self) -> None:
-        if self.method not in METHODS:
-            raise ValueError(f"parameter dataset.calibration.method must be one of {METHODS}, got {self.method!r}")
+        check_choice(self.method, METHODS, "dataset.calibration.method")
 
     @classmethod
     def from_params(cls, params: Mapping[str, Any]) -> CalibrationParams:

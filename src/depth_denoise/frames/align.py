@@ -12,7 +12,7 @@ import numpy as np
 from depth_denoise.frames.raw import RawPair, load_raw_pair
 from depth_denoise.frames.store import Frame
 from depth_denoise.geometry import Camera, overlap_box, warp
-from depth_denoise.params import parse_params
+from depth_denoise.params import check_choice, parse_params
 
 OUTPUT_MODES = ("full", "overlap")
 
@@ -26,8 +26,7 @@ class AlignParams:
     overlap_depth_range_m: tuple[float, float]
 
     def __post_init__(self) -> None:
-        if self.output not in OUTPUT_MODES:
-            raise ValueError(f"parameter dataset.align.output must be one of {OUTPUT_MODES}, got {self.output!r}")
+        check_choice(self.output, OUTPUT_MODES, "dataset.align.output")
 
     @classmethod
     def from_params(cls, params: Mapping[str, Any]) -> AlignParams:

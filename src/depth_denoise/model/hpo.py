@@ -14,7 +14,7 @@ import optuna
 from depth_denoise.frames import FrameStore
 from depth_denoise.model.params import TrainParams
 from depth_denoise.model.training import train
-from depth_denoise.params import parse_params
+from depth_denoise.params import check_choice, parse_params
 
 logger = logging.getLogger(__name__)
 
@@ -45,8 +45,7 @@ class HpoParams:
     space: SearchSpace
 
     def __post_init__(self) -> None:
-        if self.sampler not in SAMPLERS:
-            raise ValueError(f"parameter hpo.sampler must be one of {SAMPLERS}, got {self.sampler!r}")
+        check_choice(self.sampler, SAMPLERS, "hpo.sampler")
 
     @classmethod
     def from_params(cls, params: Mapping[str, Any]) -> HpoParams:
