@@ -2,6 +2,8 @@ dataset:
   workers: null  # worker processes for per-frame stages; null: every core
   calibration:
     method: board_pose  # board_pose (2D corners + board geometry) or depth_points (the paper's)
+    max_rmse_mm: 5.0  # align refuses an extrinsic whose corner RMSE is above this (a wrong intrinsic
+                      # or board); the default data gives about 1.6 mm
     min_corners: 6  # a capture with fewer corners seen by both cameras is skipped
     depth_window_px: 5  # depth_points: every depth in this window around a corner must be valid ...
     max_depth_step_mm: 20.0  # ... and span less than this (no depth edge)
@@ -22,6 +24,8 @@ dataset:
   align:
     output: full  # full: the whole LQ image; overlap: cropped to what both cameras see
     overlap_depth_range_m: [0.5, 1.0]  # the overlap crop must be seen by both at these depths
+    depth_range_m: [0.1, 10.0]  # a raw frame whose median depth (read as mm) lies outside is refused:
+                                # depth in metres or micrometres
   mask_overlays: 4  # PNGs of the first frames' masks in data/08_reporting/masks
   mask:  # object masks in point-cloud space; counts are voxels of voxel_m (resolution-independent)
     voxel_m: 0.003  # clustering grid; labels go back to every point

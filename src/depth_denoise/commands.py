@@ -9,8 +9,10 @@ from pathlib import Path
 
 from tqdm.auto import tqdm
 
+from depth_denoise.errors import USER_ERRORS, InputError
 from depth_denoise.evaluation import headline
 from depth_denoise.frames import RawFrames, load_original_pair
+from depth_denoise.locks import DataLock
 from depth_denoise.rig.capture import CaptureError, capture_pairs
 from depth_denoise.rig.realsense import RealSenseCamera
 from depth_denoise.rig.zivid import ZividCamera
@@ -18,16 +20,23 @@ from depth_denoise.rig.zivid import ZividCamera
 logger = logging.getLogger(__name__)
 
 
-def import_original(sources: list[Path], out: Path) -> list[str]:
+def import_original(sources: list[Path], out: Path, overwrite: bool = False) -> list[str]:
     """Convert the original project's .npz files (or folders of them) into raw pairs in `out`;
-    returns the frame ids written (file stems). Colors are converted from BGR to RGB."""
+    returns the frame ids written (file stems). Colors are converted from BGR to RGB. Every file
+    is checked before any is written; ids `out` already holds are refused unless `overwrite`."""
     for source in sources:
         if not source.exists():
-            raise ValueError(f"{source} does not exist")
+            raise InputError(f"{source} does not exist")
     files = sorted(f for source in sources for f in (source.glob("*.npz") if source.is_dir() else [source]))
     if not files:
-        raise ValueError(f"no .npz files in {', '.join(map(str, sources))}")
+        raise InputError(f"no .npz files in {', '.join(map(str, sources))}")
     frames = RawFrames(out)
+    taken = sorted({file.stem for file in files} & set(frames.frame_ids))
+    if taken and not overwrite:
+        raise InputError(f"{out} already holds frame(s) {', '.join(taken[:5])}: refusing to replace them "
+                         "(--overwrite replaces them)")
+    for file in tqdm(files, desc="check", unit="pair"):
+        load_original_pair(file)
     for file in tqdm(files, desc="import", unit="pair"):
         frames.save(file.stem, load_original_pair(file))
     logger.info("Imported %d pairs into %s", len(files), out)
@@ -37,7 +46,7 @@ def import_original(sources: list[Path], out: Path) -> list[str]:
 def capture(count: int, out: Path, calibration: bool, zivid_settings: Path | None, serial: str | None) -> list[str]:
     """Capture `count` pairs with the RealSense (LQ) and the Zivid (HQ) into `out`, one per Enter."""
     if count < 1:
-        raise ValueError(f"--frames must be at least 1, got {count}")
+        raise InputError(f"--frames must be at least 1, got {count}")
     lq, hq = RealSenseCamera(serial=serial), ZividCamera(zivid_settings)
     try:
         lq.open()
@@ -53,11 +62,17 @@ def report(reporting: Path) -> str:
     the figures beside it."""
     path = reporting / "metrics.json"
     if not path.is_file():
-        raise ValueError(f"{path} does not exist: run `kedro run --pipeline=evaluate` first")
-    metrics = json.loads(path.read_text())
+        raise InputError(f"{path} does not exist: run `kedro run --pipeline=evaluate` first")
+    try:
+        metrics = json.loads(path.read_text())
+        table = headline(metrics)
+        counts = f"{len(metrics['test_frames'])} test frames, {metrics['compared_pixels']} object pixels compared"
+    except json.JSONDecodeError as error:
+        raise InputError(f"{path}: not valid JSON ({error})") from None
+    except (KeyError, TypeError, AttributeError) as error:
+        raise InputError(f"{path}: not the metrics of `kedro run --pipeline=evaluate` (no {error})") from None
     figures = sorted(str(p.relative_to(reporting)) for p in reporting.rglob("*.png"))
-    return (f"{len(metrics['test_frames'])} test frames, {metrics['compared_pixels']} object pixels compared\n"
-            f"{headline(metrics)}\n\nmetrics: {path}\nfigures in {reporting}/: {', '.join(figures)}")
+    return f"{counts}\n{table}\n\nmetrics: {path}\nfigures in {reporting}/: {', '.join(figures)}"
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -67,6 +82,7 @@ def main(argv: list[str] | None = None) -> int:
     importer = commands.add_parser("import", help="import the original project's captures (rs_*/zv_* keys, BGR)")
     importer.add_argument("sources", nargs="+", type=Path, help=".npz files or folders of them")
     importer.add_argument("--out", type=Path, default=Path("data/01_raw/frames"), help="raw frames folder")
+    importer.add_argument("--overwrite", action="store_true", help="replace frames with the same ids")
     capturer = commands.add_parser("capture", help="capture pairs with a RealSense D435 (LQ) and a Zivid One+ (HQ)")
     capturer.add_argument("--frames", type=int, default=1, help="pairs to capture (each waits for Enter)")
     target = capturer.add_mutually_exclusive_group()
@@ -79,16 +95,21 @@ def main(argv: list[str] | None = None) -> int:
     reporter.add_argument("--reporting", type=Path, default=Path("data/08_reporting"), help="reporting folder")
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(levelname)s %(message)s")
+    lock = DataLock(Path("data"))
     try:
         if args.command == "import":
-            import_original(args.sources, args.out)
+            lock.acquire("depth-denoise import")
+            import_original(args.sources, args.out, args.overwrite)
         elif args.command == "capture":
+            lock.acquire("depth-denoise capture")
             out = args.out or Path("data/01_raw") / ("calibration" if args.calibration else "frames")
             capture(args.frames, out, args.calibration, args.zivid_settings, args.serial)
         else:
             print(report(args.reporting))
     except KeyboardInterrupt:
         parser.exit(130, "depth-denoise: stopped; the pairs captured so far are kept\n")
-    except (ValueError, CaptureError) as error:
+    except (*USER_ERRORS, CaptureError) as error:
         parser.exit(2, f"depth-denoise: error: {error}\n")
+    finally:
+        lock.release()
     return 0

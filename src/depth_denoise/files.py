@@ -14,6 +14,8 @@ from typing import BinaryIO
 import numpy as np
 from tqdm.auto import tqdm
 
+from depth_denoise.errors import InputError
+
 
 @contextmanager
 def atomic_file(path: Path) -> Iterator[BinaryIO]:
@@ -22,6 +24,7 @@ def atomic_file(path: Path) -> Iterator[BinaryIO]:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     handle, temporary = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
+    os.fchmod(handle, 0o666 & ~_umask())  # mkstemp makes 0600: the file gets the mode open() would give
     try:
         with os.fdopen(handle, "wb") as file:
             yield file
@@ -29,6 +32,13 @@ def atomic_file(path: Path) -> Iterator[BinaryIO]:
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
         raise
+
+
+def _umask() -> int:
+    """The process's umask (read by setting it and setting it back)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
 
 
 def save_npz_atomic(path: Path, arrays: dict[str, np.ndarray]) -> None:
@@ -64,20 +74,36 @@ def replace_folder(partial: Path, path: Path) -> None:
     shutil.rmtree(previous, ignore_errors=True)
 
 
+WRITER_MARKER = ".written_by"  # names the command that wrote a folder's whole content
+
+
 @dataclass
 class NpzStream:
-    """Arrays to be written as `<name>.npz`, one dict per name, produced lazily."""
+    """Arrays to be written as `<name>.npz`, one dict per name, produced lazily. With `writer`
+    (e.g. "simulate"), a folder holding files another writer made (captures, imports) is
+    replaced only with `overwrite`."""
 
     names: list[str]
     items: Iterable[dict[str, np.ndarray]]
+    writer: str | None = None
+    overwrite: bool = False
 
 
 def write_npz_folder(folder: Path, stream: NpzStream) -> None:
     """Write the stream as the folder's whole content: into a hidden sibling folder first,
     swapped in only once every file is written."""
     folder = Path(folder)
+    existing = npz_names(folder)
+    marker = folder / WRITER_MARKER
+    written_by = marker.read_text().strip() if marker.is_file() else None
+    if stream.writer and existing and written_by != stream.writer and not stream.overwrite:
+        raise InputError(f"{folder} holds {len(existing)} files that {stream.writer} did not write (captured or "
+                         f"imported?): refusing to replace them; move them away, or set {stream.writer}.overwrite: "
+                         "true to replace them")
     partial = partial_folder(folder)
     partial.mkdir()
+    if stream.writer:
+        (partial / WRITER_MARKER).write_text(stream.writer + "\n")
     items = tqdm(stream.items, total=len(stream.names), desc=folder.name, unit="file")
     for name, arrays in zip(stream.names, items, strict=True):
         save_npz_atomic(partial / f"{name}.npz", arrays)

@@ -14,21 +14,23 @@ import typing
 from collections.abc import Mapping
 from typing import Any, TypeVar, Union
 
+from depth_denoise.errors import InputError
+
 P = TypeVar("P")
 
 
 def parse_params(cls: type[P], values: Any, section: str) -> P:
     """`cls` (a dataclass) from the mapping `values` of parameter section `section`."""
     if not isinstance(values, Mapping):
-        raise ValueError(f"parameter {section} must be a mapping of keys, got {values!r}")
+        raise InputError(f"parameter {section} must be a mapping of keys, got {values!r}")
     fields = {field.name: field for field in dataclasses.fields(cls) if field.init}
     for key in values:
         if key not in fields:
-            raise ValueError(f"parameter {section}.{key} is not known{_did_you_mean(key, fields)}")
+            raise InputError(f"parameter {section}.{key} is not known{_did_you_mean(key, fields)}")
     missing = [name for name, field in fields.items() if name not in values
                and field.default is dataclasses.MISSING and field.default_factory is dataclasses.MISSING]
     if missing:
-        raise ValueError(f"parameter {section}.{missing[0]} is missing"
+        raise InputError(f"parameter {section}.{missing[0]} is missing"
                          + (f" (and {', '.join(missing[1:])})" if missing[1:] else ""))
     hints = typing.get_type_hints(cls)
     return cls(**{key: _convert(hints[key], value, f"{section}.{key}") for key, value in values.items()})
@@ -37,7 +39,7 @@ def parse_params(cls: type[P], values: Any, section: str) -> P:
 def check_choice(value: Any, choices: tuple[Any, ...], parameter: str) -> None:
     """Raise naming `parameter` unless `value` is one of `choices`."""
     if value not in choices:
-        raise ValueError(f"parameter {parameter} must be one of {choices}, got {value!r}")
+        raise InputError(f"parameter {parameter} must be one of {choices}, got {value!r}")
 
 
 def _did_you_mean(key: str, known: Mapping[str, Any]) -> str:
@@ -60,7 +62,7 @@ def _convert(hint: Any, value: Any, section: str) -> Any:
         args = typing.get_args(hint)
         items = args[:1] * len(value) if len(args) == 2 and args[1] is Ellipsis else args
         if len(items) != len(value):
-            raise ValueError(f"parameter {section} must have {len(items)} entries, got {list(value)}")
+            raise InputError(f"parameter {section} must have {len(items)} entries, got {list(value)}")
         return tuple(_convert(item, entry, section) for item, entry in zip(items, value, strict=True))
     if origin in (dict, Mapping, typing.get_origin(Mapping[str, Any])) and isinstance(value, Mapping):
         _, item = typing.get_args(hint) or (Any, Any)

@@ -11,3 +11,7 @@ CONFIG_LOADER_ARGS = {"base_env": "base", "default_run_env": "local", "merge_str
 # Kedro 1.7 calls OmegaConf.register_new_resolver, which omegaconf 2.4 deprecates: the warning is
 # Kedro's to fix and says nothing about this project, so runs stay quiet about it.
 warnings.filterwarnings("ignore", message=r"register_new_resolver\(\) is deprecated", category=UserWarning)
+
+from depth_denoise.hooks import DataLockHooks, ErrorHooks  # noqa: E402
+
+HOOKS = (DataLockHooks(), ErrorHooks())

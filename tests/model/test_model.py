@@ -40,7 +40,7 @@ def test_l1_is_the_mean_absolute_error_of_eq_4():
     prediction, target = torch.tensor([[[[1.0, 2.0], [3.0, 4.0]]]]), torch.tensor([[[[2.0, 2.0], [1.0, float("nan")]]]])
     mask = torch.tensor([[[[True, True], [True, True]]]])
     assert masked_loss(prediction, target, mask, "l1").item() == pytest.approx((1 + 0 + 2) / 3)
-    with pytest.raises(ValueError, match="train.loss must be l1, l2 or huber"):
+    with pytest.raises(ValueError, match="train.model.loss must be l1, l2 or huber"):
         masked_loss(prediction, target, mask, "l3")
 
 

@@ -10,11 +10,13 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Iterator, Mapping
-from dataclasses import dataclass, replace
+from dataclasses import asdict, dataclass, replace
 from typing import Any
 
 import numpy as np
 
+from depth_denoise.errors import InputError
+from depth_denoise.frames.provenance import check_made_from, split_digest
 from depth_denoise.frames.store import Frame, FrameStore, FrameStream
 from depth_denoise.geometry import Camera, objects_box, rotation_xyz, unproject, valid_depth, warp_within
 from depth_denoise.parallel import ordered_map
@@ -40,14 +42,14 @@ class AugmentParams:
     def __post_init__(self) -> None:
         k = self.num_augmentations
         if isinstance(k, bool) or not isinstance(k, int) or k < 0:
-            raise ValueError(f"parameter dataset.augment.num_augmentations must be an integer >= 0, got {k!r}")
+            raise InputError(f"parameter dataset.augment.num_augmentations must be an integer >= 0, got {k!r}")
         for key in ("max_rotation_deg", "max_translation_m", "min_visible_fraction"):
             if getattr(self, key) < 0:
-                raise ValueError(f"parameter dataset.augment.{key} must not be negative, got {getattr(self, key)}")
+                raise InputError(f"parameter dataset.augment.{key} must not be negative, got {getattr(self, key)}")
         if self.context_px is not None and self.context_px < 0:
-            raise ValueError(f"parameter dataset.augment.context_px must be >= 0 or null, got {self.context_px}")
+            raise InputError(f"parameter dataset.augment.context_px must be >= 0 or null, got {self.context_px}")
         if self.max_tries < 1:
-            raise ValueError(f"parameter dataset.augment.max_tries must be at least 1, got {self.max_tries}")
+            raise InputError(f"parameter dataset.augment.max_tries must be at least 1, got {self.max_tries}")
 
     @classmethod
     def from_params(cls, params: Mapping[str, Any]) -> AugmentParams:
@@ -107,7 +109,7 @@ def objects_centre(frame: Frame, camera: Camera) -> np.ndarray:
         points, _ = unproject(inside, camera)
         if len(points):
             return points.mean(axis=0)
-    raise ValueError("the frame's mask holds no point with depth: it cannot be augmented")
+    raise InputError("the frame's mask holds no point with depth: it cannot be augmented")
 
 
 @dataclass(frozen=True)
@@ -136,10 +138,13 @@ class Augmenter:
         return replace(source), False
 
 
-def augment_store(masked: FrameStore, train_ids: list[str], params: AugmentParams, workers: int) -> FrameStream:
-    """Each training pair and K random rigid motions of it in 3D, in `workers` processes,
-    streamed in order as `<id>` and `<id>_aug<k>`; validation and test frames never enter it."""
-    tasks = [(masked.index(frame_id), k) for frame_id in train_ids for k in range(params.num_augmentations + 1)]
+def augment_store(masked: FrameStore, split: dict[str, Any], params: AugmentParams, workers: int) -> FrameStream:
+    """Each training pair of `split` and K random rigid motions of it in 3D, in `workers`
+    processes, streamed in order as `<id>` and `<id>_aug<k>`; validation and test frames never
+    enter it. The split must be of this masked store; the result records both."""
+    check_made_from(split.get("masked_store"), masked.store_id, f"the split against {masked.path}",
+                    "rerun kedro run --pipeline=dataset --from-nodes=split")
+    tasks = [(masked.index(frame_id), k) for frame_id in split["train"] for k in range(params.num_augmentations + 1)]
     ids = [augmented_id(masked.frame_ids[index], k) for index, k in tasks]
     results = ordered_map(Augmenter(masked, params), tasks, workers)
 
@@ -150,5 +155,6 @@ def augment_store(masked: FrameStore, train_ids: list[str], params: AugmentParam
                                frame_id, params.max_tries)
             yield frame
 
+    made_from = {"masked_store": masked.store_id, "split": split_digest(split), "augment": asdict(params)}
     return FrameStream(frame_ids=ids, lq_camera=masked.lq_camera, extrinsic=masked.extrinsic, frames=frames(),
-                       with_mask=True)
+                       with_mask=True, made_from=made_from)

@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from depth_denoise.errors import InputError
 from depth_denoise.params import parse_params
 
 
@@ -28,13 +29,13 @@ def split_frame_ids(frame_ids: Sequence[str], fractions: Sequence[float], seed: 
     """A seeded split of `frame_ids` into train / val / test by `fractions` (summing to 1); val
     and test get round(fraction x N) frames, train the rest; each must get at least one."""
     if len(fractions) != 3 or any(f < 0 for f in fractions) or not np.isclose(sum(fractions), 1.0):
-        raise ValueError(f"parameter dataset.split.fractions must be three non-negative numbers (train, val, test) "
+        raise InputError(f"parameter dataset.split.fractions must be three non-negative numbers (train, val, test) "
                          f"summing to 1, got {list(fractions)}")
     count = len(frame_ids)
     val, test = round(fractions[1] * count), round(fractions[2] * count)
     train = count - val - test
     if min(train, val, test) < 1:
-        raise ValueError(f"parameter dataset.split.fractions {list(fractions)} leaves a split empty for {count} "
+        raise InputError(f"parameter dataset.split.fractions {list(fractions)} leaves a split empty for {count} "
                          f"frames (train {train}, val {val}, test {test}): simulate or capture more frames")
     order = np.random.default_rng(seed).permutation(count)
     shuffled = [frame_ids[i] for i in order]

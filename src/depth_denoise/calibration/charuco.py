@@ -9,6 +9,7 @@ from typing import Any
 import cv2
 import numpy as np
 
+from depth_denoise.errors import InputError
 from depth_denoise.params import parse_params
 
 
@@ -25,10 +26,10 @@ class BoardParams:
 
     def __post_init__(self) -> None:
         if not hasattr(cv2.aruco, str(self.dictionary)):
-            raise ValueError(f"parameter dataset.calibration.board.dictionary: {self.dictionary!r} is not an "
+            raise InputError(f"parameter dataset.calibration.board.dictionary: {self.dictionary!r} is not an "
                              "OpenCV aruco dictionary (e.g. DICT_4X4_50)")
         if not 0 < self.marker_m < self.square_m:
-            raise ValueError("parameter dataset.calibration.board needs 0 < marker_m < square_m")
+            raise InputError("parameter dataset.calibration.board needs 0 < marker_m < square_m")
 
     @classmethod
     def from_params(cls, params: Mapping[str, Any]) -> BoardParams:

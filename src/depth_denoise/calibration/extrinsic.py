@@ -25,6 +25,7 @@ import numpy as np
 import open3d as o3d
 
 from depth_denoise.calibration.charuco import BoardParams, charuco_board, detect_corners
+from depth_denoise.errors import InputError
 from depth_denoise.frames import RawPair
 from depth_denoise.geometry import Camera, fit_rigid_robust, rigid_residuals, unproject
 from depth_denoise.geometry.projection import MM_PER_M
@@ -50,6 +51,7 @@ class CalibrationParams:
     """`dataset.calibration`: the method, the corners' depth checks, RANSAC, ICP and the board."""
 
     method: str
+    max_rmse_mm: float  # the gate: align refuses an extrinsic whose corner RMSE is above this
     min_corners: int
     depth_window_px: int
     max_depth_step_mm: float
@@ -211,9 +213,9 @@ def calibrate(captures: Iterable[tuple[str, RawPair]], lq: Camera, hq: Camera,
             pairs.append(pair)
     if not frames:
         if all(reason.startswith("0 corners") for reason in skipped.values()):
-            raise ValueError("no ChArUco corner was found in any calibration capture: check "
+            raise InputError("no ChArUco corner was found in any calibration capture: check "
                              "dataset.calibration.board (squares, sizes, dictionary) against the printed board")
-        raise ValueError(f"no usable calibration capture ({len(skipped)} skipped): {skipped}")
+        raise InputError(f"no usable calibration capture ({len(skipped)} skipped): {skipped}")
 
     hq_points, lq_points, index = _correspondences(frames)
     threshold = params.inlier_threshold_mm / MM_PER_M
@@ -245,7 +247,7 @@ def calibrate(captures: Iterable[tuple[str, RawPair]], lq: Camera, hq: Camera,
     return CalibrationResult(
         T_lq_from_hq=T,
         method=method,
-        rmse_mm=float(np.sqrt(np.mean(distance[inliers] ** 2))) if inliers.any() else None,
+        rmse_mm=float(np.sqrt(np.mean(distance[inliers if inliers.any() else slice(None)] ** 2))),
         num_points=int(inliers.sum()) if method == "depth_points" else int(sum(len(f.ids) for f in frames)),
         num_frames=len(frames),
         per_frame_rmse_mm={k: float(np.sqrt(np.mean(v**2))) for k, v in per_frame.items() if v.size},

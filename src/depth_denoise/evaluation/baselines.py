@@ -11,6 +11,7 @@ import cv2
 import numpy as np
 import pyrealsense2 as rs
 
+from depth_denoise.errors import InputError
 from depth_denoise.geometry import Camera
 from depth_denoise.rig.realsense import intrinsics_of
 
@@ -51,7 +52,7 @@ class RealSenseChain:
         smoothing = rs.spatial_filter()
         for name, value in spatial.items():  # librealsense's own option names
             if getattr(rs.option, name, None) not in smoothing.get_supported_options():
-                raise ValueError(f"parameter evaluate.baselines.realsense.spatial: {name!r} is not an option of "
+                raise InputError(f"parameter evaluate.baselines.realsense.spatial: {name!r} is not an option of "
                                  "librealsense's spatial filter (e.g. filter_magnitude, filter_smooth_alpha, "
                                  "filter_smooth_delta, holes_fill)")
             smoothing.set_option(getattr(rs.option, name), float(value))
@@ -61,7 +62,7 @@ class RealSenseChain:
     def __call__(self, depth: np.ndarray) -> np.ndarray:
         """The chain's output for one (H,W) depth frame (mm, NaN missing; the camera's size)."""
         if depth.shape != self.camera.shape:
-            raise ValueError(f"a {depth.shape} depth frame for a RealSense chain of {self.camera.shape} frames")
+            raise InputError(f"a {depth.shape} depth frame for a RealSense chain of {self.camera.shape} frames")
         z16 = np.where(np.isfinite(depth), np.round(depth * (1e-3 / DEPTH_UNITS_M)), 0)
         pixels = np.ascontiguousarray(np.clip(z16, 0, np.iinfo(np.uint16).max).astype(np.uint16))
         self._frame_number += 1
@@ -87,7 +88,7 @@ def baselines(camera: Camera, params: dict[str, dict[str, Any]]) -> dict[str, Ca
     known = {"bilateral", "realsense"}
     unknown = sorted(set(params) - known)
     if unknown:
-        raise ValueError(f"parameter evaluate.baselines: unknown baseline(s) {unknown}; known: {sorted(known)}")
+        raise InputError(f"parameter evaluate.baselines: unknown baseline(s) {unknown}; known: {sorted(known)}")
     methods: dict[str, Callable[[np.ndarray], np.ndarray]] = {}
     if "bilateral" in params:
         methods["bilateral"] = partial(bilateral, **params["bilateral"])

@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from depth_denoise.errors import InputError
+
 #: L1 restricted to pixels whose input error |input − reference| lies in [low, high) mm
 ERROR_BINS_MM = {"l1_0_10": (0.0, 10.0), "l1_10_20": (10.0, 20.0), "l1_20_inf": (20.0, np.inf)}
 METRICS = ("l1", *ERROR_BINS_MM, "mse", "rmse")
@@ -22,7 +24,7 @@ def frame_metrics(estimate: np.ndarray, lq_depth: np.ndarray, reference: np.ndar
     A metric over no pixels is NaN; an estimate missing a compared pixel is an error."""
     pixels = compared_pixels(lq_depth, reference, mask)
     if not np.isfinite(estimate[pixels]).all():
-        raise ValueError(f"the estimate lacks depth at {int((~np.isfinite(estimate[pixels])).sum())} of the "
+        raise InputError(f"the estimate lacks depth at {int((~np.isfinite(estimate[pixels])).sum())} of the "
                          f"{int(pixels.sum())} compared pixels (where the input and the reference have depth)")
     error = np.abs(estimate[pixels] - reference[pixels]).astype(np.float64)
     input_error = np.abs(lq_depth[pixels] - reference[pixels])
@@ -56,7 +58,7 @@ def it_ot_percent(table: pd.DataFrame, method: str, input_method: str = "input")
 def _rows(table: pd.DataFrame, method: str) -> pd.DataFrame:
     rows = table[table["method"] == method]
     if rows.empty:
-        raise ValueError(f"no frames of method {method!r} in the metrics table")
+        raise InputError(f"no frames of method {method!r} in the metrics table")
     return rows
 
 

@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 from tqdm.auto import tqdm
 
+from depth_denoise.errors import InputError
 from depth_denoise.evaluation.metrics import METRICS, compared_pixels, frame_metrics, it_ot_percent, summarize
 from depth_denoise.files import NpzStream
 from depth_denoise.frames import FrameStore, NpzFolder
@@ -70,7 +71,7 @@ def ground_truth_depths(ground_truth: NpzFolder, frame_ids: list[str], recorded_
         full = ground_truth.load(frame_id)["lq_depth"]
         cropped = full[v0:v0 + store_lq.height, u0:u0 + store_lq.width]
         if cropped.shape != store_lq.shape:
-            raise ValueError(f"{ground_truth.folder / frame_id}.npz: a {full.shape} ground truth does not hold the "
+            raise InputError(f"{ground_truth.folder / frame_id}.npz: a {full.shape} ground truth does not hold the "
                              f"{store_lq.shape} frames at offset ({u0}, {v0})")
         return cropped
 
@@ -92,7 +93,7 @@ def measure(store: FrameStore, frame_ids: list[str], predictions: NpzFolder,
                 try:
                     values = frame_metrics(estimate, frame.lq_depth, reference, frame.mask)
                 except ValueError as error:
-                    raise ValueError(f"frame {frame_id}, {method} against the {reference_name}: {error}") from None
+                    raise InputError(f"frame {frame_id}, {method} against the {reference_name}: {error}") from None
                 rows.append({"frame_id": frame_id, "reference": reference_name, "method": method, "pixels": pixels}
                             | values)
     return pd.DataFrame(rows)

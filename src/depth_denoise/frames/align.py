@@ -3,15 +3,17 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from depth_denoise.frames.raw import RawPair, load_raw_pair
-from depth_denoise.frames.store import Frame
+from depth_denoise.errors import InputError
+from depth_denoise.frames.raw import RawFrames, RawPair, check_depth_range, load_raw_pair
+from depth_denoise.frames.store import Frame, FrameStream
 from depth_denoise.geometry import Camera, overlap_box, warp
+from depth_denoise.parallel import ordered_map
 from depth_denoise.params import check_choice, parse_params
 
 OUTPUT_MODES = ("full", "overlap")
@@ -24,6 +26,7 @@ class AlignParams:
 
     output: str
     overlap_depth_range_m: tuple[float, float]
+    depth_range_m: tuple[float, float]  # a raw frame's median depth must lie in this range
 
     def __post_init__(self) -> None:
         check_choice(self.output, OUTPUT_MODES, "dataset.align.output")
@@ -43,12 +46,13 @@ class Alignment:
     hq: Camera
     T_lq_from_hq: np.ndarray
     box: tuple[int, int, int, int] | None = None
+    depth_range_m: tuple[float, float] = (0.1, 10.0)  # plausible median depth of a raw frame
 
     @classmethod
     def from_params(cls, lq: Camera, hq: Camera, T_lq_from_hq: np.ndarray, params: AlignParams) -> Alignment:
         """The alignment of `params.output`: the full LQ image, or its box both cameras see."""
         box = overlap_box(hq, lq, T_lq_from_hq, params.overlap_depth_range_m) if params.output == "overlap" else None
-        return cls(lq=lq, hq=hq, T_lq_from_hq=T_lq_from_hq, box=box)
+        return cls(lq=lq, hq=hq, T_lq_from_hq=T_lq_from_hq, box=box, depth_range_m=params.depth_range_m)
 
     @property
     def output_camera(self) -> Camera:
@@ -72,4 +76,18 @@ class Alignment:
         """Load, check against the cameras, and align the raw pair at `path`."""
         pair = load_raw_pair(path)
         pair.check_cameras(self.lq, self.hq, str(path))
+        check_depth_range(pair, self.depth_range_m, str(path))
         return self.align(pair)
+
+
+def align_store(raw_frames: RawFrames, alignment: Alignment, params: AlignParams, workers: int) -> FrameStream:
+    """Every raw pair aligned, in `workers` processes, streamed in order; the store records the
+    raw listing, the extrinsic and the parameters it was made from."""
+    frame_ids = raw_frames.frame_ids
+    if not frame_ids:
+        raise InputError(f"{raw_frames.folder}: no raw frame pairs (<frame_id>.npz) to align")
+    frames = ordered_map(alignment.align_file, [raw_frames.path(frame_id) for frame_id in frame_ids], workers)
+    made_from = {"raw_frames": raw_frames.digest(), "extrinsic": alignment.T_lq_from_hq.tolist(),
+                 "align": asdict(params)}
+    return FrameStream(frame_ids=frame_ids, lq_camera=alignment.output_camera, extrinsic=alignment.T_lq_from_hq,
+                       frames=frames, made_from=made_from)

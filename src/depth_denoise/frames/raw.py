@@ -8,7 +8,9 @@ from pathlib import Path
 
 import numpy as np
 
+from depth_denoise.errors import InputError
 from depth_denoise.files import npz_names, save_npz_atomic
+from depth_denoise.frames.provenance import digest
 from depth_denoise.geometry import Camera
 
 RAW_KEYS = ("lq_rgb", "lq_depth", "hq_rgb", "hq_depth")
@@ -34,7 +36,7 @@ class RawPair:
             for kind in ("rgb", "depth"):
                 shape = getattr(self, f"{name}_{kind}").shape[:2]
                 if shape != camera.shape:
-                    raise ValueError(
+                    raise InputError(
                         f"{source}: {name}_{kind} is {shape[1]}x{shape[0]} but rig.{name} is "
                         f"{camera.width}x{camera.height} (width x height)"
                     )
@@ -43,15 +45,34 @@ class RawPair:
 def _depth_mm(depth: np.ndarray, source: str, key: str) -> np.ndarray:
     """(H,W) float32 mm with NaN for invalid (raw captures may use 0)."""
     if depth.ndim != 2:
-        raise ValueError(f"{source}: {key} must be (H,W), got shape {depth.shape}")
+        raise InputError(f"{source}: {key} must be (H,W), got shape {depth.shape}")
+    if depth.dtype.kind not in "iuf" or (depth.dtype.kind in "iu" and depth.dtype.itemsize < 2):
+        raise InputError(f"{source}: {key} is {depth.dtype}: depth must be float or 16-bit (or wider) integer "
+                         "millimetres (8 bits wrap at 255 mm)")
     depth = depth.astype(np.float32)
+    if (depth < 0).any():
+        raise InputError(f"{source}: {key} has negative depth (down to {np.nanmin(depth):.4g}): depth must be "
+                         "millimetres, with 0 or NaN for invalid")
     depth[~(depth > 0)] = np.nan
     return depth
 
 
+def check_depth_range(pair: RawPair, depth_range_m: tuple[float, float], source: str) -> None:
+    """Raise naming `source` when a depth image's median lies outside `depth_range_m` (metres):
+    depth saved in metres or micrometres instead of millimetres. Images without depth pass."""
+    low, high = depth_range_m
+    for key in ("lq_depth", "hq_depth"):
+        depth = getattr(pair, key)
+        valid = depth[np.isfinite(depth)]
+        if valid.size and not low <= np.median(valid) / 1000.0 <= high:
+            raise InputError(f"{source}: {key} has median {np.median(valid):.4g}, outside dataset.align."
+                             f"depth_range_m [{low}, {high}] m once read as millimetres: is it in metres or "
+                             "micrometres?")
+
+
 def _rgb(rgb: np.ndarray, source: str, key: str) -> np.ndarray:
     if rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.dtype != np.uint8:
-        raise ValueError(f"{source}: {key} must be (H,W,3) uint8, got shape {rgb.shape} {rgb.dtype}")
+        raise InputError(f"{source}: {key} must be (H,W,3) uint8, got shape {rgb.shape} {rgb.dtype}")
     return rgb
 
 
@@ -59,7 +80,7 @@ def _checked_pair(arrays: dict[str, np.ndarray], source: str) -> RawPair:
     for kind in ("lq", "hq"):
         rgb, depth = arrays[f"{kind}_rgb"], arrays[f"{kind}_depth"]
         if rgb.shape[:2] != depth.shape[:2]:
-            raise ValueError(f"{source}: {kind}_rgb is {rgb.shape[:2]} but {kind}_depth is {depth.shape[:2]}")
+            raise InputError(f"{source}: {kind}_rgb is {rgb.shape[:2]} but {kind}_depth is {depth.shape[:2]}")
     return RawPair(
         lq_rgb=_rgb(arrays["lq_rgb"], source, "lq_rgb"),
         lq_depth=_depth_mm(arrays["lq_depth"], source, "lq_depth"),
@@ -73,10 +94,10 @@ def _read_npz(path: Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
         with np.load(path) as npz:
             arrays = {key: npz[key] for key in npz.files}
     except (OSError, EOFError, ValueError, zipfile.BadZipFile) as error:
-        raise ValueError(f"{path}: not a readable .npz file ({error})") from None
+        raise InputError(f"{path}: not a readable .npz file ({error})") from None
     missing = [key for key in keys if key not in arrays]
     if missing:
-        raise ValueError(f"{path}: missing key(s) {', '.join(missing)} (has {', '.join(arrays) or 'none'})")
+        raise InputError(f"{path}: missing key(s) {', '.join(missing)} (has {', '.join(arrays) or 'none'})")
     return arrays
 
 
@@ -112,6 +133,10 @@ class RawFrames:
 
     def path(self, frame_id: str) -> Path:
         return self.folder / f"{frame_id}.npz"
+
+    def digest(self) -> str:
+        """A hash of the folder's listing (frame ids and file sizes): what a store made from it records."""
+        return digest([(frame_id, self.path(frame_id).stat().st_size) for frame_id in self.frame_ids])
 
     def load(self, frame_id: str) -> RawPair:
         return load_raw_pair(self.path(frame_id))

@@ -10,6 +10,7 @@ so a killed run never leaves a store that looks finished.
 from __future__ import annotations
 
 import logging
+import os
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,7 +21,9 @@ import zarr
 from tqdm.auto import tqdm
 from zarr.codecs import BloscCodec
 
+from depth_denoise.errors import InputError
 from depth_denoise.files import partial_folder, replace_folder
+from depth_denoise.frames.provenance import digest
 from depth_denoise.geometry import Camera
 
 logger = logging.getLogger(__name__)
@@ -59,7 +62,7 @@ class FrameStream:
     extrinsic: np.ndarray
     frames: Iterable[Frame]
     with_mask: bool = False
-    attrs: dict[str, Any] = field(default_factory=dict)
+    made_from: dict[str, Any] = field(default_factory=dict)  # input ids and parameters (provenance)
 
 
 def _create_arrays(group: zarr.Group, count: int, camera: Camera, with_mask: bool) -> dict[str, zarr.Array]:
@@ -85,31 +88,44 @@ def write_frame_store(path: Path, stream: FrameStream) -> None:
     frames = tqdm(stream.frames, total=len(stream.frame_ids), desc=path.name, unit="frame")
     for index, frame in enumerate(frames):
         if index >= len(stream.frame_ids):
-            raise ValueError(f"{path}: the stream yields more frames than its {len(stream.frame_ids)} ids")
+            raise InputError(f"{path}: the stream yields more frames than its {len(stream.frame_ids)} ids")
         if stream.with_mask and frame.mask is None:
-            raise ValueError(f"{path}: frame {stream.frame_ids[index]} has no mask for a masked store")
+            raise InputError(f"{path}: frame {stream.frame_ids[index]} has no mask for a masked store")
         for key, values in frame.arrays().items():
             expected = arrays[key].shape[1:]
             if values.shape != expected:
-                raise ValueError(f"{path}: frame {stream.frame_ids[index]} {key} has shape {values.shape}, "
+                raise InputError(f"{path}: frame {stream.frame_ids[index]} {key} has shape {values.shape}, "
                                  f"the store expects {expected}")
             arrays[key][index] = values
+        for key in DEPTH_KEYS:
+            if not np.isfinite(values := getattr(frame, key)).any() and values.size:
+                logger.warning("Frame %s: no valid %s; it is left out of the split", stream.frame_ids[index], key)
         if stream.with_mask and not frame.mask.any():
             logger.warning("Frame %s: no object found, its mask is empty (left out of training)",
                            stream.frame_ids[index])
             empty.append(stream.frame_ids[index])
         written += 1
     if written != len(stream.frame_ids):
-        raise ValueError(f"{path}: the stream yielded {written} frames for {len(stream.frame_ids)} ids")
+        raise InputError(f"{path}: the stream yielded {written} frames for {len(stream.frame_ids)} ids")
     group.attrs.update({
         "frame_ids": list(stream.frame_ids),
         "lq_camera": stream.lq_camera.to_dict(),
         "extrinsic": np.asarray(stream.extrinsic, dtype=float).tolist(),
         **({"empty_frames": empty} if stream.with_mask else {}),
-        **stream.attrs,
+        "made_from": stream.made_from,
+        "store_id": digest({"frame_ids": list(stream.frame_ids), "made_from": stream.made_from}),
     })
     replace_folder(partial, path)
     logger.info("Wrote %d frames to %s", written, path)
+
+
+def _identity(path: Path) -> tuple[int, int] | None:
+    """(device, inode) of the store's folder: a store renamed into place is another folder."""
+    try:
+        status = os.stat(path)
+    except FileNotFoundError:
+        return None
+    return status.st_dev, status.st_ino
 
 
 class FrameStore:
@@ -125,12 +141,15 @@ class FrameStore:
         attrs = self._group.attrs.asdict()
         missing = [key for key in ("frame_ids", "lq_camera", "extrinsic") if key not in attrs]
         if missing:
-            raise ValueError(f"{self.path}: frame store attrs lack {', '.join(missing)}")
+            raise InputError(f"{self.path}: frame store attrs lack {', '.join(missing)}")
         self.attrs = attrs
         self.frame_ids: list[str] = list(attrs["frame_ids"])
         self.lq_camera = Camera.from_dict(attrs["lq_camera"], f"{self.path} lq_camera")
         self.extrinsic = np.asarray(attrs["extrinsic"], dtype=np.float64)
         self.has_mask = "mask" in self._group
+        self.store_id: str | None = attrs.get("store_id")  # None: written before provenance was kept
+        self.made_from: dict[str, Any] = dict(attrs.get("made_from", {}))
+        self._identity = _identity(self.path)
 
     def __getstate__(self) -> dict[str, Any]:
         return {**self.__dict__, "_group": None}
@@ -161,6 +180,9 @@ class FrameStore:
             raise IndexError(f"{self.path}: frame index {index} out of range for {len(self)} frames")
         arrays = {key: self.group[key][index] for key in (*RGB_KEYS, *DEPTH_KEYS)}
         mask = self.group["mask"][index] if self.has_mask else None
+        if _identity(self.path) != self._identity:
+            raise InputError(f"{self.path}: the store was replaced by another run while this one read it "
+                             "(frames of two stores would mix): open it again")
         return Frame(**arrays, mask=mask)
 
     def __iter__(self) -> Iterator[Frame]:

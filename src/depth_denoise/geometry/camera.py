@@ -10,6 +10,8 @@ from typing import Any
 
 import numpy as np
 
+from depth_denoise.errors import InputError
+
 _FIELDS = ("width", "height", "fx", "fy", "cx", "cy")
 
 
@@ -28,22 +30,22 @@ class Camera:
         for field in _FIELDS:
             value = getattr(self, field)
             if isinstance(value, bool) or not isinstance(value, numbers.Real) or not math.isfinite(value):
-                raise ValueError(f"camera {field} must be a finite number, got {value!r}")
+                raise InputError(f"camera {field} must be a finite number, got {value!r}")
             if field in ("width", "height", "fx", "fy") and value <= 0:
-                raise ValueError(f"camera {field} must be positive, got {value!r}")
+                raise InputError(f"camera {field} must be positive, got {value!r}")
         if int(self.width) != self.width or int(self.height) != self.height:
-            raise ValueError(f"camera width and height must be integers, got {self.width}x{self.height}")
+            raise InputError(f"camera width and height must be integers, got {self.width}x{self.height}")
 
     @classmethod
     def from_dict(cls, values: Mapping[str, Any], name: str = "camera") -> Camera:
         """Build from a `{width, height, fx, fy, cx, cy}` mapping; errors name `name.<key>`."""
         missing = [f for f in _FIELDS if f not in values]
         if missing:
-            raise ValueError(f"{name} is missing {', '.join(missing)} (needs {', '.join(_FIELDS)})")
+            raise InputError(f"{name} is missing {', '.join(missing)} (needs {', '.join(_FIELDS)})")
         try:
             return cls(**{f: values[f] for f in _FIELDS})
         except ValueError as error:
-            raise ValueError(f"{name}: {error}") from None
+            raise InputError(f"{name}: {error}") from None
 
     def to_dict(self) -> dict[str, float]:
         """The intrinsics as plain numbers, for YAML and zarr attrs."""
@@ -74,7 +76,7 @@ class Camera:
     def scaled(self, scale: float) -> Camera:
         """The same camera at `scale` times the resolution (pixel centres kept consistent)."""
         if not scale > 0:
-            raise ValueError(f"resolution scale must be positive, got {scale}")
+            raise InputError(f"resolution scale must be positive, got {scale}")
         return Camera(
             width=max(1, round(self.width * scale)),
             height=max(1, round(self.height * scale)),
@@ -88,5 +90,5 @@ class Camera:
         """The camera seeing only pixels `box = (u0, v0, width, height)` of this one."""
         u0, v0, width, height = box
         if u0 < 0 or v0 < 0 or width <= 0 or height <= 0 or u0 + width > self.width or v0 + height > self.height:
-            raise ValueError(f"crop box {box} does not lie inside a {self.width}x{self.height} image")
+            raise InputError(f"crop box {box} does not lie inside a {self.width}x{self.height} image")
         return Camera(width=width, height=height, fx=self.fx, fy=self.fy, cx=self.cx - u0, cy=self.cy - v0)

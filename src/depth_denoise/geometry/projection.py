@@ -13,6 +13,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from depth_denoise.errors import InputError
 from depth_denoise.geometry.camera import Camera
 
 MM_PER_M = 1000.0
@@ -44,7 +45,7 @@ def unproject(
     valid pixel in row-major order, so `np.flatnonzero(valid_depth(depth))` gives their pixels.
     """
     if depth.shape != camera.shape:
-        raise ValueError(f"depth has shape {depth.shape}, camera expects {camera.shape}")
+        raise InputError(f"depth has shape {depth.shape}, camera expects {camera.shape}")
     flat = depth.reshape(-1)
     valid = valid_depth(flat)
     rays = pixel_rays(camera)
@@ -108,7 +109,7 @@ def warp(
     metres) and reproject into `target`: `reproject(*unproject(depth, source, rgb), target, T=T)`
     in one float32 pass, with the per-pixel rays cached. Returns target depth (mm, NaN) and rgb."""
     if depth.shape != source.shape:
-        raise ValueError(f"depth has shape {depth.shape}, camera expects {source.shape}")
+        raise InputError(f"depth has shape {depth.shape}, camera expects {source.shape}")
     rays, offset = _warp_rays(source, target, np.ascontiguousarray(T, dtype=np.float64).tobytes())
     flat = depth.reshape(-1)
     z = np.where(valid_depth(flat), flat, np.float32(np.nan)).astype(np.float32, copy=False)
@@ -121,14 +122,14 @@ def warp(
 
 def _check_rgb(rgb: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     if rgb.ndim != 3 or rgb.shape[:2] != shape or not 1 <= rgb.shape[2] <= 4 or rgb.dtype != np.uint8:
-        raise ValueError(f"colors must be (H,W,C<=4) uint8 matching depth {shape}, got {rgb.shape} {rgb.dtype}")
+        raise InputError(f"colors must be (H,W,C<=4) uint8 matching depth {shape}, got {rgb.shape} {rgb.dtype}")
     return rgb
 
 
 def _pack(colors: np.ndarray) -> np.ndarray:
     """(N,C) uint8, C <= 4 → (N,) uint32, one byte per channel (little-endian order)."""
     if colors.ndim != 2 or not 1 <= colors.shape[1] <= 4:
-        raise ValueError(f"colors must be (N,C<=4) uint8, got shape {colors.shape}")
+        raise InputError(f"colors must be (N,C<=4) uint8, got shape {colors.shape}")
     packed = np.zeros(colors.shape[0], dtype=np.uint32)
     channels = packed.view(np.uint8).reshape(-1, 4)
     for channel in range(colors.shape[1]):
@@ -162,7 +163,7 @@ def _rasterize(
     """
     num_pixels = camera.height * camera.width
     if num_pixels >= 2**24:
-        raise ValueError(f"a {camera.width}x{camera.height} image is too large to rasterize in float32")
+        raise InputError(f"a {camera.width}x{camera.height} image is too large to rasterize in float32")
     u, v, z = image
     with np.errstate(divide="ignore", invalid="ignore"):
         u /= z
@@ -198,7 +199,7 @@ def overlap_box(
     `depth_range_m` (metres): the box inside the source image's corners projected through T."""
     near, far = depth_range_m
     if not 0 < near <= far:
-        raise ValueError(f"overlap depth range must satisfy 0 < near <= far, got {depth_range_m}")
+        raise InputError(f"overlap depth range must satisfy 0 < near <= far, got {depth_range_m}")
     corners = np.array([[-0.5, -0.5], [source.width - 0.5, -0.5], [-0.5, source.height - 0.5],
                         [source.width - 0.5, source.height - 0.5]])
     rays = source.lift(corners[:, 0], corners[:, 1], 1.0)
@@ -209,7 +210,7 @@ def overlap_box(
     u0, v0 = int(np.ceil(left + 0.5)), int(np.ceil(top + 0.5))
     u1, v1 = int(np.floor(right + 0.5)), int(np.floor(bottom + 0.5))
     if u1 <= u0 or v1 <= v0:
-        raise ValueError("the two cameras' views do not overlap at the configured depth range")
+        raise InputError("the two cameras' views do not overlap at the configured depth range")
     return u0, v0, u1 - u0, v1 - v0
 
 

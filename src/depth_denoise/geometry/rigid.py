@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from depth_denoise.errors import InputError
+
 ROTATION_TOLERANCE = 1e-6
 
 
@@ -11,17 +13,17 @@ def validate_extrinsic(T: object, name: str = "extrinsic") -> np.ndarray:
     """Return T as a (4,4) float64 rigid transform, or raise naming `name` and what is wrong."""
     matrix = np.asarray(T, dtype=np.float64)
     if matrix.shape != (4, 4):
-        raise ValueError(f"{name} must be a 4x4 matrix, got shape {matrix.shape}")
+        raise InputError(f"{name} must be a 4x4 matrix, got shape {matrix.shape}")
     if not np.all(np.isfinite(matrix)):
-        raise ValueError(f"{name} has non-finite entries")
+        raise InputError(f"{name} has non-finite entries")
     if not np.allclose(matrix[3], [0.0, 0.0, 0.0, 1.0], atol=ROTATION_TOLERANCE):
-        raise ValueError(f"{name} must have last row [0, 0, 0, 1], got {matrix[3].tolist()}")
+        raise InputError(f"{name} must have last row [0, 0, 0, 1], got {matrix[3].tolist()}")
     rotation = matrix[:3, :3]
     orthogonality = np.abs(rotation.T @ rotation - np.eye(3)).max()
     if orthogonality > ROTATION_TOLERANCE:
-        raise ValueError(f"{name} rotation is not orthonormal (|RᵀR - I| = {orthogonality:.2e})")
+        raise InputError(f"{name} rotation is not orthonormal (|RᵀR - I| = {orthogonality:.2e})")
     if np.linalg.det(rotation) < 0:
-        raise ValueError(f"{name} rotation has determinant -1: a reflection, not a rotation")
+        raise InputError(f"{name} rotation has determinant -1: a reflection, not a rotation")
     return matrix
 
 
@@ -29,7 +31,7 @@ def fit_rigid(source: np.ndarray, target: np.ndarray) -> np.ndarray:
     """The 4x4 rigid T minimising sum |T source_i - target_i|² over points (N,3), N >= 3
     (Arun et al. 1987 / Kabsch via SVD; the sign fix keeps det R = +1, never a reflection)."""
     if source.shape != target.shape or source.ndim != 2 or source.shape[1] != 3 or source.shape[0] < 3:
-        raise ValueError(f"need two (N,3) point sets with N >= 3, got {source.shape} and {target.shape}")
+        raise InputError(f"need two (N,3) point sets with N >= 3, got {source.shape} and {target.shape}")
     source_mean, target_mean = source.mean(axis=0), target.mean(axis=0)
     covariance = (source - source_mean).T @ (target - target_mean)
     u, _, vt = np.linalg.svd(covariance)
@@ -54,7 +56,7 @@ def fit_rigid_robust(
     mask (N,)."""
     count = source.shape[0]
     if count < 3:
-        raise ValueError(f"need at least 3 correspondences, got {count}")
+        raise InputError(f"need at least 3 correspondences, got {count}")
     best = np.zeros(count, dtype=bool)
     for _ in range(iterations):
         sample = rng.choice(count, size=3, replace=False)
@@ -64,7 +66,7 @@ def fit_rigid_robust(
         if inliers.sum() > best.sum():
             best = inliers
     if best.sum() < 3:
-        raise ValueError(f"no 3 correspondences agree within {threshold}: the data is not one rigid motion")
+        raise InputError(f"no 3 correspondences agree within {threshold}: the data is not one rigid motion")
     for _ in range(10):
         T = fit_rigid(source[best], target[best])
         inliers = rigid_residuals(T, source, target) < threshold

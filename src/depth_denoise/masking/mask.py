@@ -18,7 +18,7 @@ are physical (voxels of surface), not pixels: the thresholds hold at any resolut
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, replace
+from dataclasses import asdict, dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -26,6 +26,7 @@ import open3d as o3d
 from scipy.ndimage import binary_fill_holes
 from scipy.spatial import cKDTree
 
+from depth_denoise.errors import InputError
 from depth_denoise.frames.store import Frame, FrameStore, FrameStream
 from depth_denoise.geometry import Camera, unproject, valid_depth
 from depth_denoise.masking.region_growing import region_growing
@@ -62,9 +63,9 @@ class MaskParams:
     def __post_init__(self) -> None:
         for name in ("voxel_m", "plane_distance_m", "dbscan_eps_m", "lq_dbscan_eps_m", "region_angle_deg"):
             if not getattr(self, name) > 0:
-                raise ValueError(f"parameter dataset.mask.{name} must be positive, got {getattr(self, name)}")
+                raise InputError(f"parameter dataset.mask.{name} must be positive, got {getattr(self, name)}")
         if not self.min_height_m < self.max_height_m:
-            raise ValueError("parameters dataset.mask.min_height_m must be below dataset.mask.max_height_m")
+            raise InputError("parameters dataset.mask.min_height_m must be below dataset.mask.max_height_m")
 
     @classmethod
     def from_params(cls, params: Mapping[str, Any]) -> MaskParams:
@@ -195,7 +196,10 @@ def lq_object_points(points: np.ndarray, params: MaskParams) -> np.ndarray:
 
 
 def object_mask(frame: Frame, camera: Camera, params: MaskParams) -> np.ndarray:
-    """(H,W) bool: the objects of an aligned frame, by the HQ cloud refined with the LQ cloud."""
+    """(H,W) bool: the objects of an aligned frame, by the HQ cloud refined with the LQ cloud;
+    empty when the LQ frame has no depth (nothing to train on)."""
+    if not valid_depth(frame.lq_depth).any():
+        return np.zeros(camera.shape, dtype=bool)
     hq_valid = valid_depth(frame.hq_depth)
     hq_points, _ = unproject(frame.hq_depth, camera)
     hq_mask = np.zeros(camera.shape, dtype=bool)
@@ -227,4 +231,5 @@ def mask_store(aligned: FrameStore, params: MaskParams, workers: int) -> FrameSt
     frame without objects keeps an empty mask: the store flags it in `empty_frames`)."""
     frames = ordered_map(FrameMasker(aligned, params), range(len(aligned)), workers)
     return FrameStream(frame_ids=aligned.frame_ids, lq_camera=aligned.lq_camera, extrinsic=aligned.extrinsic,
-                       frames=frames, with_mask=True)
+                       frames=frames, with_mask=True,
+                       made_from={"aligned_store": aligned.store_id, "mask": asdict(params)})

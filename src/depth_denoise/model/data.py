@@ -7,6 +7,7 @@ import pytorch_lightning as pl
 import torch
 from torch.utils.data import DataLoader, Dataset
 
+from depth_denoise.errors import InputError
 from depth_denoise.frames import FrameStore
 from depth_denoise.model.inputs import network_input, rescale
 from depth_denoise.model.params import TrainParams
@@ -19,12 +20,12 @@ class FrameDataset(Dataset):
     def __init__(self, store: FrameStore, ids: list[str], image_scale: float, depth_scale_mm: float,
                  valid_channel: bool) -> None:
         if not store.has_mask:
-            raise ValueError(f"{store.path}: the frame store has no masks (train on the masked or augmented store)")
+            raise InputError(f"{store.path}: the frame store has no masks (train on the masked or augmented store)")
         unknown = sorted(set(ids) - set(store.frame_ids))
         if unknown:
-            raise ValueError(f"{store.path}: the split names frames the store does not hold: {', '.join(unknown[:5])}")
+            raise InputError(f"{store.path}: the split names frames the store does not hold: {', '.join(unknown[:5])}")
         if not ids:
-            raise ValueError(f"{store.path}: no frames to train or validate on")
+            raise InputError(f"{store.path}: no frames to train or validate on")
         self.store = store
         self.indices = [store.index(frame_id) for frame_id in ids]
         self.image_scale, self.depth_scale_mm, self.valid_channel = image_scale, depth_scale_mm, valid_channel

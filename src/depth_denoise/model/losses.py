@@ -5,6 +5,8 @@ from __future__ import annotations
 import torch
 import torch.nn.functional as F
 
+from depth_denoise.errors import InputError
+
 
 def _valid(target: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
     return mask & torch.isfinite(target)
@@ -23,5 +25,5 @@ def masked_loss(prediction: torch.Tensor, target: torch.Tensor, mask: torch.Tens
     elif kind == "huber":
         per_pixel = F.huber_loss(difference, torch.zeros_like(difference), reduction="none", delta=huber_delta)
     else:
-        raise ValueError(f"parameter train.loss must be l1, l2 or huber, got {kind!r}")
+        raise InputError(f"parameter train.model.loss must be l1, l2 or huber, got {kind!r}")
     return (per_pixel * valid).sum() / valid.sum().clamp(min=1)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pickle
+import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -9,6 +11,7 @@ import pytorch_lightning as pl
 import torch
 import torch.nn.functional as F
 
+from depth_denoise.errors import InputError
 from depth_denoise.model.inputs import DEPTH_CHANNEL, MASK_CHANNEL, input_channels
 from depth_denoise.model.losses import masked_loss
 from depth_denoise.model.unet import UNet
@@ -25,7 +28,7 @@ class DenoiseModule(pl.LightningModule):
                  learning_rate: float = 1e-3, lr_patience: int = 5, depth_scale_mm: float = 1000.0) -> None:
         super().__init__()
         if optimizer not in OPTIMIZERS:
-            raise ValueError(f"parameter train.optimizer must be one of {OPTIMIZERS}, got {optimizer!r}")
+            raise InputError(f"parameter train.optimizer must be one of {OPTIMIZERS}, got {optimizer!r}")
         masked_loss(torch.zeros(1), torch.zeros(1), torch.ones(1, dtype=torch.bool), loss)  # checks the name
         self.save_hyperparameters()
         self.net = UNet(in_channels=input_channels(valid_channel), channels=channels, bilinear=bilinear,
@@ -84,7 +87,12 @@ class DenoiseModule(pl.LightningModule):
 
 def load_model(path: Path) -> DenoiseModule:
     """A trained module from a checkpoint, or a clear error when it is not one of ours."""
+    if not Path(path).is_file():
+        raise InputError(f"{path}: no checkpoint here: `kedro run --pipeline=train` makes data/06_models/best.ckpt")
     try:
         return DenoiseModule.load_from_checkpoint(path, map_location="cpu")
-    except (RuntimeError, KeyError, TypeError) as error:
-        raise ValueError(f"{path}: not a depth_denoise checkpoint of this architecture ({error})") from None
+    except pickle.UnpicklingError:
+        raise InputError(f"{path}: torch refuses to load it (it holds objects other than weights and settings: "
+                         "not a checkpoint of depth_denoise, or not a safe one)") from None
+    except (RuntimeError, KeyError, TypeError, EOFError, zipfile.BadZipFile) as error:
+        raise InputError(f"{path}: not a depth_denoise checkpoint of this architecture ({error})") from None

@@ -6,6 +6,7 @@ from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 from typing import Any
 
+from depth_denoise.errors import InputError
 from depth_denoise.params import parse_params
 
 
@@ -40,6 +41,14 @@ class TrainParams:
     loader_workers: int
     image_scale: float
     model: ModelParams
+
+    def __post_init__(self) -> None:
+        for key, least in (("max_epochs", 1), ("batch_size", 1), ("loader_workers", 0)):
+            value = getattr(self, key)
+            if isinstance(value, bool) or not isinstance(value, int) or value < least:
+                raise InputError(f"parameter train.{key} must be an integer >= {least}, got {value!r}")
+        if not 0 < self.image_scale <= 1:
+            raise InputError(f"parameter train.image_scale must be in (0, 1], got {self.image_scale!r}")
 
     @classmethod
     def from_params(cls, params: Mapping[str, Any]) -> TrainParams:

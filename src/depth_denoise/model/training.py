@@ -16,6 +16,7 @@ from pytorch_lightning.loggers import CSVLogger
 
 from depth_denoise.files import atomic_file
 from depth_denoise.frames import FrameStore
+from depth_denoise.frames.provenance import check_made_from, split_digest
 from depth_denoise.model.data import FrameDataModule
 from depth_denoise.model.module import DenoiseModule
 from depth_denoise.model.params import TrainParams
@@ -35,12 +36,19 @@ def train(augmented: FrameStore, masked: FrameStore, split: dict[str, list[str]]
           models_dir: Path) -> Training:
     """Fit the model, keep the best checkpoint (validation loss) as `models_dir/best.ckpt`, test it
     on the test split."""
+    check_made_from(augmented.made_from.get("split"), split_digest(split),
+                    f"{augmented.path} against the split in data/05_model_input/split.json",
+                    "rerun kedro run --pipeline=dataset --from-nodes=augment")
+    check_made_from(split.get("masked_store"), masked.store_id, f"the split against {masked.path}",
+                    "rerun kedro run --pipeline=dataset --from-nodes=split")
     pl.seed_everything(params.seed, workers=True)
     data = FrameDataModule(augmented, masked, split, params)
     model = DenoiseModule(**params.model.arguments())
-    checkpoint = ModelCheckpoint(dirpath=models_dir, filename="epoch{epoch:03d}", monitor="val/loss", mode="min",
-                                 save_top_k=1, auto_insert_metric_name=False)
-    csv = CSVLogger(models_dir, name="logs")
+    for previous in (models_dir / "checkpoints", models_dir / "logs"):  # keep only what this run reports
+        shutil.rmtree(previous, ignore_errors=True)
+    checkpoint = ModelCheckpoint(dirpath=models_dir / "checkpoints", filename="epoch{epoch:03d}", monitor="val/loss",
+                                 mode="min", save_top_k=1, auto_insert_metric_name=False)
+    csv = CSVLogger(models_dir, name="logs", version=0)
     gpu = torch.cuda.is_available()
     trainer = pl.Trainer(max_epochs=params.max_epochs, accelerator="auto", devices=1,
                          precision="16-mixed" if gpu else "32-true", callbacks=[checkpoint], logger=csv,
@@ -55,6 +63,8 @@ def train(augmented: FrameStore, masked: FrameStore, split: dict[str, list[str]]
     tested = trainer.test(model, datamodule=data, ckpt_path=str(best), verbose=False)[0]
     summary = {
         "checkpoint": best.name,
+        "split": split_digest(split),
+        "augmented_store": augmented.store_id,
         "image_scale": params.image_scale,
         "best_val_loss": float(checkpoint.best_model_score),
         "epochs": trainer.current_epoch,

@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from depth_denoise.errors import InputError
 from depth_denoise.geometry import Camera, validate_extrinsic
 
 
@@ -22,19 +23,28 @@ def rig_cameras(
             Camera.from_dict(_section(rig, "hq", "parameters rig"), "rig.hq"))
 
 
-def rig_extrinsic(rig: Mapping[str, Any], calibration: Mapping[str, Any] | None = None) -> np.ndarray:
+def rig_extrinsic(rig: Mapping[str, Any], calibration: Mapping[str, Any] | None = None,
+                  max_rmse_mm: float | None = None) -> np.ndarray:
     """The HQ → LQ extrinsic (4x4, metres): `T_lq_from_hq` of `data/02_aligned/extrinsic.json`
-    when calibration has run, else the `rig.extrinsic` parameter."""
+    when calibration has run (refused when its corner RMSE exceeds `max_rmse_mm`), else the
+    `rig.extrinsic` parameter."""
     if calibration:
         if "T_lq_from_hq" not in calibration:
-            raise ValueError("data/02_aligned/extrinsic.json has no key T_lq_from_hq")
+            raise InputError("data/02_aligned/extrinsic.json has no key T_lq_from_hq")
+        rmse = calibration.get("rmse_mm")
+        if max_rmse_mm is not None and calibration.get("num_frames") and not (rmse is not None and rmse <= max_rmse_mm):
+            raise InputError(f"data/02_aligned/extrinsic.json: the calibration's corner RMSE is {rmse} mm, above "
+                             f"dataset.calibration.max_rmse_mm = {max_rmse_mm}: the extrinsic is wrong. Check the "
+                             "cameras' intrinsics (data/01_raw/rig.yml, rig.lq / rig.hq) and the board "
+                             "(dataset.calibration.board); the residuals per capture are in "
+                             "data/08_reporting/calibration_residuals.png")
         return validate_extrinsic(calibration["T_lq_from_hq"], "data/02_aligned/extrinsic.json T_lq_from_hq")
     if "extrinsic" not in rig:
-        raise ValueError("parameter rig.extrinsic is missing (and no calibration result exists)")
+        raise InputError("parameter rig.extrinsic is missing (and no calibration result exists)")
     return validate_extrinsic(rig["extrinsic"], "parameter rig.extrinsic")
 
 
 def _section(values: Mapping[str, Any], key: str, source: str) -> Mapping[str, Any]:
     if not isinstance(values.get(key), Mapping):
-        raise ValueError(f"{source} has no camera section {key!r}")
+        raise InputError(f"{source} has no camera section {key!r}")
     return values[key]

@@ -41,6 +41,7 @@ from typing import Any
 import cv2
 import numpy as np
 
+from depth_denoise.errors import InputError
 from depth_denoise.geometry import Camera, translation
 from depth_denoise.params import parse_params
 from depth_denoise.rig.scene import FIRST_OBJECT, RayHits, Scene
@@ -101,14 +102,14 @@ class StereoModel:
     def __post_init__(self) -> None:
         unknown = set(self.object_materials.values()) - set(self.material_bias_mm)
         if unknown or "default" not in self.material_bias_mm:
-            raise ValueError("parameter simulate.lq_noise.material_bias_mm needs a 'default' range and one per "
+            raise InputError("parameter simulate.lq_noise.material_bias_mm needs a 'default' range and one per "
                              f"material of object_materials (missing: {sorted(unknown) or ['default']})")
         for key in ("baseline_m", "disparity_step_px", "depth_unit_mm", "multipath_height_m"):
             if not getattr(self, key) > 0:
-                raise ValueError(f"parameter simulate.lq_noise.{key} must be positive, got {getattr(self, key)}")
+                raise InputError(f"parameter simulate.lq_noise.{key} must be positive, got {getattr(self, key)}")
         for key in ("subpixel", "waviness_px", "dropout", "projector_shadow_dropout", "angle_gain"):
             if getattr(self, key) < 0:
-                raise ValueError(f"parameter simulate.lq_noise.{key} must not be negative, got {getattr(self, key)}")
+                raise InputError(f"parameter simulate.lq_noise.{key} must not be negative, got {getattr(self, key)}")
 
     @classmethod
     def from_params(cls, params: Mapping[str, Any]) -> StereoModel:
@@ -208,7 +209,7 @@ class StructuredLightModel:
 
     def __post_init__(self) -> None:
         if self.sigma_mm < 0:
-            raise ValueError(f"parameter simulate.hq_noise.sigma_mm must not be negative, got {self.sigma_mm}")
+            raise InputError(f"parameter simulate.hq_noise.sigma_mm must not be negative, got {self.sigma_mm}")
 
     @classmethod
     def from_params(cls, params: Mapping[str, Any]) -> StructuredLightModel:

@@ -13,18 +13,21 @@ from __future__ import annotations
 from collections.abc import Mapping
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
+from pathlib import Path
 from typing import Any
 
 import cv2
 import numpy as np
 
 from depth_denoise.calibration.charuco import BoardParams, charuco_board
+from depth_denoise.errors import InputError
 from depth_denoise.frames import RawPair
 from depth_denoise.geometry import Camera, axis_rotation, look_at, validate_extrinsic
 from depth_denoise.params import parse_params
 from depth_denoise.rig.scene import FIRST_OBJECT, Board, Placement, RayHits, Scene, shade, ycb_mesh
 from depth_denoise.rig.sensors import StereoModel, StructuredLightModel
 
+BYTES_PER_PIXEL = 250  # peak memory of one frame's rendering per image pixel (1.32 GB / 5.3 Mpx at full size)
 STREAM_SCENE, STREAM_NOISE, STREAM_CALIBRATION, STREAM_WALL = 0, 1, 2, 3  # random streams of a frame
 
 
@@ -37,6 +40,17 @@ class RigPose:
     hq: np.ndarray
     eye: np.ndarray
     target: np.ndarray
+
+
+def available_memory_bytes() -> int | None:
+    """MemAvailable of /proc/meminfo in bytes (None where there is none)."""
+    try:
+        for line in Path("/proc/meminfo").read_text().splitlines():
+            if line.startswith("MemAvailable:"):
+                return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return None
 
 
 @dataclass(frozen=True)
@@ -75,21 +89,23 @@ class SimulateParams:
     calibration: BoardPoseParams
     lq_noise: StereoModel
     hq_noise: StructuredLightModel
+    overwrite: bool = False  # replace data/01_raw folders that hold captured or imported frames
 
     def __post_init__(self) -> None:
         scale = self.resolution_scale
         if isinstance(scale, bool) or not isinstance(scale, (int, float)) or not scale > 0:
-            raise ValueError(f"parameter simulate.resolution_scale must be positive, got {scale!r}")
-        for key in ("num_frames", "num_calibration_frames"):
-            if not isinstance(getattr(self, key), int) or getattr(self, key) < 0:
-                raise ValueError(f"parameter simulate.{key} must be a non-negative integer, got {getattr(self, key)!r}")
+            raise InputError(f"parameter simulate.resolution_scale must be positive, got {scale!r}")
+        for key, least in (("num_frames", 1), ("num_calibration_frames", 0)):
+            value = getattr(self, key)
+            if isinstance(value, bool) or not isinstance(value, int) or value < least:
+                raise InputError(f"parameter simulate.{key} must be an integer >= {least}, got {value!r}")
         low, high = self.objects_per_scene
         if not 1 <= low <= high <= len(self.objects):
-            raise ValueError("parameter simulate.objects_per_scene must be [min, max] with 1 <= min <= max <= "
+            raise InputError("parameter simulate.objects_per_scene must be [min, max] with 1 <= min <= max <= "
                              f"the number of simulate.objects, got {list(self.objects_per_scene)}")
         for key in ("placement_radius_m", "texture_frequency"):
             if not getattr(self, key) > 0:
-                raise ValueError(f"parameter simulate.{key} must be positive, got {getattr(self, key)}")
+                raise InputError(f"parameter simulate.{key} must be positive, got {getattr(self, key)}")
         for name in self.objects:
             ycb_mesh(name)
 
@@ -122,6 +138,18 @@ class SimulatedRig:
         else:
             T = validate_extrinsic(rig["extrinsic"], "parameter rig.extrinsic")
         return cls(lq, hq, T, params, None if board is None else BoardParams.from_params(board))
+
+    def check_memory(self, workers: int) -> None:
+        """Raise when `workers` frames rendered at once would not fit in the memory available
+        now: each takes about `BYTES_PER_PIXEL` per pixel of its LQ, HQ and depth-imager images
+        (1.3 GB at full size, measured by bench/simulate.py)."""
+        imager = self.stereo.depth_imager.scaled(self.params.resolution_scale)
+        pixels = sum(camera.width * camera.height for camera in (self.lq, self.hq, imager))
+        needed, available = workers * pixels * BYTES_PER_PIXEL, available_memory_bytes()
+        if available is not None and needed > available:
+            raise InputError(f"parameter simulate.resolution_scale = {self.params.resolution_scale} with {workers} "
+                             f"worker(s) needs about {needed / 1e9:.1f} GB, but {available / 1e9:.1f} GB are "
+                             "available: lower simulate.resolution_scale or simulate.workers")
 
     @property
     def stereo(self) -> StereoModel:
@@ -184,7 +212,7 @@ class SimulatedRig:
             placed = self._try_placements(rng, view)
             if placed is not None:
                 return placed
-        raise ValueError(f"could not place objects without overlap inside both views in {params.placement_tries} "
+        raise InputError(f"could not place objects without overlap inside both views in {params.placement_tries} "
                          "tries: raise simulate.placement_radius_m or lower simulate.objects_per_scene")
 
     def _try_placements(self, rng: np.random.Generator, view: RigPose) -> list[Placement] | None:

@@ -19,10 +19,10 @@ from depth_denoise.augmentation.plots import pair_figure
 from depth_denoise.calibration import CalibrationParams, calibrate
 from depth_denoise.calibration.plots import residual_figure
 from depth_denoise.frames import FrameStore, FrameStream, RawFrames
-from depth_denoise.frames.align import Alignment, AlignParams
+from depth_denoise.frames.align import Alignment, AlignParams, align_store
 from depth_denoise.masking import MaskParams, mask_store
 from depth_denoise.masking.plots import mask_figure
-from depth_denoise.parallel import ordered_map, resolve_workers
+from depth_denoise.parallel import resolve_workers
 from depth_denoise.rig.configuration import rig_cameras, rig_extrinsic
 
 logger = logging.getLogger(__name__)
@@ -41,24 +41,21 @@ def calibrate_extrinsic(calibration_frames: RawFrames, recorded_rig: dict[str, A
     lq, hq = rig_cameras(rig, recorded_rig)
     result = calibrate(((frame_id, calibration_frames.load(frame_id)) for frame_id in frame_ids), lq, hq, params)
     logger.info("Extrinsic by %s from %d captures: corner RMSE %.2f mm", result.method, result.num_frames,
-                result.rmse_mm or float("nan"))
+                result.rmse_mm)
     return result.to_json(), residual_figure(result)
 
 
 def align_frames(raw_frames: RawFrames, extrinsic: dict[str, Any] | None, recorded_rig: dict[str, Any] | None,
-                 rig: dict[str, Any], align_params: dict[str, Any], workers: int | None) -> FrameStream:
-    """Align every raw pair's HQ frame into the LQ view (streamed to the frame store)."""
-    frame_ids = raw_frames.frame_ids
-    if not frame_ids:
-        raise ValueError(f"{raw_frames.folder}: no raw frame pairs (<frame_id>.npz) to align")
+                 rig: dict[str, Any], align_params: dict[str, Any], max_rmse_mm: float,
+                 workers: int | None) -> FrameStream:
+    """Align every raw pair's HQ frame into the LQ view (streamed to the frame store), with an
+    extrinsic that passed the calibration gate."""
+    params = AlignParams.from_params(align_params)
     lq, hq = rig_cameras(rig, recorded_rig)
-    T = rig_extrinsic(rig, extrinsic)
+    T = rig_extrinsic(rig, extrinsic, max_rmse_mm)
     source = f"data/02_aligned/extrinsic.json ({extrinsic.get('method')})" if extrinsic else "parameter rig.extrinsic"
-    logger.info("Aligning %d pairs with the extrinsic from %s", len(frame_ids), source)
-    alignment = Alignment.from_params(lq, hq, T, AlignParams.from_params(align_params))
-    paths = [raw_frames.path(frame_id) for frame_id in frame_ids]
-    frames = ordered_map(alignment.align_file, paths, resolve_workers(workers))
-    return FrameStream(frame_ids=frame_ids, lq_camera=alignment.output_camera, extrinsic=T, frames=frames)
+    logger.info("Aligning %d pairs with the extrinsic from %s", len(raw_frames.frame_ids), source)
+    return align_store(raw_frames, Alignment.from_params(lq, hq, T, params), params, resolve_workers(workers))
 
 
 def mask_frames(aligned_frames: FrameStore, mask_params: dict[str, Any], workers: int | None) -> FrameStream:
@@ -79,13 +76,13 @@ def split_frames(masked_frames: FrameStore, split_params: dict[str, Any]) -> dic
     result = split_frame_ids(usable, params.fractions, params.seed)
     logger.info("Split %d frames (%d empty left out): train %d, val %d, test %d", len(usable),
                 len(masked_frames.empty_frames), *(len(result[name]) for name in ("train", "val", "test")))
-    return result
+    return {**result, "masked_store": masked_frames.store_id}
 
 
 def augment_frames(masked_frames: FrameStore, split: dict[str, list[str]], augment_params: dict[str, Any],
                    workers: int | None) -> FrameStream:
     """Each training pair and K random rigid motions of it in 3D (streamed to the augmented store)."""
-    return augment_store(masked_frames, split["train"], AugmentParams.from_params(augment_params),
+    return augment_store(masked_frames, split, AugmentParams.from_params(augment_params),
                          resolve_workers(workers))
 
 

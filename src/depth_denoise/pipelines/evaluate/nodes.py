@@ -9,6 +9,7 @@ from typing import Any
 import pandas as pd
 from matplotlib.figure import Figure
 
+from depth_denoise.errors import InputError
 from depth_denoise.evaluation import baselines, box_figure, error_figure, headline, sample_figure
 from depth_denoise.evaluation.score import (
     GROUND_TRUTH,
@@ -21,6 +22,7 @@ from depth_denoise.evaluation.score import (
 )
 from depth_denoise.files import NpzStream
 from depth_denoise.frames import FrameStore, NpzFolder
+from depth_denoise.frames.provenance import check_made_from, split_digest
 from depth_denoise.geometry import Camera
 from depth_denoise.model.predict import Denoiser
 
@@ -31,9 +33,17 @@ def predict(masked_frames: FrameStore, split: dict[str, list[str]], model: dict[
             evaluate_params: dict[str, Any]) -> NpzStream:
     """The model's and each baseline's depth for every test frame (data/07_model_output)."""
     if "image_scale" not in model:
-        raise ValueError(f"{models_dir / 'model.json'}: no image_scale (written by an older version): train again")
+        raise InputError(f"{models_dir / 'model.json'}: no image_scale (written by an older version): train again")
     params = EvaluateParams.from_params(evaluate_params)
-    denoiser = Denoiser(models_dir / model["checkpoint"], model["image_scale"])
+    check_made_from(model.get("split"), split_digest(split), f"{models_dir / 'model.json'} against the split in "
+                    "data/05_model_input/split.json", "rerun kedro run --pipeline=train")
+    check_made_from(split.get("masked_store"), masked_frames.store_id, f"the split against {masked_frames.path}",
+                    "rerun kedro run --pipeline=dataset --from-nodes=split")
+    checkpoint = (models_dir / str(model.get("checkpoint", ""))).resolve()
+    if checkpoint.parent != Path(models_dir).resolve():
+        raise InputError(f"{models_dir / 'model.json'}: checkpoint {model.get('checkpoint')!r} is not a file of "
+                         f"{models_dir}")
+    denoiser = Denoiser(checkpoint, model["image_scale"])
     return predict_frames(masked_frames, split["test"], denoiser, baselines(masked_frames.lq_camera, params.baselines))
 
 

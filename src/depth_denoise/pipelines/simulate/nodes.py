@@ -2,11 +2,19 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from typing import Any
+
+import numpy as np
 
 from depth_denoise.files import NpzStream
 from depth_denoise.parallel import ordered_map, resolve_workers
 from depth_denoise.rig.simulated import SimulatedRig
+
+
+def _stream(simulated: SimulatedRig, names: list[str], items: Iterable[dict[str, np.ndarray]]) -> NpzStream:
+    """The files of a data/01_raw folder, marked as the simulator's (others' are not replaced)."""
+    return NpzStream(names, items, writer="simulate", overwrite=simulated.params.overwrite)
 
 
 def simulate_frames(
@@ -16,8 +24,9 @@ def simulate_frames(
     they were rendered with (data/01_raw/rig.yml)."""
     simulated = SimulatedRig.from_params(simulate, rig, board)
     workers = resolve_workers(simulated.params.workers, "simulate.workers")
+    simulated.check_memory(workers)
     pairs = ordered_map(simulated.render, range(len(simulated.frame_ids)), workers)
-    return NpzStream(simulated.frame_ids, (pair.arrays() for pair in pairs)), simulated.recorded_rig()
+    return _stream(simulated, simulated.frame_ids, (pair.arrays() for pair in pairs)), simulated.recorded_rig()
 
 
 def simulate_calibration(simulate: dict[str, Any], rig: dict[str, Any], board: dict[str, Any]) -> NpzStream:
@@ -26,7 +35,7 @@ def simulate_calibration(simulate: dict[str, Any], rig: dict[str, Any], board: d
     simulated = SimulatedRig.from_params(simulate, rig, board)
     workers = resolve_workers(simulated.params.workers, "simulate.workers")
     pairs = ordered_map(simulated.render_calibration, range(len(simulated.calibration_ids)), workers)
-    return NpzStream(simulated.calibration_ids, (pair.arrays() for pair in pairs))
+    return _stream(simulated, simulated.calibration_ids, (pair.arrays() for pair in pairs))
 
 
 def simulate_ground_truth(
@@ -37,4 +46,4 @@ def simulate_ground_truth(
     simulated = SimulatedRig.from_params(simulate, rig, board)
     workers = resolve_workers(simulated.params.workers, "simulate.workers")
     truths = ordered_map(simulated.ground_truth, range(len(simulated.frame_ids)), workers)
-    return NpzStream(simulated.frame_ids, truths), {"T_lq_from_hq": simulated.T_lq_from_hq.tolist()}
+    return _stream(simulated, simulated.frame_ids, truths), {"T_lq_from_hq": simulated.T_lq_from_hq.tolist()}

@@ -1,0 +1,16 @@
+"""The project's user-facing error: bad input, a bad parameter, a failed quality gate.
+
+Its message names the file or parameter and what is wrong; the `kedro run` and `depth-denoise`
+commands print it as one line (the traceback goes to the log file, or to the terminal with
+`--verbose`), while any other exception keeps its traceback: it is a bug to report.
+"""
+
+from __future__ import annotations
+
+
+class InputError(ValueError):
+    """Bad input, a bad parameter or a failed gate: the message says which and what is wrong."""
+
+
+#: what the commands print as one line
+USER_ERRORS = (InputError, FileNotFoundError)

@@ -1,0 +1,56 @@
+"""Kedro hooks of the project: one run at a time writes `data/` (a `DataLock` held for the run,
+stale partial stores cleaned first), and the failing node is remembered for `cli.run`'s one-line
+error."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Any
+
+from kedro.framework.hooks import hook_impl
+
+from depth_denoise.locks import DataLock, remove_stale_partials
+
+_failed: list[str] = []
+
+
+def failed_node() -> str | None:
+    """The name of the node whose error ended the run in this process, if one did."""
+    return _failed[-1] if _failed else None
+
+
+class ErrorHooks:
+    """Records the failing node's name."""
+
+    @hook_impl
+    def on_node_error(self, error: Exception, node: Any) -> None:
+        _failed.append(node.name)
+
+
+class DataLockHooks:
+    """Holds `data/.lock` from the start of a run to its end, failed or not."""
+
+    def __init__(self) -> None:
+        self._lock: DataLock | None = None
+
+    @hook_impl
+    def before_pipeline_run(self, run_params: dict[str, Any]) -> None:
+        data = Path(run_params.get("project_path") or ".") / "data"
+        lock = DataLock(data)
+        lock.acquire(" ".join(["kedro", *sys.argv[1:]]) if Path(sys.argv[0]).name == "kedro" else "kedro run")
+        self._lock = lock
+        remove_stale_partials(data)
+
+    @hook_impl
+    def after_pipeline_run(self) -> None:
+        self._release()
+
+    @hook_impl
+    def on_pipeline_error(self) -> None:
+        self._release()
+
+    def _release(self) -> None:
+        if self._lock is not None:
+            self._lock.release()
+            self._lock = None
