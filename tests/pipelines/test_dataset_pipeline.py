@@ -86,6 +86,10 @@ def test_split_and_augmentation_keep_val_and_test_out_of_training(project):
     assert sources == set(split["train"]) and len(store) == 7 * 3
     assert not sources & (set(split["val"]) | set(split["test"]))
     assert f"{split['train'][0]}_aug2" in store.frame_ids
+    masked = FrameStore(project / "data" / "03_masked" / "frames.zarr")  # each records what it was made from
+    assert masked.made_from["aligned_store"] == aligned(project).store_id == aligned(project).attrs["store_id"]
+    assert split["masked_store"] == masked.store_id and store.made_from["masked_store"] == masked.store_id
+    assert aligned(project).made_from["extrinsic"] == aligned(project).extrinsic.tolist()
     assert sorted(p.name for p in (project / "data" / "08_reporting" / "augmentation").iterdir())
     first = {key: values for key, values in store[1].arrays().items()}
     run(project, "dataset", {"dataset": {"workers": 1, "augment": {"num_augmentations": 2}}})  # same seed

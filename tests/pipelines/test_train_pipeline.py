@@ -23,6 +23,10 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
     assert load_model(models / "best.ckpt").hparams.channels == 4
     reporting = project / "data" / "08_reporting"
     assert (models / "logs").is_dir() and (reporting / "loss_curve.png").stat().st_size > 0
+    run(project, "train", params)  # retraining keeps only what the new run reports
+    kept = [p.name for p in (models / "checkpoints").iterdir()]
+    assert len(kept) == 1 and "-v" not in kept[0]  # no versioned name from an earlier run's file
+    assert [p.name for p in (models / "logs").iterdir()] == ["version_0"]
 
     metrics = json.loads((reporting / "metrics.json").read_text())
     split = json.loads((project / "data" / "05_model_input" / "split.json").read_text())
