@@ -99,3 +99,12 @@ def test_corner_depth_rejects_holes_and_edges():
     points = corner_points(depth, pixels, camera, window=5, max_step_mm=20.0)
     np.testing.assert_allclose(points[0], [(20.25 - 20) * 0.8 / 50, (15.5 - 15) * 0.8 / 50, 0.8])
     assert np.isnan(points[1]).all() and np.isnan(points[2]).all()
+
+
+def test_a_wrong_intrinsic_still_gets_a_residual_for_the_gate(rendered):
+    from dataclasses import replace
+
+    rig, captures, params = rendered
+    halved = replace(rig.hq, fx=rig.hq.fx / 2, fy=rig.hq.fy / 2)
+    result = calibrate(captures, rig.lq, halved, CalibrationParams.from_params(params))
+    assert result.rmse_mm is not None and result.rmse_mm > params["max_rmse_mm"]
