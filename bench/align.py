@@ -3,6 +3,8 @@
 Prints the median milliseconds per pair of the alignment itself and with the raw file read,
 then runs the whole stage (read, align, write the zarr store) in a fresh process on 5 and on
 20 pairs and prints its throughput and peak memory, which must not grow with the frame count.
+Last, the aligned HQ target's bias: aligned HQ − the simulated noise-free LQ-view depth on the
+objects, at conf/base's resolution and at full size (goal |mean| <= 0.2 mm, median |error| <= 0.3 mm).
 """
 
 from __future__ import annotations
@@ -24,12 +26,22 @@ from depth_denoise.rig.configuration import rig_cameras, rig_extrinsic
 
 REPEATS = 15
 COUNTS = (5, 20)
+BIAS_FRAMES = 8
 
 
-
-
-
-
+def bias(rig) -> None:
+    """Aligned HQ − true LQ-view depth over the objects of `BIAS_FRAMES` simulated frames."""
+    alignment = Alignment(lq=rig.lq, hq=rig.hq, T_lq_from_hq=rig.T_lq_from_hq)
+    errors = []
+    for index in range(BIAS_FRAMES):
+        truth = rig.ground_truth(index)
+        aligned = alignment.align(rig.render(index))
+        on_objects = truth["mask"] & np.isfinite(aligned.hq_depth) & np.isfinite(truth["lq_depth"])
+        errors.append(aligned.hq_depth[on_objects] - truth["lq_depth"][on_objects])
+    error = np.concatenate(errors)
+    print(f"aligned HQ target − truth on the objects, {rig.lq.width}x{rig.lq.height}, {BIAS_FRAMES} frames, "
+          f"{error.size} px: mean {error.mean():+.3f} mm, median |error| {np.median(np.abs(error)):.3f} mm "
+          f"(goal |mean| <= 0.2, median <= 0.3)")
 
 
 def stage(raw: Path) -> None:
@@ -37,7 +49,7 @@ def stage(raw: Path) -> None:
     one_core()
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
-        stream = align_frames(RawFrames(raw), None, None, parameters("rig"), parameters("dataset")["align"], 1)
+        stream = align_frames(RawFrames(raw), None, None, parameters("rig"), parameters("dataset")["align"], 5.0, 1)
         write_frame_store(Path(tmp) / "frames.zarr", stream)
         seconds = time.perf_counter() - start
     print(seconds, peak_memory_mb())
@@ -52,6 +64,8 @@ def main() -> None:
     pair = SimulatedRig.from_params(simulate, rig).render(0)
     lq, hq = rig_cameras(rig)
     alignment = Alignment(lq=lq, hq=hq, T_lq_from_hq=rig_extrinsic(rig))
+    for scale in (parameters("simulate")["resolution_scale"], 1.0):
+        bias(SimulatedRig.from_params({**simulate, "resolution_scale": scale, "num_frames": BIAS_FRAMES}, rig))
     with tempfile.TemporaryDirectory() as tmp:
         folders = {count: RawFrames(Path(tmp) / f"frames_{count}") for count in COUNTS}
         folders[COUNTS[0]].save("00000", pair)

@@ -28,7 +28,8 @@ def test_the_identity_reproduces_the_pair():
     for name in ("lq", "hq"):
         depth = getattr(frame, f"{name}_depth")
         valid = valid_depth(depth)
-        np.testing.assert_array_equal(getattr(same, f"{name}_depth")[valid], depth[valid])
+        # the depth carried to the pixel centres moves by float32 rounding only
+        np.testing.assert_allclose(getattr(same, f"{name}_depth")[valid], depth[valid], atol=1e-3)
         np.testing.assert_array_equal(getattr(same, f"{name}_rgb")[valid], getattr(frame, f"{name}_rgb")[valid])
     np.testing.assert_array_equal(same.mask, frame.mask)  # the HQ depth covers every mask pixel
 

@@ -92,21 +92,53 @@ def test_unprojection_agrees_with_open3d():
     np.testing.assert_allclose(colors / 255.0, np.asarray(cloud.colors), atol=1e-6)
 
 
-def test_warp_matches_unproject_then_reproject(rig_params, extrinsic):
-    lq = Camera.from_dict(rig_params["lq"]).scaled(0.1)
-    hq = Camera.from_dict(rig_params["hq"]).scaled(0.1)
-    rows, cols = np.mgrid[: hq.height, : hq.width]
-    depth = (700 + 0.5 * cols + 0.3 * rows).astype(np.float32)  # a slanted plane
+def plane_depth(camera: Camera, normal: np.ndarray, offset_mm: float) -> np.ndarray:
+    """(H,W) mm of the plane normal · X = offset_mm seen by `camera` at its pixel centres."""
+    rows, cols = np.mgrid[: camera.height, : camera.width]
+    rays = np.stack([(cols - camera.cx) / camera.fx, (rows - camera.cy) / camera.fy, np.ones(camera.shape)], -1)
+    return (offset_mm / (rays @ normal)).astype(np.float32)
+
+
+def lq_plane(normal_lq: np.ndarray, offset_lq_mm: float, extrinsic: np.ndarray) -> tuple[np.ndarray, float]:
+    """The same plane in the HQ frame: X_lq = R X_hq + t."""
+    R, t = extrinsic[:3, :3], extrinsic[:3, 3] * 1000.0
+    return R.T @ normal_lq, offset_lq_mm - normal_lq @ t
+
+
+@pytest.mark.parametrize("scale", [0.1, 0.25])
+def test_warp_gives_the_surface_depth_at_each_pixel_centre(rig_params, extrinsic, scale):
+    lq = Camera.from_dict(rig_params["lq"]).scaled(scale)
+    hq = Camera.from_dict(rig_params["hq"]).scaled(scale)
+    normal = np.array([0.1, -0.6, -0.8]) / np.linalg.norm([0.1, -0.6, -0.8])  # a table seen from above
+    truth = plane_depth(lq, normal, -700.0)
+    depth = plane_depth(hq, *lq_plane(normal, -700.0, extrinsic))
     depth[5:9, 10:30] = np.nan
     rgb = np.random.default_rng(3).integers(0, 256, (*hq.shape, 3), dtype=np.uint8)
-    expected_depth, expected_rgb = reproject(*unproject(depth, hq, rgb), lq, T=extrinsic)
-    depth_out, rgb_out = warp(depth, hq, lq, extrinsic, rgb)
-    same = np.isfinite(depth_out) == np.isfinite(expected_depth)
-    assert same.mean() > 0.995  # float32 may round a point on a pixel border the other way
-    both = np.isfinite(depth_out) & np.isfinite(expected_depth)
-    close = np.abs(depth_out[both] - expected_depth[both]) < 0.01
-    assert close.mean() > 0.99
-    assert (rgb_out[both][close] == expected_rgb[both][close]).all(axis=1).mean() > 0.99
+    plain, plain_rgb = reproject(*unproject(depth, hq, rgb), lq, T=extrinsic)
+    warped, warped_rgb = warp(depth, hq, lq, extrinsic, rgb)
+    both = np.isfinite(warped) & np.isfinite(plain)
+    assert (np.isfinite(warped) == np.isfinite(plain)).mean() > 0.995  # float32 may round a border the other way
+    error, plain_error = warped[both] - truth[both], plain[both] - truth[both]
+    assert np.median(np.abs(error)) < 0.01 and abs(error.mean()) < 0.05
+    assert plain_error.mean() < -0.5  # the nearest point of each footprint: biased towards the camera
+    assert (warped_rgb[both] == plain_rgb[both]).all(axis=1).mean() > 0.99  # the same winners
+
+
+def test_warp_agrees_with_a_plain_reprojection_where_there_is_no_footprint_to_bias(rig_params, extrinsic):
+    lq = Camera.from_dict(rig_params["lq"]).scaled(0.1)
+    hq = Camera.from_dict(rig_params["hq"]).scaled(0.1)
+    depth = plane_depth(hq, *lq_plane(np.array([0.0, 0.0, 1.0]), 800.0, extrinsic))  # parallel to the LQ image
+    plain, _ = reproject(*unproject(depth, hq), lq, T=extrinsic)
+    warped, _ = warp(depth, hq, lq, extrinsic)
+    both = np.isfinite(warped) & np.isfinite(plain)
+    np.testing.assert_allclose(warped[both], plain[both], atol=0.01)
+
+
+def test_warp_does_not_carry_depth_across_a_discontinuity():
+    depth = np.full(CAMERA.shape, 900.0, np.float32)
+    depth[:, 32:] = 600.0  # a step
+    warped, _ = warp(depth, CAMERA, CAMERA, np.eye(4))
+    np.testing.assert_allclose(warped, depth, atol=1e-3)
 
 
 def test_overlap_box_is_seen_by_both_cameras(rig_params, extrinsic):

@@ -8,18 +8,17 @@ numpy and Open3D accept either layout.
 
 from __future__ import annotations
 
-import sys
 from functools import lru_cache
 
 import numpy as np
+from numba import njit
 
 from depth_denoise.errors import InputError
 from depth_denoise.geometry.camera import Camera
 
 MM_PER_M = 1000.0
-
-if sys.byteorder != "little":  # the z-buffer packs depth and color into one little-endian word
-    raise ImportError("depth_denoise.geometry needs a little-endian machine")
+#: neighbours in the source image within this relative depth of a point lie on its surface
+SURFACE_CONTINUITY = 0.02
 
 
 def valid_depth(depth: np.ndarray) -> np.ndarray:
@@ -81,11 +80,17 @@ def reproject(
     Returns depth (H,W) float32 in mm, NaN where no point lands, and with colors (N,C) uint8 the
     colors (H,W,C) uint8 of the winning points (0 elsewhere), else None.
     """
+    if colors is not None and (colors.ndim != 2 or len(colors) != len(points)):
+        raise InputError(f"colors must be (N,C) with N = {len(points)} points, got shape {colors.shape}")
     pose = np.eye(4) if T is None else T
     image = (MM_PER_M * camera.matrix @ pose[:3, :3]) @ points.T
     image += MM_PER_M * camera.matrix @ pose[:3, 3:4]
-    depth, packed = _rasterize(image.astype(np.float32), camera, None if colors is None else _pack(colors))
-    return depth, None if colors is None else _unpack(packed, camera.shape, colors.shape[1])
+    image = np.ascontiguousarray(image, dtype=np.float32)
+    ones, zero = np.ones(len(points), np.float32), np.zeros(3, np.float32)
+    winners = _rasterize(image, ones, zero, camera)
+    depth = np.full(camera.width * camera.height, np.nan, dtype=np.float32)
+    depth[winners >= 0] = image[2, winners[winners >= 0]]
+    return depth.reshape(camera.shape), None if colors is None else _gather(colors, winners, camera.shape)
 
 
 @lru_cache(maxsize=2)
@@ -103,21 +108,28 @@ def _pixel_rays32(camera: Camera) -> np.ndarray:
 
 
 def warp(
-    depth: np.ndarray, source: Camera, target: Camera, T: np.ndarray, rgb: np.ndarray | None = None
+    depth: np.ndarray, source: Camera, target: Camera, T: np.ndarray, rgb: np.ndarray | None = None,
+    continuity: float = SURFACE_CONTINUITY,
 ) -> tuple[np.ndarray, np.ndarray | None]:
     """Unproject depth (H,W) mm seen by `source`, move it by the 4x4 T (source → target frame,
-    metres) and reproject into `target`: `reproject(*unproject(depth, source, rgb), target, T=T)`
-    in one float32 pass, with the per-pixel rays cached. Returns target depth (mm, NaN) and rgb."""
+    metres) and reproject into `target`, in one float32 pass with the per-pixel rays cached.
+
+    Each target pixel gets the depth of the front surface at the pixel's centre: the z-buffer
+    picks the nearest point landing in the pixel, and its depth is carried to the centre along
+    the surface's local gradient, found from the point's neighbours in the source image (those
+    within `continuity`, relative, in depth: the same surface). Without that, the nearest point of
+    each footprint biases the depth towards the camera by up to half a pixel's depth slope. A
+    point without such neighbours keeps its own depth. Returns target depth (mm, NaN) and rgb of
+    the winning points."""
     if depth.shape != source.shape:
         raise InputError(f"depth has shape {depth.shape}, camera expects {source.shape}")
     rays, offset = _warp_rays(source, target, np.ascontiguousarray(T, dtype=np.float64).tobytes())
-    flat = depth.reshape(-1)
-    z = np.where(valid_depth(flat), flat, np.float32(np.nan)).astype(np.float32, copy=False)
-    image = rays * z
-    image += offset[:, None]
-    payload = None if rgb is None else _pack(_check_rgb(rgb, depth.shape).reshape(-1, rgb.shape[2]))
-    depth, packed = _rasterize(image, target, payload)
-    return depth, None if rgb is None else _unpack(packed, target.shape, rgb.shape[2])
+    flat = np.ascontiguousarray(depth.reshape(-1), dtype=np.float32)
+    winners = _rasterize(rays, flat, offset, target)
+    out = _centre_depths(rays, flat, offset, winners, target.width, target.height, continuity).reshape(target.shape)
+    if rgb is None:
+        return out, None
+    return out, _gather(_check_rgb(rgb, depth.shape).reshape(-1, rgb.shape[2]), winners, target.shape)
 
 
 def _check_rgb(rgb: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
@@ -126,70 +138,106 @@ def _check_rgb(rgb: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     return rgb
 
 
-def _pack(colors: np.ndarray) -> np.ndarray:
-    """(N,C) uint8, C <= 4 → (N,) uint32, one byte per channel (little-endian order)."""
-    if colors.ndim != 2 or not 1 <= colors.shape[1] <= 4:
-        raise InputError(f"colors must be (N,C<=4) uint8, got shape {colors.shape}")
-    packed = np.zeros(colors.shape[0], dtype=np.uint32)
-    channels = packed.view(np.uint8).reshape(-1, 4)
-    for channel in range(colors.shape[1]):
-        channels[:, channel] = colors[:, channel]
-    return packed
+def _gather(values: np.ndarray, winners: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """(H,W,C): the colors `values` (N,C) of each pixel's winning point, 0 where none."""
+    return _gather_rows(np.ascontiguousarray(values), winners).reshape(*shape, values.shape[1])
 
 
-def _unpack(packed: np.ndarray, shape: tuple[int, int], count: int) -> np.ndarray:
-    """(H*W,) uint32 from `_pack` → (H,W,count) uint8."""
-    channels = packed.view(np.uint8).reshape(*shape, 4)
-    rgb = np.empty((*shape, count), dtype=np.uint8)
-    for channel in range(count):
-        rgb[..., channel] = channels[..., channel]
-    return rgb
+@njit(cache=True, nogil=True)
+def _point(rays: np.ndarray, depth: np.ndarray, offset: np.ndarray, index: int) -> tuple[float, float, float]:
+    """Point `index`'s homogeneous image coordinates rays[:, i] · depth[i] + offset = (u z, v z, z)."""
+    scale = depth[index]
+    return (rays[0, index] * scale + offset[0], rays[1, index] * scale + offset[1],
+            rays[2, index] * scale + offset[2])
 
 
-_EMPTY = np.uint64(0xFFFF_FFFF_FFFF_FFFF)
+@njit(cache=True, nogil=True)
+def _zbuffer(rays: np.ndarray, depth: np.ndarray, offset: np.ndarray, width: int, height: int) -> np.ndarray:
+    """Each pixel's winner among the points rays[:, i] · depth[i] + offset (homogeneous image
+    coordinates (u z, v z, z), z in mm): the nearest point landing in it (u, v rounded half to
+    even; ties go to the smaller index, so the result is deterministic). Returns the winning
+    point's index per pixel (H*W,), -1 where none landed; points with depth NaN, 0 or negative,
+    behind the camera or outside the image land nowhere."""
+    winners = np.full(width * height, -1, dtype=np.int64)
+    nearest = np.full(width * height, np.inf, dtype=np.float32)
+    for point in range(depth.size):
+        if not depth[point] > 0:
+            continue
+        uz, vz, z = _point(rays, depth, offset, point)
+        if not z > 0:
+            continue
+        column, row = np.rint(uz / z), np.rint(vz / z)
+        if 0 <= column < width and 0 <= row < height:
+            pixel = int(row) * width + int(column)
+            if z < nearest[pixel]:
+                nearest[pixel], winners[pixel] = z, point
+    return winners
 
 
-def _rasterize(
-    image: np.ndarray, camera: Camera, payload: np.ndarray | None
-) -> tuple[np.ndarray, np.ndarray | None]:
-    """Z-buffer homogeneous image coordinates (3,N) float32 = (u z, v z, z), z in mm (overwritten;
-    NaN rows are dropped), carrying a packed color (N,) uint32 per point.
+@njit(cache=True, nogil=True)
+def _neighbour_step(rays: np.ndarray, depth: np.ndarray, offset: np.ndarray, winners: np.ndarray,
+                    others: tuple[int, int], z: float, u: float, v: float,
+                    continuity: float) -> tuple[float, float, float]:
+    """(Δu, Δv, Δz) from a winner at (u, v, z) to the winner of the first of the two neighbouring
+    pixels `others` (-1: none) on the same surface (Δz within `continuity` of z); NaN when neither."""
+    for other in others:
+        if other >= 0 and winners[other] >= 0:
+            uz, vz, zo = _point(rays, depth, offset, winners[other])
+            if abs(zo - z) < continuity * z:
+                return uz / zo - u, vz / zo - v, zo - z
+    return np.nan, np.nan, np.nan
 
-    Each point's key is its depth's float32 bits (monotonic for positive floats) above its 32-bit
-    color, so one `np.minimum.at` keeps the nearest point and its color together (ties go to the
-    smaller color: deterministic). Points outside the image go to one extra, discarded pixel.
-    Returns depth (H,W) float32 mm (NaN where empty) and the winners' packed colors (H*W,)
-    uint32 (0 where empty), or None.
-    """
-    num_pixels = camera.height * camera.width
-    if num_pixels >= 2**24:
-        raise InputError(f"a {camera.width}x{camera.height} image is too large to rasterize in float32")
-    u, v, z = image
-    with np.errstate(divide="ignore", invalid="ignore"):
-        u /= z
-        v /= z
-    np.rint(u, out=u)
-    np.rint(v, out=v)
-    inside = (z > 0) & (u >= 0) & (u < camera.width) & (v >= 0) & (v < camera.height)
-    v *= camera.width
-    v += u
-    np.copyto(v, num_pixels, where=~inside)
-    pixels = v.astype(np.intp)
-    keys = np.empty(z.size, dtype=np.uint64)
-    halves = keys.view(np.uint32).reshape(-1, 2)  # little-endian: [low, high] words
-    halves[:, 1] = z.view(np.uint32)
-    halves[:, 0] = 0 if payload is None else payload
-    zbuffer = np.full(num_pixels + 1, _EMPTY)
-    np.minimum.at(zbuffer, pixels, keys)
-    zbuffer = zbuffer[:num_pixels]
-    empty = zbuffer == _EMPTY
-    depth = (zbuffer >> np.uint64(32)).astype(np.uint32).view(np.float32).reshape(camera.shape)
-    depth.reshape(-1)[empty] = np.nan
-    if payload is None:
-        return depth, None
-    colors = zbuffer.astype(np.uint32)
-    colors[empty] = 0
-    return depth, colors
+
+@njit(cache=True, nogil=True)
+def _centre_depths(rays: np.ndarray, depth: np.ndarray, offset: np.ndarray, winners: np.ndarray, width: int,
+                   height: int, continuity: float) -> np.ndarray:
+    """(H*W,) float32 mm: each pixel's winner's depth carried from its sub-pixel position to the
+    pixel's centre along the surface's depth gradient, solved from the winners of the right (else
+    left) and lower (else upper) pixels on the same surface; along one axis when only one of them
+    is; unchanged without either, or when the correction would exceed `continuity`. NaN where no
+    point landed."""
+    out = np.full(width * height, np.nan, dtype=np.float32)
+    for pixel in range(width * height):
+        if winners[pixel] < 0:
+            continue
+        uz, vz, z = _point(rays, depth, offset, winners[pixel])
+        u, v = uz / z, vz / z
+        row, column = pixel // width, pixel % width
+        right = pixel + 1 if column + 1 < width else -1
+        left = pixel - 1 if column > 0 else -1
+        below = pixel + width if row + 1 < height else -1
+        above = pixel - width if row > 0 else -1
+        du1, dv1, dz1 = _neighbour_step(rays, depth, offset, winners, (right, left), z, u, v, continuity)
+        du2, dv2, dz2 = _neighbour_step(rays, depth, offset, winners, (below, above), z, u, v, continuity)
+        offset_u, offset_v = u - column, v - row
+        determinant = du1 * dv2 - dv1 * du2
+        correction = 0.0
+        # the two steps must span the plane well (at least ~15 degrees apart); False for NaN
+        if abs(determinant) > 0.25 * np.sqrt((du1 * du1 + dv1 * dv1) * (du2 * du2 + dv2 * dv2)):
+            correction = ((dz1 * dv2 - dz2 * dv1) * offset_u + (du1 * dz2 - du2 * dz1) * offset_v) / determinant
+        elif abs(du1) > 0.25:
+            correction = dz1 / du1 * offset_u
+        elif abs(dv2) > 0.25:
+            correction = dz2 / dv2 * offset_v
+        out[pixel] = z - correction if abs(correction) < continuity * z else z
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _gather_rows(values: np.ndarray, winners: np.ndarray) -> np.ndarray:
+    """(H*W, C): the row of `values` (N,C) of each pixel's winner, 0 where none."""
+    out = np.zeros((winners.size, values.shape[1]), dtype=values.dtype)
+    for pixel in range(winners.size):
+        if winners[pixel] >= 0:
+            out[pixel] = values[winners[pixel]]
+    return out
+
+
+def _rasterize(rays: np.ndarray, depth: np.ndarray, offset: np.ndarray, camera: Camera) -> np.ndarray:
+    """`_zbuffer` of the points rays · depth + offset into `camera`: winners (H*W,), -1: none."""
+    if camera.height * camera.width >= 2**31:
+        raise InputError(f"a {camera.width}x{camera.height} image is too large to rasterize")
+    return _zbuffer(rays, depth, offset, camera.width, camera.height)
 
 
 def overlap_box(
