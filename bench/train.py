@@ -4,8 +4,9 @@
    network input) for conf/base's model and the paper's (32 channels), on this machine's CPU
    (and GPU when there is one).
 2. Residual vs absolute: both trained the same way on the data that `kedro run` left in data/
-   (run it first); the test split's masked L1 of each, beside the input's.
-Usage: python bench/train.py [throughput|compare|all]
+   (run it first); each one's validation L1, which chooses (the test split is never looked at).
+3. Seeds: conf/base trained with seeds 0, 1, 2 on that data: the spread training adds.
+Usage: python bench/train.py [throughput|compare|seeds|all]
 """
 
 from __future__ import annotations
@@ -65,17 +66,32 @@ def throughput() -> None:
               f"batch {batch}, {name}: {rate:.2f} samples/s")
 
 
-def compare() -> None:
+def trained(changes: dict) -> dict:
+    """The summary of conf/base's training with `changes`, on the data of the last `kedro run`."""
     split = json.loads((ROOT / "data" / "05_model_input" / "split.json").read_text())
-    base = parameters("train")
+    with tempfile.TemporaryDirectory() as tmp:
+        return train(FrameStore(ROOT / "data" / "04_augmented" / "frames.zarr"),
+                     FrameStore(ROOT / "data" / "03_masked" / "frames.zarr"), split,
+                     TrainParams.from_params(merged(parameters("train"), changes)), Path(tmp)).summary
+
+
+def compare() -> None:
+    """Residual vs absolute depth, chosen on the validation split (the test split is not looked at)."""
     for residual in (True, False):
-        params = merged(base, {"model": {"residual": residual}})
-        with tempfile.TemporaryDirectory() as tmp:
-            summary = train(FrameStore(ROOT / "data" / "04_augmented" / "frames.zarr"),
-                            FrameStore(ROOT / "data" / "03_masked" / "frames.zarr"), split,
-                            TrainParams.from_params(params), Path(tmp)).summary
-        print(f"{'residual' if residual else 'absolute'} depth: test L1 {summary['test_l1_mm']:.2f} mm "
-              f"(input {summary['test_input_l1_mm']:.2f} mm), best val loss {summary['best_val_loss']:.2f}")
+        summary = trained({"model": {"residual": residual}})
+        print(f"{'residual' if residual else 'absolute'} depth: validation L1 {summary['val_l1_mm']:.2f} mm, "
+              f"best val loss {summary['best_val_loss']:.2f}")
+
+
+def seeds() -> None:
+    """conf/base trained with three seeds: the spread that training alone adds to the figures."""
+    runs = [trained({"seed": seed}) for seed in (0, 1, 2)]
+    for seed, summary in enumerate(runs):
+        print(f"seed {seed}: validation L1 {summary['val_l1_mm']:.2f} mm, test L1 {summary['test_l1_mm']:.2f} mm "
+              f"(input {summary['test_input_l1_mm']:.2f} mm)")
+    for key in ("val_l1_mm", "test_l1_mm"):
+        values = [summary[key] for summary in runs]
+        print(f"{key}: {min(values):.2f}-{max(values):.2f} mm over 3 seeds (spread {max(values) - min(values):.2f})")
 
 
 if __name__ == "__main__":
@@ -84,3 +100,5 @@ if __name__ == "__main__":
         throughput()
     if what in ("compare", "all"):
         compare()
+    if what in ("seeds", "all"):
+        seeds()

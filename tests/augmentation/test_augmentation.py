@@ -55,7 +55,8 @@ def test_moving_only_the_objects_matches_moving_the_whole_frame_on_them():
     both = whole.mask & objects.mask
     assert (np.isfinite(whole.hq_depth[both]) == np.isfinite(objects.hq_depth[both])).mean() > 0.99
     finite = both & np.isfinite(whole.hq_depth) & np.isfinite(objects.hq_depth)
-    np.testing.assert_array_equal(whole.hq_depth[finite], objects.hq_depth[finite])
+    # the same up to the centre correction at the crop's border, which sees fewer neighbours
+    np.testing.assert_allclose(whole.hq_depth[finite], objects.hq_depth[finite], atol=0.05)
     assert np.isnan(objects.hq_depth).sum() > np.isnan(whole.hq_depth).sum()  # the wall stayed behind
 
 
@@ -73,10 +74,11 @@ def test_every_sampled_transform_lies_within_the_bounds():
         assert np.linalg.det(T[:3, :3]) == pytest.approx(1.0)
         angles.append(np.degrees(euler_xyz(T[:3, :3])))
         shifts.append(T[:3, :3] @ centre + T[:3, 3] - centre)  # where the centre goes
-    angles, shifts = np.abs(angles), np.abs(shifts)
+    angles, distances = np.abs(angles), np.linalg.norm(shifts, axis=1)
     assert angles.max() <= 5.0 + 1e-9 and angles.max() > 4.9  # the whole range is used
-    assert shifts.max() <= 0.1 + 1e-12 and shifts.max() > 0.099
-    np.testing.assert_allclose(rotation_xyz(np.radians([3.0, -2.0, 4.0])), rotation_xyz(np.radians([3.0, -2.0, 4.0])))
+    assert distances.max() <= 0.1 + 1e-12 and distances.max() > 0.098  # at most 10 cm in all, as in the paper
+    assert np.median(distances) == pytest.approx(0.1 * 0.5 ** (1 / 3), rel=0.05)  # uniform in the ball
+    assert np.abs(np.mean(shifts, axis=0)).max() < 0.003  # no direction preferred
 
 
 def test_split_is_seeded_disjoint_and_checked():
@@ -103,3 +105,15 @@ def test_bad_augmentation_parameters_are_named(change, message):
               "max_tries": 10, "context_px": 32, "seed": 0}
     with pytest.raises(ValueError, match=f"dataset.augment.{message}"):
         AugmentParams.from_params({**params, **change})
+
+
+def test_lq_color_travels_where_the_lq_depth_is_missing():
+    frame = square_frame(np.random.default_rng(7))
+    missing = np.isnan(frame.lq_depth) & frame.mask
+    assert missing.sum() > 20
+    T = np.eye(4)
+    T[0, 3] = 0.01  # 1 cm to the right: about 20 px at 0.5 m
+    moved = augment_frame(frame, CAMERA, T)
+    objects = moved.mask & np.isfinite(moved.hq_depth)
+    assert (moved.lq_rgb[objects].sum(axis=1) > 0).mean() > 0.99  # color everywhere on the objects ...
+    assert np.isnan(moved.lq_depth[objects]).mean() == pytest.approx(missing.sum() / frame.mask.sum(), abs=0.01)

@@ -140,3 +140,24 @@ def test_one_batch_of_training_and_validation_runs_through_lightning(tmp_path):
     trainer.fit(module, datamodule=data)
     assert trainer.callback_metrics["train/loss"].isfinite()
     assert any(not torch.equal(a, b) for a, b in zip(before, module.parameters(), strict=True))
+
+
+def test_downscaling_is_centred_for_color_depth_and_mask():
+    from depth_denoise.model.inputs import rescale
+
+    cols = np.tile(np.arange(8, dtype=np.float32), (6, 1))
+    depth = 500.0 + cols  # a ramp along u: a centred 2x2 area mean is the value between the columns
+    np.testing.assert_allclose(rescale(depth, 0.5)[0], 500.0 + np.array([0.5, 2.5, 4.5, 6.5]))
+    holes = depth.copy()
+    holes[0:2, 0] = np.nan  # half of the first block missing: the mean of its valid half
+    holes[0:2, 2:4] = np.nan
+    holes[0, 4] = np.nan
+    small = rescale(holes, 0.5)
+    assert small[0, 0] == 501.0 and small[0, 2] == np.float32((500 + 4 + 500 + 5 + 500 + 5) / 3)
+    assert np.isnan(small[0, 1])  # no valid pixel at all
+    mask = np.zeros((6, 8), bool)
+    mask[:, :3] = True
+    assert rescale(mask, 0.5)[0].tolist() == [True, True, False, False]  # half or more of the area
+    rgb = np.zeros((6, 8, 3), np.uint8)
+    rgb[:, 1::2] = 200
+    assert (rescale(rgb, 0.5) == 100).all()

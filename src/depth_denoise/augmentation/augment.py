@@ -25,6 +25,7 @@ from depth_denoise.params import parse_params
 logger = logging.getLogger(__name__)
 
 AUGMENTED_TAG = "_aug"  # augmentation k of frame <id> is <id>_aug<k>
+MASK_FLAG, LQ_DEPTH_FLAG = 1, 2  # bits of the 4th color channel that travels with the points
 
 
 @dataclass(frozen=True)
@@ -69,10 +70,12 @@ def source_id(frame_id: str) -> str:
 
 def sample_transform(rng: np.random.Generator, centre: np.ndarray, params: AugmentParams) -> np.ndarray:
     """A random rigid 4x4 transform (LQ camera frame, metres): rotation by angles uniform in
-    ±max_rotation_deg about each axis through `centre` (3,), then a translation uniform in
-    ±max_translation_m along each axis."""
+    ±max_rotation_deg about each axis through `centre` (3,), then a translation uniform in the
+    ball of radius max_translation_m (the paper: at most 10 cm)."""
     angles = np.radians(rng.uniform(-params.max_rotation_deg, params.max_rotation_deg, 3))
-    translation = rng.uniform(-params.max_translation_m, params.max_translation_m, 3)
+    direction = rng.standard_normal(3)
+    radius = params.max_translation_m * rng.random() ** (1 / 3)  # uniform in the ball's volume
+    translation = radius * direction / max(np.linalg.norm(direction), 1e-12)
     T = np.eye(4)
     T[:3, :3] = rotation_xyz(angles)
     T[:3, 3] = centre - T[:3, :3] @ centre + translation
@@ -84,22 +87,26 @@ def augment_frame(frame: Frame, camera: Camera, T: np.ndarray, context_px: int |
     reprojected into `camera` (`warp_within`: no splatting holes where the objects come nearer).
     With `context_px`, only the objects and that many pixels around them move (the network sees
     nothing outside the mask); else the whole frame. Pixels no point covers are empty (NaN
-    depth, 0 rgb)."""
+    depth, 0 rgb). The LQ RGB of pixels without LQ depth travels on the aligned HQ depth there
+    (the LQ depth stays missing), so augmented frames keep their color as test frames do."""
     box = (0, 0, camera.width, camera.height) if context_px is None or not frame.mask.any() \
         else objects_box(frame.mask, context_px)
     u0, v0, width, height = box
     crop = (slice(v0, v0 + height), slice(u0, u0 + width))
+    lq_valid = valid_depth(frame.lq_depth[crop])
+    carrier = np.where(lq_valid, frame.lq_depth[crop], frame.hq_depth[crop]).astype(np.float32)
     colors = np.empty((height, width, 4), dtype=np.uint8)
-    colors[..., 3] = frame.mask[crop]
     moved = {}
-    for name in ("lq", "hq"):
+    for name, depth, flags in (("lq", carrier, frame.mask[crop] * MASK_FLAG + lq_valid * LQ_DEPTH_FLAG),
+                               ("hq", frame.hq_depth[crop], frame.mask[crop] * MASK_FLAG)):
         colors[..., :3] = getattr(frame, f"{name}_rgb")[crop]
-        depth = np.ascontiguousarray(getattr(frame, f"{name}_depth")[crop])
-        moved[name] = warp_within(depth, camera.cropped(box), camera, T, colors)
+        colors[..., 3] = flags
+        moved[name] = warp_within(np.ascontiguousarray(depth), camera.cropped(box), camera, T, colors)
     (lq_depth, lq_colors), (hq_depth, hq_colors) = moved["lq"], moved["hq"]
+    lq_depth[(lq_colors[..., 3] & LQ_DEPTH_FLAG) == 0] = np.nan  # carried color only: no LQ depth there
     return Frame(lq_rgb=np.ascontiguousarray(lq_colors[..., :3]), lq_depth=lq_depth,
                  hq_rgb=np.ascontiguousarray(hq_colors[..., :3]), hq_depth=hq_depth,
-                 mask=(lq_colors[..., 3] > 0) | (hq_colors[..., 3] > 0))
+                 mask=((lq_colors[..., 3] | hq_colors[..., 3]) & MASK_FLAG) > 0)
 
 
 def objects_centre(frame: Frame, camera: Camera) -> np.ndarray:

@@ -36,8 +36,8 @@ class FrameDataset(Dataset):
     def __getitem__(self, item: int) -> dict[str, torch.Tensor]:
         frame = self.store[self.indices[item]]
         scale = self.image_scale
-        rgb, mask = rescale(frame.lq_rgb, scale, nearest=False), rescale(frame.mask, scale, nearest=True)
-        lq, hq = rescale(frame.lq_depth, scale, nearest=True), rescale(frame.hq_depth, scale, nearest=True)
+        rgb, mask = rescale(frame.lq_rgb, scale), rescale(frame.mask, scale)
+        lq, hq = rescale(frame.lq_depth, scale), rescale(frame.hq_depth, scale)
         return {
             "input": torch.from_numpy(network_input(rgb, lq, mask, self.depth_scale_mm, self.valid_channel)),
             "lq_depth": torch.from_numpy(lq[None].astype(np.float32)),

@@ -28,8 +28,8 @@ class Denoiser:
         """(H,W,3) uint8 RGB, (H,W) depth mm (NaN missing), (H,W) bool objects → (H,W) float32
         denoised depth in mm inside the mask (holes filled), NaN outside."""
         hparams, scale = self.module.hparams, self.image_scale
-        small_mask = rescale(mask, scale, nearest=True)
-        rgb, depth = rescale(lq_rgb, scale, nearest=False), rescale(lq_depth, scale, nearest=True)
+        small_mask = rescale(mask, scale)
+        rgb, depth = rescale(lq_rgb, scale), rescale(lq_depth, scale)
         x = torch.from_numpy(network_input(rgb, depth, small_mask, hparams.depth_scale_mm, hparams.valid_channel))[None]
         x = x.to(self.module.device)
         depth = self.module(x)[0, 0].float().cpu().numpy()
