@@ -24,7 +24,7 @@ def rig_params() -> dict:
 def simulate_params() -> dict:
     """conf/base simulate parameters, scaled down to tiny images for speed."""
     params = parameters("simulate")["simulate"]
-    params.update(num_frames=3, resolution_scale=0.1, workers=1)
+    params.update(num_frames=3, num_unseen_frames=0, resolution_scale=0.1, workers=1)
     return params
 
 

@@ -16,7 +16,7 @@ from depth_denoise.geometry import Camera, look_at
 
 PROJECT = Path(__file__).resolve().parents[1]
 
-TINY = {"num_frames": 3, "num_calibration_frames": 0, "resolution_scale": 0.1, "workers": 1}
+TINY = {"num_frames": 3, "num_calibration_frames": 0, "num_unseen_frames": 0, "resolution_scale": 0.1, "workers": 1}
 NOISE_FREE = {
     "lq_noise": {"subpixel": 0.0, "waviness_px": 0.0, "dropout": 0.0, "projector_shadow_dropout": 0.0,
                  "multipath_mm": 0.0, "material_bias_mm": {m: [0.0, 0.0] for m in (

@@ -51,7 +51,8 @@ dataset:
     lq_dbscan_min_points: 10
     seed: 0
   split:  # by source frame, before augmenting: no augmentation of a val or test frame trains
-    fractions: [0.7, 0.1, 0.2]  # train, val, test (the paper: 0.9, 0.05, 0.05)
+    fractions: [0.5, 0.25, 0.25]  # train, val, test (the paper: 0.9, 0.05, 0.05); frames unseen_<n>
+                                  # all go to a fourth list, test_unseen
     seed: 0
   augment:  # random rigid motions in 3D of each training pair (the paper: K = 50, 5 deg, 10 cm)
     num_augmentations: 4  # K: each training pair gives K + 1 pairs

@@ -5,6 +5,9 @@
 evaluate:
   error_maps: 3  # error-map PNGs of the first test frames (sample.png shows the one with most object pixels)
   crop_margin_px: 16  # figures show the objects' bounding box grown by this
+  bootstrap:  # 95 % intervals of the median L1 and of IT/OT: frames resampled with replacement
+    samples: 2000
+    seed: 0
   baselines:
     bilateral:  # cv2.bilateralFilter on float32 depth
       diameter_px: 25

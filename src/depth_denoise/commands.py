@@ -66,13 +66,12 @@ def report(reporting: Path) -> str:
     try:
         metrics = json.loads(path.read_text())
         table = headline(metrics)
-        counts = f"{len(metrics['test_frames'])} test frames, {metrics['compared_pixels']} object pixels compared"
     except json.JSONDecodeError as error:
         raise InputError(f"{path}: not valid JSON ({error})") from None
     except (KeyError, TypeError, AttributeError) as error:
         raise InputError(f"{path}: not the metrics of `kedro run --pipeline=evaluate` (no {error})") from None
     figures = sorted(str(p.relative_to(reporting)) for p in reporting.rglob("*.png"))
-    return f"{counts}\n{table}\n\nmetrics: {path}\nfigures in {reporting}/: {', '.join(figures)}"
+    return f"{table}\n\nmetrics: {path}\nfigures in {reporting}/: {', '.join(figures)}"
 
 
 def main(argv: list[str] | None = None) -> int:

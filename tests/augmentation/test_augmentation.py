@@ -3,7 +3,7 @@ import pytest
 
 from depth_denoise.augmentation import AugmentParams, augment_frame, sample_transform, split_frame_ids
 from depth_denoise.frames import Frame
-from depth_denoise.geometry import Camera, rotation_xyz, valid_depth
+from depth_denoise.geometry import Camera, valid_depth
 
 CAMERA = Camera(width=200, height=160, fx=180.0, fy=180.0, cx=99.5, cy=79.5)
 PARAMS = AugmentParams(num_augmentations=3, max_rotation_deg=5.0, max_translation_m=0.1, min_visible_fraction=0.5,

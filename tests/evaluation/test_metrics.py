@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 
 from depth_denoise.evaluation import frame_metrics, it_ot_percent, summarize
-from depth_denoise.evaluation.score import headline, report
+from depth_denoise.evaluation.score import BootstrapParams, headline, report
 
 TARGET = np.full((2, 3), 500.0, dtype=np.float32)
 INPUT = TARGET + np.array([[0, 5, 10], [15, 20, 30]], dtype=np.float32)  # two pixels in each bin
@@ -46,10 +46,10 @@ def table() -> pd.DataFrame:
     rows = []
     for frame, (input_l1, model_l1, input_mse, model_mse) in enumerate([(10, 4, 200, 40), (20, 6, 400, 120),
                                                                         (30, np.nan, 300, 140)]):
-        rows += [{"frame_id": f"{frame:05d}", "reference": "target", "method": "input", "pixels": 10,
-                  "l1": input_l1, "mse": input_mse},
-                 {"frame_id": f"{frame:05d}", "reference": "target", "method": "prediction", "pixels": 10,
-                  "l1": model_l1, "mse": model_mse}]
+        rows += [{"section": "test", "frame_id": f"{frame:05d}", "reference": "target", "method": "input",
+                  "pixels": 10, "l1": input_l1, "mse": input_mse},
+                 {"section": "test", "frame_id": f"{frame:05d}", "reference": "target", "method": "prediction",
+                  "pixels": 10, "l1": model_l1, "mse": model_mse}]
     frame = pd.DataFrame(rows)
     for metric in ("l1_0_10", "l1_10_20", "l1_20_inf", "rmse"):
         frame[metric] = np.nan
@@ -70,10 +70,19 @@ def test_the_report_has_the_fixed_keys_and_a_headline():
     frames = table()
     frames = pd.concat([frames, frames.assign(method=frames["method"].replace({"prediction": "bilateral"}))
                         .query("method == 'bilateral'")])
-    metrics = report(frames, "best.ckpt")
+    unseen = frames.assign(section="test_unseen", frame_id="unseen_" + frames["frame_id"])
+    metrics = report(pd.concat([frames, unseen]), "best.ckpt", BootstrapParams(samples=500, seed=0))
     assert metrics["test_frames"] == ["00000", "00001", "00002"] and metrics["compared_pixels"] == 30
     assert set(metrics["baselines"]) == {"bilateral"} and "ground_truth" not in metrics
     assert metrics["baselines"]["bilateral"]["it_ot_percent"] == pytest.approx(metrics["it_ot_percent"])
+    assert metrics["unseen"]["test_frames"] == ["unseen_00000", "unseen_00001", "unseen_00002"]
+    low, high = metrics["prediction_target"]["l1"]["ci95"]
+    assert 4.0 <= low <= 5.0 <= high <= 6.0  # the median of 4 and 6, resampled
+    low, high = metrics["it_ot_ci95"]
+    assert low <= metrics["it_ot_percent"] <= high
+    again = report(pd.concat([frames, unseen]), "best.ckpt", BootstrapParams(samples=500, seed=0))
+    assert again["it_ot_ci95"] == metrics["it_ot_ci95"]  # seeded
     lines = headline(metrics).splitlines()
-    assert [line.split()[0] for line in lines[1:]] == ["input", "prediction", "bilateral"]
-    assert lines[2].split()[1] == "5.00" and lines[1].split()[-1] == "-"
+    assert lines[0].startswith("test: 3 frames") and any(line.startswith("unseen objects") for line in lines)
+    assert [line.split()[0] for line in lines[2:5]] == ["input", "prediction", "bilateral"]
+    assert lines[3].split()[1] == "5.00" and lines[2].split()[7] == "-"

@@ -76,7 +76,7 @@ def test_simulate_writes_the_data_contract_and_workers_do_not_change_the_bytes(p
 
 def test_split_and_augmentation_keep_val_and_test_out_of_training(project):
     params = {"simulate": {**TINY, "num_frames": 10, "resolution_scale": 0.25},
-              "dataset": {"workers": 2, "augment": {"num_augmentations": 2}}}
+              "dataset": {"workers": 2, "augment": {"num_augmentations": 2}, "split": {"fractions": [0.7, 0.1, 0.2]}}}
     run(project, "simulate", params)
     run(project, "dataset", params)
     split = json.loads((project / "data" / "05_model_input" / "split.json").read_text())
@@ -92,7 +92,8 @@ def test_split_and_augmentation_keep_val_and_test_out_of_training(project):
     assert aligned(project).made_from["extrinsic"] == aligned(project).extrinsic.tolist()
     assert sorted(p.name for p in (project / "data" / "08_reporting" / "augmentation").iterdir())
     first = {key: values for key, values in store[1].arrays().items()}
-    run(project, "dataset", {"dataset": {"workers": 1, "augment": {"num_augmentations": 2}}})  # same seed
+    params["dataset"]["workers"] = 1
+    run(project, "dataset", params)  # the same seed, one worker
     again = FrameStore(project / "data" / "04_augmented" / "frames.zarr")
     for key, values in first.items():
         np.testing.assert_array_equal(values, getattr(again[1], key))
@@ -170,7 +171,8 @@ def test_frames_that_disagree_with_the_rig_name_the_file(project):
 def test_kedro_command_line_runs_the_pipelines(project):
     """`kedro run` itself, as a user types it (DESIGN.md's `--to-outputs=aligned_frames`)."""
     kedro = Path(sys.executable).with_name("kedro")
-    params = ("simulate.num_frames=2,simulate.num_calibration_frames=0,simulate.resolution_scale=0.1,"
+    params = ("simulate.num_frames=2,simulate.num_calibration_frames=0,simulate.num_unseen_frames=0,"
+              "simulate.resolution_scale=0.1,"
               "simulate.workers=1,dataset.workers=1")
     env = {**os.environ, "KEDRO_DISABLE_TELEMETRY": "true"}
     result = subprocess.run([str(kedro), "run", "--params", params, "--to-outputs", "aligned_frames"], cwd=project,

@@ -11,8 +11,8 @@ METRIC_MAP = {"l1", "l1_0_10", "l1_10_20", "l1_20_inf", "mse", "rmse"}
 
 def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
     params = {
-        "simulate": {**TINY, "num_frames": 10, "resolution_scale": 0.25},
-        "dataset": {"workers": 1, "augment": {"num_augmentations": 1}},
+        "simulate": {**TINY, "num_frames": 10, "num_unseen_frames": 2, "resolution_scale": 0.25},
+        "dataset": {"workers": 1, "augment": {"num_augmentations": 1}, "split": {"fractions": [0.7, 0.1, 0.2]}},
         "train": {"max_epochs": 2, "loader_workers": 0, "batch_size": 2, "model": {"channels": 4}},
     }
     run(project, "__default__", params)
@@ -35,9 +35,20 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
     maps = [metrics["input_target"], metrics["prediction_target"], *metrics["baselines"].values(),
             metrics["ground_truth"]["input"], metrics["ground_truth"]["prediction"]]
     for values in maps:
-        assert METRIC_MAP <= set(values) and all(set(values[m]) == {"median", "mean"} for m in METRIC_MAP)
+        assert METRIC_MAP <= set(values) and all({"median", "mean"} <= set(values[m]) for m in METRIC_MAP)
     assert all(values["it_ot_percent"] > 0 for values in metrics["baselines"].values())
     assert metrics["input_target"]["l1"]["mean"] == pytest.approx(summary["test_input_l1_mm"], rel=0.15)
+    assert split["test_unseen"] == ["unseen_000", "unseen_001"] and metrics["unseen"]["test_frames"] == split[
+        "test_unseen"]
+    for section in (metrics, metrics["unseen"]):
+        assert {"input_target", "prediction_target", "baselines", "it_ot_percent", "ground_truth",
+                "ground_truth_full_mask"} <= set(section)
+        low, high = section["prediction_target"]["l1"]["ci95"]
+        assert low <= section["prediction_target"]["l1"]["median"] <= high
+        assert len(section["it_ot_ci95"]) == 2 and len(section["baselines"]["bilateral"]["it_ot_ci95"]) == 2
+    # the whole true mask holds at least the pixels of the HQ-derived one
+    full, hq_mask = metrics["ground_truth_full_mask"]["input"]["l1"], metrics["ground_truth"]["input"]["l1"]
+    assert full["mean"] > 0 and hq_mask["mean"] > 0
     predictions = np.load(project / "data" / "07_model_output" / "predictions" / f"{split['test'][0]}.npz")
     assert set(predictions.files) == {"prediction", "bilateral", "realsense"}
     figures = {p.relative_to(reporting).as_posix() for p in reporting.rglob("*.png")}
@@ -50,7 +61,7 @@ def test_hyperparameter_search_is_resumable_and_writes_the_best(project):
 
     params = {
         "simulate": {**TINY, "num_frames": 10, "resolution_scale": 0.25},
-        "dataset": {"workers": 1, "augment": {"num_augmentations": 0}},
+        "dataset": {"workers": 1, "augment": {"num_augmentations": 0}, "split": {"fractions": [0.7, 0.1, 0.2]}},
         "train": {"loader_workers": 0, "batch_size": 2},
         "hpo": {"trials": 2, "max_epochs": 1, "space": {"channels": [4], "image_scale": [0.25]}},
     }

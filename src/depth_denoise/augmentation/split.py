@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from depth_denoise.errors import InputError
+from depth_denoise.frames.raw import UNSEEN_PREFIX
 from depth_denoise.params import parse_params
 
 
@@ -27,7 +28,10 @@ class SplitParams:
 
 def split_frame_ids(frame_ids: Sequence[str], fractions: Sequence[float], seed: int) -> dict[str, list[str]]:
     """A seeded split of `frame_ids` into train / val / test by `fractions` (summing to 1); val
-    and test get round(fraction x N) frames, train the rest; each must get at least one."""
+    and test get round(fraction x N) frames, train the rest; each must get at least one. Frames
+    `unseen_<n>` (objects never in another frame) all go to a fourth list, `test_unseen`."""
+    unseen = sorted(frame_id for frame_id in frame_ids if frame_id.startswith(UNSEEN_PREFIX))
+    frame_ids = [frame_id for frame_id in frame_ids if not frame_id.startswith(UNSEEN_PREFIX)]
     if len(fractions) != 3 or any(f < 0 for f in fractions) or not np.isclose(sum(fractions), 1.0):
         raise InputError(f"parameter dataset.split.fractions must be three non-negative numbers (train, val, test) "
                          f"summing to 1, got {list(fractions)}")
@@ -40,4 +44,4 @@ def split_frame_ids(frame_ids: Sequence[str], fractions: Sequence[float], seed: 
     order = np.random.default_rng(seed).permutation(count)
     shuffled = [frame_ids[i] for i in order]
     return {"train": sorted(shuffled[:train]), "val": sorted(shuffled[train:train + val]),
-            "test": sorted(shuffled[train + val:])}
+            "test": sorted(shuffled[train + val:]), "test_unseen": unseen}

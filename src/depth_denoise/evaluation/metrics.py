@@ -64,3 +64,31 @@ def _rows(table: pd.DataFrame, method: str) -> pd.DataFrame:
 
 def _finite(value: float) -> float | None:
     return float(value) if np.isfinite(value) else None
+
+
+def median_ci95(values: np.ndarray, samples: int, seed: int) -> list[float] | None:
+    """The bootstrap 95 % interval [lo, hi] of the median of per-frame `values` (NaNs skipped),
+    from `samples` resamples of the frames drawn with `seed`; None without values."""
+    values = values[np.isfinite(values)]
+    if not values.size:
+        return None
+    draws = np.random.default_rng(seed).integers(0, values.size, (samples, values.size))
+    return _interval(np.median(values[draws], axis=1))
+
+
+def it_ot_ci95(table: pd.DataFrame, method: str, samples: int, seed: int,
+               input_method: str = "input") -> list[float] | None:
+    """The bootstrap 95 % interval of `it_ot_percent`: frames resampled with `seed`, the method's
+    and the input's MSE of a frame kept together."""
+    both = _rows(table, method)[["frame_id", "mse"]].merge(_rows(table, input_method)[["frame_id", "mse"]],
+                                                             on="frame_id", suffixes=("", "_input")).dropna()
+    if both.empty:
+        return None
+    draws = np.random.default_rng(seed).integers(0, len(both), (samples, len(both)))
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratios = 100.0 * both["mse"].to_numpy()[draws].mean(axis=1) / both["mse_input"].to_numpy()[draws].mean(axis=1)
+    return _interval(ratios[np.isfinite(ratios)])
+
+
+def _interval(estimates: np.ndarray) -> list[float] | None:
+    return [float(x) for x in np.percentile(estimates, [2.5, 97.5])] if estimates.size else None

@@ -12,7 +12,15 @@ import pandas as pd
 from tqdm.auto import tqdm
 
 from depth_denoise.errors import InputError
-from depth_denoise.evaluation.metrics import METRICS, compared_pixels, frame_metrics, it_ot_percent, summarize
+from depth_denoise.evaluation.metrics import (
+    METRICS,
+    compared_pixels,
+    frame_metrics,
+    it_ot_ci95,
+    it_ot_percent,
+    median_ci95,
+    summarize,
+)
 from depth_denoise.files import NpzStream
 from depth_denoise.frames import FrameStore, NpzFolder
 from depth_denoise.geometry import Camera
@@ -21,7 +29,16 @@ from depth_denoise.params import parse_params
 logger = logging.getLogger(__name__)
 
 INPUT, PREDICTION = "input", "prediction"
-TARGET, GROUND_TRUTH = "target", "ground_truth"
+TARGET, GROUND_TRUTH, GROUND_TRUTH_FULL = "target", "ground_truth", "ground_truth_full_mask"
+TEST, TEST_UNSEEN = "test", "test_unseen"  # the split's lists the evaluation reports on
+
+
+@dataclass(frozen=True)
+class BootstrapParams:
+    """`evaluate.bootstrap`: resamples of the frames for the 95 % intervals, and their seed."""
+
+    samples: int
+    seed: int
 
 
 @dataclass(frozen=True)
@@ -30,6 +47,7 @@ class EvaluateParams:
 
     error_maps: int  # error-map PNGs of the first test frames
     crop_margin_px: int  # figures show the objects' bounding box grown by this
+    bootstrap: BootstrapParams
     baselines: dict[str, dict[str, Any]]
 
     @classmethod
@@ -55,10 +73,10 @@ def predict_frames(store: FrameStore, frame_ids: list[str], denoiser: Callable[.
     return NpzStream(list(frame_ids), items())
 
 
-def ground_truth_depths(ground_truth: NpzFolder, frame_ids: list[str], recorded_lq: Camera | None,
-                        store_lq: Camera) -> Callable[[str], np.ndarray] | None:
-    """The noise-free LQ depth of each frame in the frames' (possibly cropped) view, or None when
-    the ground truth does not cover the frames (real captures)."""
+def ground_truth_views(ground_truth: NpzFolder, frame_ids: list[str], recorded_lq: Camera | None,
+                       store_lq: Camera) -> Callable[[str], tuple[np.ndarray, np.ndarray]] | None:
+    """Each frame's noise-free LQ depth (mm) and true object mask in the frames' (possibly
+    cropped) view, or None when the ground truth does not cover the frames (real captures)."""
     missing = sorted(set(frame_ids) - set(ground_truth.names))
     if missing or recorded_lq is None:
         if ground_truth.names:
@@ -67,75 +85,122 @@ def ground_truth_depths(ground_truth: NpzFolder, frame_ids: list[str], recorded_
         return None
     u0, v0 = round(recorded_lq.cx - store_lq.cx), round(recorded_lq.cy - store_lq.cy)
 
-    def depth(frame_id: str) -> np.ndarray:
-        full = ground_truth.load(frame_id)["lq_depth"]
-        cropped = full[v0:v0 + store_lq.height, u0:u0 + store_lq.width]
-        if cropped.shape != store_lq.shape:
-            raise InputError(f"{ground_truth.folder / frame_id}.npz: a {full.shape} ground truth does not hold the "
-                             f"{store_lq.shape} frames at offset ({u0}, {v0})")
-        return cropped
+    def view(frame_id: str) -> tuple[np.ndarray, np.ndarray]:
+        truth = ground_truth.load(frame_id)
+        depth, mask = (truth[key][v0:v0 + store_lq.height, u0:u0 + store_lq.width] for key in ("lq_depth", "mask"))
+        if depth.shape != store_lq.shape:
+            raise InputError(f"{ground_truth.folder / frame_id}.npz: a {truth['lq_depth'].shape} ground truth does "
+                             f"not hold the {store_lq.shape} frames at offset ({u0}, {v0})")
+        return depth, mask
 
-    return depth
+    return view
 
 
-def measure(store: FrameStore, frame_ids: list[str], predictions: NpzFolder,
-            ground_truth: Callable[[str], np.ndarray] | None) -> pd.DataFrame:
-    """One row per frame, reference (`target`: aligned HQ depth; `ground_truth` when given) and
-    method (`input`, `prediction`, each baseline) with the `frame_metrics` and the pixel count."""
+def measure(store: FrameStore, sections: dict[str, list[str]], predictions: NpzFolder,
+            ground_truth: Callable[[str], tuple[np.ndarray, np.ndarray]] | None) -> pd.DataFrame:
+    """One row per frame, reference and method (`input`, `prediction`, each baseline) with the
+    `frame_metrics`, the pixel count and the frame's section (`test`, `test_unseen`). References:
+    `target` (the aligned HQ depth) and `ground_truth` (the noise-free depth) over the HQ-derived
+    mask; `ground_truth_full_mask` over the whole true object mask, where an estimate without
+    depth (outside its mask) counts as the input left unchanged."""
     rows = []
-    for frame_id in tqdm(frame_ids, desc="metrics", unit="frame"):
+    frames = [(section, frame_id) for section, frame_ids in sections.items() for frame_id in frame_ids]
+    for section, frame_id in tqdm(frames, desc="metrics", unit="frame"):
         frame = store.frame(frame_id)
         estimates = {INPUT: frame.lq_depth} | predictions.load(frame_id)
-        references = {TARGET: frame.hq_depth} | ({GROUND_TRUTH: ground_truth(frame_id)} if ground_truth else {})
-        for reference_name, reference in references.items():
-            pixels = int(compared_pixels(frame.lq_depth, reference, frame.mask).sum())
-            for method, estimate in estimates.items():
+        references = {TARGET: (frame.hq_depth, frame.mask, estimates)}
+        if ground_truth:
+            depth, true_mask = ground_truth(frame_id)
+            filled = {name: np.where(np.isfinite(e), e, frame.lq_depth) for name, e in estimates.items()}
+            references |= {GROUND_TRUTH: (depth, frame.mask, estimates), GROUND_TRUTH_FULL: (depth, true_mask, filled)}
+        for reference_name, (reference, mask, methods) in references.items():
+            pixels = int(compared_pixels(frame.lq_depth, reference, mask).sum())
+            for method, estimate in methods.items():
                 try:
-                    values = frame_metrics(estimate, frame.lq_depth, reference, frame.mask)
+                    values = frame_metrics(estimate, frame.lq_depth, reference, mask)
                 except ValueError as error:
                     raise InputError(f"frame {frame_id}, {method} against the {reference_name}: {error}") from None
-                rows.append({"frame_id": frame_id, "reference": reference_name, "method": method, "pixels": pixels}
-                            | values)
+                rows.append({"section": section, "frame_id": frame_id, "reference": reference_name, "method": method,
+                             "pixels": pixels} | values)
     return pd.DataFrame(rows)
 
 
-def report(table: pd.DataFrame, checkpoint: str) -> dict[str, Any]:
-    """metrics.json: the metric maps ({metric: {median, mean}}) of the input and prediction
-    against the target, of each baseline (with its IT/OT), the model's IT/OT (%), and the same
-    against the simulated ground truth when measured."""
+def _summary(rows: pd.DataFrame, method: str, bootstrap: BootstrapParams) -> dict[str, Any]:
+    """`summarize` with the bootstrap interval of the median L1 (`l1.ci95`)."""
+    values = summarize(rows, method)
+    values["l1"]["ci95"] = median_ci95(rows.loc[rows["method"] == method, "l1"].to_numpy(), bootstrap.samples,
+                                       bootstrap.seed)
+    return values
+
+
+def _with_it_ot(rows: pd.DataFrame, method: str, bootstrap: BootstrapParams) -> dict[str, Any]:
+    """A method's summary with its IT/OT (%) and that ratio's bootstrap interval."""
+    return _summary(rows, method, bootstrap) | {
+        "it_ot_percent": it_ot_percent(rows, method),
+        "it_ot_ci95": it_ot_ci95(rows, method, bootstrap.samples, bootstrap.seed)}
+
+
+def _section(table: pd.DataFrame, checkpoint: str, bootstrap: BootstrapParams) -> dict[str, Any]:
+    """The metrics of one section's frames (see `report`)."""
     methods = [m for m in table["method"].unique() if m not in (INPUT, PREDICTION)]
     target = table[table["reference"] == TARGET]
+    prediction = _with_it_ot(target, PREDICTION, bootstrap)
     result: dict[str, Any] = {
         "test_frames": sorted(target["frame_id"].unique().tolist()),
         "checkpoint": checkpoint,
         "compared_pixels": int(target.loc[target["method"] == INPUT, "pixels"].sum()),
-        "input_target": summarize(target, INPUT),
-        "prediction_target": summarize(target, PREDICTION),
-        "it_ot_percent": it_ot_percent(target, PREDICTION),
-        "baselines": {m: summarize(target, m) | {"it_ot_percent": it_ot_percent(target, m)} for m in methods},
+        "input_target": _summary(target, INPUT, bootstrap),
+        "prediction_target": {key: prediction[key] for key in METRICS},
+        "it_ot_percent": prediction["it_ot_percent"],
+        "it_ot_ci95": prediction["it_ot_ci95"],
+        "baselines": {m: _with_it_ot(target, m, bootstrap) for m in methods},
     }
-    truth = table[table["reference"] == GROUND_TRUTH]
-    if not truth.empty:
-        result["ground_truth"] = {
-            "input": summarize(truth, INPUT),
-            "prediction": summarize(truth, PREDICTION) | {"it_ot_percent": it_ot_percent(truth, PREDICTION)},
-            "baselines": {m: summarize(truth, m) | {"it_ot_percent": it_ot_percent(truth, m)} for m in methods},
-        }
+    for reference in (GROUND_TRUTH, GROUND_TRUTH_FULL):
+        rows = table[table["reference"] == reference]
+        if not rows.empty:
+            result[reference] = {
+                "input": _summary(rows, INPUT, bootstrap),
+                "prediction": _with_it_ot(rows, PREDICTION, bootstrap),
+                "baselines": {m: _with_it_ot(rows, m, bootstrap) for m in methods},
+            }
+    return result
+
+
+def report(table: pd.DataFrame, checkpoint: str, bootstrap: BootstrapParams) -> dict[str, Any]:
+    """metrics.json: over the test split, the metric maps ({metric: {median, mean}}, the median L1
+    with its bootstrap `ci95`) of the input and prediction against the target, of each baseline
+    (with its IT/OT and `it_ot_ci95`), the model's IT/OT (%) and its interval, and the same
+    against the simulated ground truth (`ground_truth`, and `ground_truth_full_mask` over the
+    whole true object mask) when measured; under `unseen` the same for the test_unseen frames."""
+    result = _section(table[table["section"] == TEST], checkpoint, bootstrap)
+    unseen = table[table["section"] == TEST_UNSEEN]
+    if not unseen.empty:
+        result["unseen"] = _section(unseen, checkpoint, bootstrap)
     return result
 
 
 def headline(metrics: dict[str, Any]) -> str:
     """Tables of the median metrics (mm; MSE mm²) and IT/OT of each method, against the HQ depth
-    and (when measured) the ground truth."""
-    sections = [("vs HQ depth", metrics["input_target"],
-                 metrics["prediction_target"] | {"it_ot_percent": metrics["it_ot_percent"]}, metrics["baselines"])]
-    if "ground_truth" in metrics:
-        truth = metrics["ground_truth"]
-        sections.append(("vs ground truth", truth["input"], truth["prediction"], truth["baselines"]))
+    and (when measured) the ground truth, for the test split and (when there) the unseen objects;
+    the median L1 and IT/OT with their 95 % intervals."""
     lines = []
-    for title, inputs, prediction, others in sections:
-        lines.append(f"{'median ' + title:<22}" + "".join(f"{n:>10}" for n in (*METRICS, "IT/OT %")))
-        for name, values in ({"input": inputs, "prediction": prediction} | others).items():
-            cells = [values[n]["median"] for n in METRICS] + [values.get("it_ot_percent")]
-            lines.append(f"{name:<22}" + "".join(f"{'-':>10}" if c is None else f"{c:>10.2f}" for c in cells))
+    for name, section in (("test", metrics), ("unseen objects", metrics.get("unseen"))):
+        if section is None:
+            continue
+        lines.append(f"{name}: {len(section['test_frames'])} frames, {section['compared_pixels']} object pixels")
+        tables = [("vs HQ depth", section["input_target"], section["prediction_target"] | {
+            "it_ot_percent": section["it_ot_percent"], "it_ot_ci95": section["it_ot_ci95"]}, section["baselines"])]
+        for reference, title in ((GROUND_TRUTH, "vs ground truth"), (GROUND_TRUTH_FULL, "vs truth, full mask")):
+            if reference in section:
+                truth = section[reference]
+                tables.append((title, truth["input"], truth["prediction"], truth["baselines"]))
+        for title, inputs, prediction, others in tables:
+            lines.append(f"  {'median ' + title:<26}" + "".join(f"{n:>10}" for n in (*METRICS, "IT/OT %"))
+                         + f"{'L1 95 % CI':>16}{'IT/OT 95 % CI':>16}")
+            for method, values in ({"input": inputs, "prediction": prediction} | others).items():
+                cells = [values[n]["median"] for n in METRICS] + [values.get("it_ot_percent")]
+                intervals = [values["l1"].get("ci95"), values.get("it_ot_ci95")]
+                lines.append(f"  {method:<26}" + "".join(f"{'-':>10}" if c is None else f"{c:>10.2f}" for c in cells)
+                             + "".join(f"{'-':>16}" if i is None else f"{f'{i[0]:.2f}-{i[1]:.2f}':>16}"
+                                       for i in intervals))
     return "\n".join(lines)

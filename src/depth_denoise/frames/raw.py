@@ -14,6 +14,7 @@ from depth_denoise.frames.provenance import digest
 from depth_denoise.geometry import Camera
 
 RAW_KEYS = ("lq_rgb", "lq_depth", "hq_rgb", "hq_depth")
+UNSEEN_PREFIX = "unseen_"  # frame ids of scenes made only of objects no other frame holds (split test_unseen)
 ORIGINAL_KEYS = {"rs_rgb": "lq_rgb", "rs_depth": "lq_depth", "zv_rgb": "hq_rgb", "zv_depth": "hq_depth"}
 
 

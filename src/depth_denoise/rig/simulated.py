@@ -22,6 +22,7 @@ import numpy as np
 from depth_denoise.calibration.charuco import BoardParams, charuco_board
 from depth_denoise.errors import InputError
 from depth_denoise.frames import RawPair
+from depth_denoise.frames.raw import UNSEEN_PREFIX
 from depth_denoise.geometry import Camera, axis_rotation, look_at, validate_extrinsic
 from depth_denoise.params import parse_params
 from depth_denoise.rig.scene import FIRST_OBJECT, Board, Placement, RayHits, Scene, shade, ycb_mesh
@@ -29,6 +30,7 @@ from depth_denoise.rig.sensors import StereoModel, StructuredLightModel
 
 BYTES_PER_PIXEL = 250  # peak memory of one frame's rendering per image pixel (1.32 GB / 5.3 Mpx at full size)
 STREAM_SCENE, STREAM_NOISE, STREAM_CALIBRATION, STREAM_WALL = 0, 1, 2, 3  # random streams of a frame
+STREAM_UNSEEN_SCENE, STREAM_UNSEEN_NOISE = 4, 5  # and of an unseen-object frame
 
 
 @dataclass(frozen=True)
@@ -89,6 +91,8 @@ class SimulateParams:
     calibration: BoardPoseParams
     lq_noise: StereoModel
     hq_noise: StructuredLightModel
+    unseen_objects: tuple[str, ...] = ()  # held out: only in the num_unseen_frames scenes of their own
+    num_unseen_frames: int = 0
     overwrite: bool = False  # replace data/01_raw folders that hold captured or imported frames
 
     def __post_init__(self) -> None:
@@ -106,7 +110,15 @@ class SimulateParams:
         for key in ("placement_radius_m", "texture_frequency"):
             if not getattr(self, key) > 0:
                 raise InputError(f"parameter simulate.{key} must be positive, got {getattr(self, key)}")
-        for name in self.objects:
+        shared = sorted(set(self.objects) & set(self.unseen_objects))
+        if shared:
+            raise InputError(f"parameter simulate.unseen_objects must not be in simulate.objects: {', '.join(shared)}")
+        if not isinstance(self.num_unseen_frames, int) or self.num_unseen_frames < 0:
+            raise InputError(f"parameter simulate.num_unseen_frames must be an integer >= 0, got "
+                             f"{self.num_unseen_frames!r}")
+        if self.num_unseen_frames and not self.unseen_objects:
+            raise InputError("parameter simulate.num_unseen_frames needs simulate.unseen_objects")
+        for name in (*self.objects, *self.unseen_objects):
             ycb_mesh(name)
 
     @classmethod
@@ -165,8 +177,16 @@ class SimulatedRig:
 
     @property
     def frame_ids(self) -> list[str]:
-        """Ids of frames 0, 1, ...: zero-padded indices."""
-        return [f"{index:05d}" for index in range(self.params.num_frames)]
+        """Ids of frames 0, 1, ...: zero-padded indices, then `unseen_<n>` for the scenes of the
+        held-out objects."""
+        return ([f"{index:05d}" for index in range(self.params.num_frames)]
+                + [f"{UNSEEN_PREFIX}{n:03d}" for n in range(self.params.num_unseen_frames)])
+
+    def _kind(self, index: int) -> tuple[int, int, int, tuple[str, ...]]:
+        """Frame `index`'s scene stream, noise stream, index within its kind and its objects."""
+        if index < self.params.num_frames:
+            return STREAM_SCENE, STREAM_NOISE, index, self.params.objects
+        return STREAM_UNSEEN_SCENE, STREAM_UNSEEN_NOISE, index - self.params.num_frames, self.params.unseen_objects
 
     @property
     def calibration_ids(self) -> list[str]:
@@ -204,22 +224,24 @@ class SimulatedRig:
                 return False
         return True
 
-    def _placements(self, rng: np.random.Generator, view: RigPose) -> list[Placement]:
+    def _placements(self, rng: np.random.Generator, view: RigPose, objects: tuple[str, ...]) -> list[Placement]:
         """1-4 objects resting without overlap inside both views; a draw that does not fit is
         drawn again (a close rig sees little table), up to `simulate.placement_tries` times."""
         params = self.params
         for _ in range(params.placement_tries):
-            placed = self._try_placements(rng, view)
+            placed = self._try_placements(rng, view, objects)
             if placed is not None:
                 return placed
         raise InputError(f"could not place objects without overlap inside both views in {params.placement_tries} "
                          "tries: raise simulate.placement_radius_m or lower simulate.objects_per_scene")
 
-    def _try_placements(self, rng: np.random.Generator, view: RigPose) -> list[Placement] | None:
+    def _try_placements(self, rng: np.random.Generator, view: RigPose,
+                        objects: tuple[str, ...]) -> list[Placement] | None:
         params = self.params
-        count = int(rng.integers(params.objects_per_scene[0], params.objects_per_scene[1] + 1))
+        low, high = params.objects_per_scene
+        count = int(rng.integers(min(low, len(objects)), min(high, len(objects)) + 1))
         candidates = []
-        for name in rng.choice(params.objects, size=count, replace=False):
+        for name in rng.choice(objects, size=count, replace=False):
             on_side = rng.random() < params.on_side_probability
             candidates.append(Placement(str(name), 0.0, 0.0, 0.0, int(rng.integers(1, 3)) if on_side else 0))
         placed: list[Placement] = []
@@ -236,10 +258,11 @@ class SimulatedRig:
 
     def scene(self, index: int) -> tuple[Scene, RigPose]:
         """The scene and rig pose of frame `index`."""
-        rng = np.random.default_rng([self.params.seed, STREAM_SCENE, index])
+        stream, _, local, objects = self._kind(index)
+        rng = np.random.default_rng([self.params.seed, stream, local])
         view = self._view(rng)
         wall_y = float(rng.uniform(*self.params.wall_distance_m))
-        return Scene(self._placements(rng, view), wall_y), view
+        return Scene(self._placements(rng, view, objects), wall_y), view
 
     # --- rendering -------------------------------------------------------------------------
 
@@ -277,7 +300,8 @@ class SimulatedRig:
     def render(self, index: int) -> RawPair:
         """Raw pair of frame `index`."""
         scene, view = self.scene(index)
-        return self._render_pair(scene, view, [self.params.seed, STREAM_NOISE, index])
+        _, stream, local, _ = self._kind(index)
+        return self._render_pair(scene, view, [self.params.seed, stream, local])
 
     def ground_truth(self, index: int) -> dict[str, np.ndarray]:
         """Frame `index`'s truth in the LQ view: noise-free `lq_depth` (mm, NaN: nothing), object

@@ -74,8 +74,9 @@ def split_frames(masked_frames: FrameStore, split_params: dict[str, Any]) -> dic
     params = SplitParams.from_params(split_params)
     usable = masked_frames.usable_frame_ids
     result = split_frame_ids(usable, params.fractions, params.seed)
-    logger.info("Split %d frames (%d empty left out): train %d, val %d, test %d", len(usable),
-                len(masked_frames.empty_frames), *(len(result[name]) for name in ("train", "val", "test")))
+    logger.info("Split %d frames (%d empty left out): train %d, val %d, test %d, test_unseen %d", len(usable),
+                len(masked_frames.empty_frames),
+                *(len(result[name]) for name in ("train", "val", "test", "test_unseen")))
     return {**result, "masked_store": masked_frames.store_id}
 
 

@@ -14,8 +14,10 @@ from depth_denoise.evaluation import baselines, box_figure, error_figure, headli
 from depth_denoise.evaluation.score import (
     GROUND_TRUTH,
     TARGET,
+    TEST,
+    TEST_UNSEEN,
     EvaluateParams,
-    ground_truth_depths,
+    ground_truth_views,
     measure,
     predict_frames,
     report,
@@ -31,7 +33,8 @@ logger = logging.getLogger(__name__)
 
 def predict(masked_frames: FrameStore, split: dict[str, list[str]], model: dict[str, Any], models_dir: Path,
             evaluate_params: dict[str, Any]) -> NpzStream:
-    """The model's and each baseline's depth for every test frame (data/07_model_output)."""
+    """The model's and each baseline's depth for every test and unseen-object frame
+    (data/07_model_output)."""
     if "image_scale" not in model:
         raise InputError(f"{models_dir / 'model.json'}: no image_scale (written by an older version): train again")
     params = EvaluateParams.from_params(evaluate_params)
@@ -44,28 +47,36 @@ def predict(masked_frames: FrameStore, split: dict[str, list[str]], model: dict[
         raise InputError(f"{models_dir / 'model.json'}: checkpoint {model.get('checkpoint')!r} is not a file of "
                          f"{models_dir}")
     denoiser = Denoiser(checkpoint, model["image_scale"])
-    return predict_frames(masked_frames, split["test"], denoiser, baselines(masked_frames.lq_camera, params.baselines))
+    return predict_frames(masked_frames, _evaluated(split), denoiser,
+                          baselines(masked_frames.lq_camera, params.baselines))
+
+
+def _evaluated(split: dict[str, list[str]]) -> list[str]:
+    """The frames the evaluation reports on: the test split, then the unseen objects'."""
+    return [*split[TEST], *split.get(TEST_UNSEEN, [])]
 
 
 def measure_frames(masked_frames: FrameStore, split: dict[str, list[str]], predictions: NpzFolder,
                    ground_truth: NpzFolder, recorded_rig: dict[str, Any] | None) -> pd.DataFrame:
-    """Metrics per test frame and method, against the HQ depth and (simulated) the ground truth."""
+    """Metrics per evaluated frame and method, against the HQ depth and (simulated) the ground truth."""
     recorded_lq = Camera.from_dict(recorded_rig["lq"], "rig.yml lq") if recorded_rig else None
-    truth = ground_truth_depths(ground_truth, split["test"], recorded_lq, masked_frames.lq_camera)
-    return measure(masked_frames, split["test"], predictions, truth)
+    truth = ground_truth_views(ground_truth, _evaluated(split), recorded_lq, masked_frames.lq_camera)
+    return measure(masked_frames, {TEST: split[TEST], TEST_UNSEEN: split.get(TEST_UNSEEN, [])}, predictions, truth)
 
 
-def report_metrics(frame_metrics: pd.DataFrame, model: dict[str, Any]) -> dict[str, Any]:
-    """metrics.json from the per-frame table; logs the headline table."""
-    metrics = report(frame_metrics, model["checkpoint"])
-    logger.info("Test frames: %d\n%s", len(metrics["test_frames"]), headline(metrics))
+def report_metrics(frame_metrics: pd.DataFrame, model: dict[str, Any],
+                   evaluate_params: dict[str, Any]) -> dict[str, Any]:
+    """metrics.json from the per-frame table, with bootstrap intervals; logs the headline table."""
+    metrics = report(frame_metrics, model["checkpoint"], EvaluateParams.from_params(evaluate_params).bootstrap)
+    logger.info("Evaluation\n%s", headline(metrics))
     return metrics
 
 
 def box_plots(frame_metrics: pd.DataFrame) -> dict[str, Figure]:
-    """The box plots against the HQ depth and, when measured, the ground truth."""
-    return {reference: box_figure(frame_metrics, reference) for reference in (TARGET, GROUND_TRUTH)
-            if (frame_metrics["reference"] == reference).any()}
+    """The box plots of the test split against the HQ depth and, when measured, the ground truth."""
+    test = frame_metrics[frame_metrics["section"] == TEST]
+    return {reference: box_figure(test, reference) for reference in (TARGET, GROUND_TRUTH)
+            if (test["reference"] == reference).any()}
 
 
 def frame_figures(masked_frames: FrameStore, split: dict[str, list[str]], predictions: NpzFolder,
