@@ -20,7 +20,7 @@ from depth_denoise.frames import Frame, FrameStore, FrameStream, RawPair, load_r
 from depth_denoise.frames.raw import check_depth_range
 from depth_denoise.geometry import Camera
 from depth_denoise.locks import DataLock, remove_stale_partials
-from depth_denoise.masking import MaskParams, mask_store
+from depth_denoise.masking import LqMaskParams, MaskParams, mask_store
 from depth_denoise.model.module import load_model
 from depth_denoise.model.params import TrainParams
 from depth_denoise.rig.configuration import rig_extrinsic
@@ -136,9 +136,10 @@ def test_a_frame_without_lq_depth_is_flagged_and_left_out(tmp_path, caplog):
     write_frame_store(tmp_path / "aligned.zarr", FrameStream(["good", "blank"], CAMERA, np.eye(4), iter(
         [frame(), Frame(**{**frame().arrays(), "lq_depth": np.full(CAMERA.shape, np.nan, np.float32)})])))
     with caplog.at_level("WARNING"):
+        dataset = parameters("dataset")["dataset"]
         write_frame_store(tmp_path / "masked.zarr", mask_store(FrameStore(tmp_path / "aligned.zarr"),
-                                                               MaskParams.from_params(parameters("dataset")["dataset"]
-                                                                                      ["mask"]), 1))
+                                                               MaskParams.from_params(dataset["mask"]),
+                                                               LqMaskParams.from_params(dataset["lq_mask"]), 1))
     masked = FrameStore(tmp_path / "masked.zarr")
     assert "blank" in masked.empty_frames and "blank" not in masked.usable_frame_ids
     assert "Frame blank: no valid lq_depth" in caplog.text

@@ -50,8 +50,22 @@ dataset:
     lq_dbscan_eps_m: 0.01  # DBSCAN of the LQ cloud inside the HQ mask
     lq_dbscan_min_points: 10
     seed: 0
+  lq_mask:  # the mask from the LQ frame alone (masking/lq_mask.py): what a robot with only a D435 computes
+    voxel_m: 0.003  # clustering grid, as for the HQ mask
+    plane_distance_m: 0.006  # RANSAC inlier distance of the support plane
+    plane_iterations: 500
+    min_height_m: 0.005  # the objects: points this far above the plane ...
+    max_height_m: 0.4  # ... up to this height
+    dbscan_eps_m: 0.01
+    dbscan_min_points: 10
+    keep_within_m: 0.3  # clusters this close to a kept one are kept too
+    min_cluster_points: 100  # smaller clusters are outliers (flying pixels, stray depth)
+    closing_px: 3  # a closing of this radius joins what the LQ depth left apart
+    border_px: 3  # a band this wide around the mask is decided by color ...
+    color_margin: 200.0  # ... where one of the two mean squared color distances is this much nearer
+    seed: 0
   split:  # by source frame, before augmenting: no augmentation of a val or test frame trains
-    fractions: [0.5, 0.25, 0.25]  # train, val, test (the paper: 0.9, 0.05, 0.05); frames unseen_<n>
+    fractions: [0.4, 0.3, 0.3]  # train, val, test (the paper: 0.9, 0.05, 0.05); frames unseen_<n>
                                   # all go to a fourth list, test_unseen
     seed: 0
   augment:  # random rigid motions in 3D of each training pair (the paper: K = 50, 5 deg, 10 cm)

@@ -5,6 +5,9 @@ train:
   batch_size: 4
   loader_workers: 2  # worker processes reading the zarr stores
   image_scale: 0.5  # images are scaled by this before the network (the paper's best: 0.5)
+  input_mask: hq  # the mask channel: hq (the paper: the HQ-derived mask), lq (the LQ-only mask a
+                  # D435 alone gives) or none (4 input channels, the whole frame); the loss region
+                  # is the HQ-derived mask in every case
   model:
     channels: 8  # feature maps at the first level (the paper's best: 32)
     bilinear: true  # upsampling by interpolation (else transposed convolutions)

@@ -96,3 +96,14 @@ def test_the_support_plane_is_refit_to_its_inliers_and_reproducible(params):
     np.testing.assert_allclose(plane, expected, atol=2e-3)
     assert all(np.array_equal(support_plane(points, params), plane) for _ in range(3))
     assert support_plane(np.zeros((5, 3)), params) is None  # no plane through one point
+
+
+def test_the_lq_only_mask_finds_the_objects_without_the_hq_frame():
+    from depth_denoise.masking import LqMaskParams, lq_object_mask
+
+    frame, labels = render([box((0.08, 0.06, 0.05), (0.05, 0.0, 0.0)), sphere(0.04, (-0.08, 0.02, 0.04))])
+    noisy = frame.lq_depth + np.random.default_rng(0).normal(0, 1.0, frame.lq_depth.shape).astype(np.float32)
+    noisy[np.random.default_rng(1).random(noisy.shape) < 0.05] = np.nan  # D435-like holes on the objects
+    mask = lq_object_mask(frame.lq_rgb, noisy, CAMERA, LqMaskParams.from_params(parameters("dataset")["dataset"]
+                                                                                 ["lq_mask"]))
+    assert iou(mask, labels > 0) > 0.9  # holes included: the true mask covers them

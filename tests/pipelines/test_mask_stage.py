@@ -14,7 +14,8 @@ def test_a_frame_without_objects_is_flagged_not_fatal(tmp_path, caplog):
     write_frame_store(tmp_path / "aligned.zarr", stream)
     mask = parameters("dataset")["dataset"]["mask"]
     with caplog.at_level(logging.WARNING):
-        write_frame_store(tmp_path / "masked.zarr", mask_frames(FrameStore(tmp_path / "aligned.zarr"), mask, 2))
+        write_frame_store(tmp_path / "masked.zarr", mask_frames(FrameStore(tmp_path / "aligned.zarr"), mask,
+                                                                parameters("dataset")["dataset"]["lq_mask"], 2))
     masked = FrameStore(tmp_path / "masked.zarr")
     assert masked.has_mask and masked.attrs["empty_frames"] == ["b"]
     assert masked[0].mask.any() and not masked[1].mask.any()

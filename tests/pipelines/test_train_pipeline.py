@@ -46,11 +46,15 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
         low, high = section["prediction_target"]["l1"]["ci95"]
         assert low <= section["prediction_target"]["l1"]["median"] <= high
         assert len(section["it_ot_ci95"]) == 2 and len(section["baselines"]["bilateral"]["it_ot_ci95"]) == 2
+    deployed = metrics["deployed"]  # the chain a D435 alone runs, scored on the same pixels
+    assert METRIC_MAP <= set(deployed["prediction_target"]) and deployed["it_ot_percent"] > 0
+    assert 0 < deployed["mask_iou"]["mean"] <= 1 and 0 < deployed["mask_iou_ground_truth"]["mean"] <= 1
+    assert "l1" in deployed["ground_truth"] and "deployed" in metrics["unseen"]
     # the whole true mask holds at least the pixels of the HQ-derived one
     full, hq_mask = metrics["ground_truth_full_mask"]["input"]["l1"], metrics["ground_truth"]["input"]["l1"]
     assert full["mean"] > 0 and hq_mask["mean"] > 0
     predictions = np.load(project / "data" / "07_model_output" / "predictions" / f"{split['test'][0]}.npz")
-    assert set(predictions.files) == {"prediction", "bilateral", "realsense"}
+    assert set(predictions.files) == {"prediction", "deployed", "bilateral", "realsense"}
     figures = {p.relative_to(reporting).as_posix() for p in reporting.rglob("*.png")}
     assert {"sample.png", "box_plots/target.png", "box_plots/ground_truth.png",
             f"error_maps/{split['test'][0]}.png"} <= figures
@@ -73,3 +77,19 @@ def test_hyperparameter_search_is_resumable_and_writes_the_best(project):
     assert best["trials"] == 4 and best["val_l1_mm"] > 0
     assert best["train"]["model"]["channels"] == 4 and best["train"]["image_scale"] == 0.25
     assert (project / "data" / "06_models" / "hpo.db").stat().st_size > 0
+
+
+@pytest.mark.parametrize("input_mask", ["lq", "none"])
+def test_the_network_can_see_the_lq_mask_or_no_mask(project, input_mask):
+    params = {
+        "simulate": {**TINY, "num_frames": 6, "resolution_scale": 0.25},
+        "dataset": {"workers": 1, "augment": {"num_augmentations": 0}, "split": {"fractions": [0.5, 0.17, 0.33]}},
+        "train": {"max_epochs": 1, "loader_workers": 0, "batch_size": 2, "input_mask": input_mask,
+                  "model": {"channels": 4}},
+    }
+    run(project, "__default__", params)
+    module = load_model(project / "data" / "06_models" / "best.ckpt")
+    assert module.hparams.mask_channel == (input_mask != "none")
+    assert module.net.inc[0].in_channels == (5 if input_mask == "lq" else 4)
+    metrics = json.loads((project / "data" / "08_reporting" / "metrics.json").read_text())
+    assert metrics["deployed"]["prediction_target"]["l1"]["median"] > 0

@@ -25,7 +25,7 @@ from depth_denoise.params import parse_params
 logger = logging.getLogger(__name__)
 
 AUGMENTED_TAG = "_aug"  # augmentation k of frame <id> is <id>_aug<k>
-MASK_FLAG, LQ_DEPTH_FLAG = 1, 2  # bits of the 4th color channel that travels with the points
+MASK_FLAG, LQ_DEPTH_FLAG, LQ_MASK_FLAG = 1, 2, 4  # bits of the 4th color channel that travels with the points
 
 
 @dataclass(frozen=True)
@@ -95,10 +95,12 @@ def augment_frame(frame: Frame, camera: Camera, T: np.ndarray, context_px: int |
     crop = (slice(v0, v0 + height), slice(u0, u0 + width))
     lq_valid = valid_depth(frame.lq_depth[crop])
     carrier = np.where(lq_valid, frame.lq_depth[crop], frame.hq_depth[crop]).astype(np.float32)
+    lq_flags = frame.mask[crop] * MASK_FLAG + lq_valid * LQ_DEPTH_FLAG
+    if frame.lq_mask is not None:
+        lq_flags = lq_flags + frame.lq_mask[crop] * LQ_MASK_FLAG
     colors = np.empty((height, width, 4), dtype=np.uint8)
     moved = {}
-    for name, depth, flags in (("lq", carrier, frame.mask[crop] * MASK_FLAG + lq_valid * LQ_DEPTH_FLAG),
-                               ("hq", frame.hq_depth[crop], frame.mask[crop] * MASK_FLAG)):
+    for name, depth, flags in (("lq", carrier, lq_flags), ("hq", frame.hq_depth[crop], frame.mask[crop] * MASK_FLAG)):
         colors[..., :3] = getattr(frame, f"{name}_rgb")[crop]
         colors[..., 3] = flags
         moved[name] = warp_within(np.ascontiguousarray(depth), camera.cropped(box), camera, T, colors)
@@ -106,7 +108,8 @@ def augment_frame(frame: Frame, camera: Camera, T: np.ndarray, context_px: int |
     lq_depth[(lq_colors[..., 3] & LQ_DEPTH_FLAG) == 0] = np.nan  # carried color only: no LQ depth there
     return Frame(lq_rgb=np.ascontiguousarray(lq_colors[..., :3]), lq_depth=lq_depth,
                  hq_rgb=np.ascontiguousarray(hq_colors[..., :3]), hq_depth=hq_depth,
-                 mask=((lq_colors[..., 3] | hq_colors[..., 3]) & MASK_FLAG) > 0)
+                 mask=((lq_colors[..., 3] | hq_colors[..., 3]) & MASK_FLAG) > 0,
+                 lq_mask=None if frame.lq_mask is None else (lq_colors[..., 3] & LQ_MASK_FLAG) > 0)
 
 
 def objects_centre(frame: Frame, camera: Camera) -> np.ndarray:
@@ -164,4 +167,4 @@ def augment_store(masked: FrameStore, split: dict[str, Any], params: AugmentPara
 
     made_from = {"masked_store": masked.store_id, "split": split_digest(split), "augment": asdict(params)}
     return FrameStream(frame_ids=ids, lq_camera=masked.lq_camera, extrinsic=masked.extrinsic, frames=frames(),
-                       with_mask=True, made_from=made_from)
+                       with_mask=True, with_lq_mask=masked.has_lq_mask, made_from=made_from)

@@ -28,7 +28,7 @@ from depth_denoise.params import parse_params
 
 logger = logging.getLogger(__name__)
 
-INPUT, PREDICTION = "input", "prediction"
+INPUT, PREDICTION, DEPLOYED = "input", "prediction", "deployed"
 TARGET, GROUND_TRUTH, GROUND_TRUTH_FULL = "target", "ground_truth", "ground_truth_full_mask"
 TEST, TEST_UNSEEN = "test", "test_unseen"  # the split's lists the evaluation reports on
 
@@ -58,14 +58,20 @@ class EvaluateParams:
 
 def predict_frames(store: FrameStore, frame_ids: list[str], denoiser: Callable[..., np.ndarray],
                    methods: dict[str, Callable[[np.ndarray], np.ndarray]]) -> NpzStream:
-    """Per frame, lazily: `prediction` (the model's depth) and one (H,W) depth (mm) per baseline."""
+    """Per frame, lazily: `prediction` (the model's depth with the HQ-derived mask, as in the
+    paper), `deployed` (the chain a D435 alone runs: the model with the LQ-only mask, or none,
+    and the LQ depth unchanged where that mask leaves a pixel out) when the store has LQ masks,
+    and one (H,W) depth (mm) per baseline."""
 
     def items() -> Iterator[dict[str, np.ndarray]]:
         try:
             for frame_id in frame_ids:
                 frame = store.frame(frame_id)
-                yield {PREDICTION: denoiser(frame.lq_rgb, frame.lq_depth, frame.mask)} | {
-                    name: method(frame.lq_depth) for name, method in methods.items()}
+                estimates = {PREDICTION: denoiser(frame.lq_rgb, frame.lq_depth, frame.mask)}
+                if frame.lq_mask is not None:
+                    deployed = denoiser(frame.lq_rgb, frame.lq_depth, frame.lq_mask)
+                    estimates[DEPLOYED] = np.where(np.isfinite(deployed), deployed, frame.lq_depth)
+                yield estimates | {name: method(frame.lq_depth) for name, method in methods.items()}
         finally:
             for method in methods.values():  # a method holding a device (the RealSense chain) closes it
                 getattr(method, "close", lambda: None)()
@@ -109,8 +115,10 @@ def measure(store: FrameStore, sections: dict[str, list[str]], predictions: NpzF
         frame = store.frame(frame_id)
         estimates = {INPUT: frame.lq_depth} | predictions.load(frame_id)
         references = {TARGET: (frame.hq_depth, frame.mask, estimates)}
+        ious = {} if frame.lq_mask is None else {"mask_iou": _iou(frame.lq_mask, frame.mask)}
         if ground_truth:
             depth, true_mask = ground_truth(frame_id)
+            ious |= {} if frame.lq_mask is None else {"mask_iou_ground_truth": _iou(frame.lq_mask, true_mask)}
             filled = {name: np.where(np.isfinite(e), e, frame.lq_depth) for name, e in estimates.items()}
             references |= {GROUND_TRUTH: (depth, frame.mask, estimates), GROUND_TRUTH_FULL: (depth, true_mask, filled)}
         for reference_name, (reference, mask, methods) in references.items():
@@ -121,8 +129,14 @@ def measure(store: FrameStore, sections: dict[str, list[str]], predictions: NpzF
                 except ValueError as error:
                     raise InputError(f"frame {frame_id}, {method} against the {reference_name}: {error}") from None
                 rows.append({"section": section, "frame_id": frame_id, "reference": reference_name, "method": method,
-                             "pixels": pixels} | values)
+                             "pixels": pixels} | values | (ious if method == DEPLOYED else {}))
     return pd.DataFrame(rows)
+
+
+def _iou(mask: np.ndarray, reference: np.ndarray) -> float:
+    """Intersection over union of two (H,W) bool masks (1 when both are empty)."""
+    union = (mask | reference).sum()
+    return float((mask & reference).sum() / union) if union else 1.0
 
 
 def _summary(rows: pd.DataFrame, method: str, bootstrap: BootstrapParams) -> dict[str, Any]:
@@ -142,7 +156,7 @@ def _with_it_ot(rows: pd.DataFrame, method: str, bootstrap: BootstrapParams) -> 
 
 def _section(table: pd.DataFrame, checkpoint: str, bootstrap: BootstrapParams) -> dict[str, Any]:
     """The metrics of one section's frames (see `report`)."""
-    methods = [m for m in table["method"].unique() if m not in (INPUT, PREDICTION)]
+    methods = [m for m in table["method"].unique() if m not in (INPUT, PREDICTION, DEPLOYED)]
     target = table[table["reference"] == TARGET]
     prediction = _with_it_ot(target, PREDICTION, bootstrap)
     result: dict[str, Any] = {
@@ -163,6 +177,23 @@ def _section(table: pd.DataFrame, checkpoint: str, bootstrap: BootstrapParams) -
                 "prediction": _with_it_ot(rows, PREDICTION, bootstrap),
                 "baselines": {m: _with_it_ot(rows, m, bootstrap) for m in methods},
             }
+    if (target["method"] == DEPLOYED).any():
+        result[DEPLOYED] = _deployed(table, bootstrap)
+    return result
+
+
+def _deployed(table: pd.DataFrame, bootstrap: BootstrapParams) -> dict[str, Any]:
+    """The deployed chain on the same pixels as the rest, and its LQ mask's IoU per frame."""
+    target = table[(table["reference"] == TARGET) & (table["method"] == DEPLOYED)]
+    scored = _with_it_ot(table[table["reference"] == TARGET], DEPLOYED, bootstrap)
+    result = {"prediction_target": {key: scored[key] for key in METRICS}, "it_ot_percent": scored["it_ot_percent"],
+              "it_ot_ci95": scored["it_ot_ci95"],
+              "mask_iou": {"median": float(target["mask_iou"].median()), "mean": float(target["mask_iou"].mean())}}
+    truth = table[table["reference"] == GROUND_TRUTH]
+    if not truth.empty:
+        ious = truth.loc[truth["method"] == DEPLOYED, "mask_iou_ground_truth"]
+        result["mask_iou_ground_truth"] = {"median": float(ious.median()), "mean": float(ious.mean())}
+        result[GROUND_TRUTH] = _with_it_ot(truth, DEPLOYED, bootstrap)
     return result
 
 
@@ -188,12 +219,22 @@ def headline(metrics: dict[str, Any]) -> str:
         if section is None:
             continue
         lines.append(f"{name}: {len(section['test_frames'])} frames, {section['compared_pixels']} object pixels")
+        deployed = section.get(DEPLOYED)
+        chain = {} if deployed is None else {"deployed (LQ only)": deployed["prediction_target"] | {
+            "it_ot_percent": deployed["it_ot_percent"], "it_ot_ci95": deployed["it_ot_ci95"]}}
         tables = [("vs HQ depth", section["input_target"], section["prediction_target"] | {
-            "it_ot_percent": section["it_ot_percent"], "it_ot_ci95": section["it_ot_ci95"]}, section["baselines"])]
+            "it_ot_percent": section["it_ot_percent"], "it_ot_ci95": section["it_ot_ci95"]},
+            chain | section["baselines"])]
         for reference, title in ((GROUND_TRUTH, "vs ground truth"), (GROUND_TRUTH_FULL, "vs truth, full mask")):
             if reference in section:
                 truth = section[reference]
-                tables.append((title, truth["input"], truth["prediction"], truth["baselines"]))
+                chain = {} if deployed is None or reference not in deployed else {
+                    "deployed (LQ only)": deployed[reference]}
+                tables.append((title, truth["input"], truth["prediction"], chain | truth["baselines"]))
+        if deployed is not None:
+            lines.append(f"  LQ-only mask IoU: {deployed['mask_iou']['mean']:.3f} mean vs the HQ-derived mask"
+                         + (f", {deployed['mask_iou_ground_truth']['mean']:.3f} vs the true mask"
+                            if "mask_iou_ground_truth" in deployed else ""))
         for title, inputs, prediction, others in tables:
             lines.append(f"  {'median ' + title:<26}" + "".join(f"{n:>10}" for n in (*METRICS, "IT/OT %"))
                          + f"{'L1 95 % CI':>16}{'IT/OT 95 % CI':>16}")

@@ -1,9 +1,9 @@
 """Frame stores: zarr v3 groups of aligned frame pairs, one chunk per frame (DESIGN.md).
 
 Arrays `lq_rgb (N,H,W,3) uint8`, `lq_depth (N,H,W) float32`, `hq_rgb`, `hq_depth` (HQ aligned into
-the LQ view, mm, NaN invalid) and optionally `mask (N,H,W) bool`; group attrs `frame_ids`,
-`lq_camera` and `extrinsic`, and with masks `empty_frames` (ids whose mask is all false: no
-object found, left out of training). A store is written under a temporary name and renamed when complete,
+the LQ view, mm, NaN invalid) and optionally `mask (N,H,W) bool` and the LQ-only `lq_mask`; group
+attrs `frame_ids`, `lq_camera` and `extrinsic`, and with masks `empty_frames` (ids whose mask is
+all false: no object found, left out of training). A store is written under a temporary name and renamed when complete,
 so a killed run never leaves a store that looks finished.
 """
 
@@ -44,12 +44,15 @@ class Frame:
     hq_rgb: np.ndarray
     hq_depth: np.ndarray
     mask: np.ndarray | None = None
+    lq_mask: np.ndarray | None = None  # the objects by the LQ frame alone (masking/lq_mask.py)
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The frame's arrays by store key (mask only when present)."""
         arrays = {key: getattr(self, key) for key in (*RGB_KEYS, *DEPTH_KEYS)}
         if self.mask is not None:
             arrays["mask"] = self.mask
+        if self.lq_mask is not None:
+            arrays["lq_mask"] = self.lq_mask
         return arrays
 
 
@@ -62,15 +65,19 @@ class FrameStream:
     extrinsic: np.ndarray
     frames: Iterable[Frame]
     with_mask: bool = False
+    with_lq_mask: bool = False
     made_from: dict[str, Any] = field(default_factory=dict)  # input ids and parameters (provenance)
 
 
-def _create_arrays(group: zarr.Group, count: int, camera: Camera, with_mask: bool) -> dict[str, zarr.Array]:
+def _create_arrays(group: zarr.Group, count: int, camera: Camera, with_mask: bool,
+                   with_lq_mask: bool) -> dict[str, zarr.Array]:
     height, width = camera.shape
     specs = {key: ((count, height, width, 3), "uint8", 0) for key in RGB_KEYS}
     specs |= {key: ((count, height, width), "float32", np.nan) for key in DEPTH_KEYS}
     if with_mask:
         specs["mask"] = ((count, height, width), "bool", False)
+    if with_lq_mask:
+        specs["lq_mask"] = ((count, height, width), "bool", False)
     return {
         key: group.create_array(key, shape=shape, chunks=(1, *shape[1:]), dtype=dtype, fill_value=fill,
                                 compressors=COMPRESSOR)
@@ -83,12 +90,14 @@ def write_frame_store(path: Path, stream: FrameStream) -> None:
     path = Path(path)
     partial = partial_folder(path)
     group = zarr.open_group(partial, mode="w", zarr_format=3)
-    arrays = _create_arrays(group, len(stream.frame_ids), stream.lq_camera, stream.with_mask)
+    arrays = _create_arrays(group, len(stream.frame_ids), stream.lq_camera, stream.with_mask, stream.with_lq_mask)
     written, empty = 0, []
     frames = tqdm(stream.frames, total=len(stream.frame_ids), desc=path.name, unit="frame")
     for index, frame in enumerate(frames):
         if index >= len(stream.frame_ids):
             raise InputError(f"{path}: the stream yields more frames than its {len(stream.frame_ids)} ids")
+        if stream.with_lq_mask and frame.lq_mask is None:
+            raise InputError(f"{path}: frame {stream.frame_ids[index]} has no LQ mask for a store of LQ masks")
         if stream.with_mask and frame.mask is None:
             raise InputError(f"{path}: frame {stream.frame_ids[index]} has no mask for a masked store")
         for key, values in frame.arrays().items():
@@ -147,6 +156,7 @@ class FrameStore:
         self.lq_camera = Camera.from_dict(attrs["lq_camera"], f"{self.path} lq_camera")
         self.extrinsic = np.asarray(attrs["extrinsic"], dtype=np.float64)
         self.has_mask = "mask" in self._group
+        self.has_lq_mask = "lq_mask" in self._group
         self.store_id: str | None = attrs.get("store_id")  # None: written before provenance was kept
         self.made_from: dict[str, Any] = dict(attrs.get("made_from", {}))
         self._identity = _identity(self.path)
@@ -180,10 +190,11 @@ class FrameStore:
             raise IndexError(f"{self.path}: frame index {index} out of range for {len(self)} frames")
         arrays = {key: self.group[key][index] for key in (*RGB_KEYS, *DEPTH_KEYS)}
         mask = self.group["mask"][index] if self.has_mask else None
+        lq_mask = self.group["lq_mask"][index] if self.has_lq_mask else None
         if _identity(self.path) != self._identity:
             raise InputError(f"{self.path}: the store was replaced by another run while this one read it "
                              "(frames of two stores would mix): open it again")
-        return Frame(**arrays, mask=mask)
+        return Frame(**arrays, mask=mask, lq_mask=lq_mask)
 
     def __iter__(self) -> Iterator[Frame]:
         return (self[index] for index in range(len(self)))

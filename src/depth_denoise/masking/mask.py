@@ -18,7 +18,7 @@ are physical (voxels of surface), not pixels: the thresholds hold at any resolut
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -27,10 +27,9 @@ from scipy.ndimage import binary_fill_holes
 from scipy.spatial import cKDTree
 
 from depth_denoise.errors import InputError
-from depth_denoise.frames.store import Frame, FrameStore, FrameStream
+from depth_denoise.frames.store import Frame
 from depth_denoise.geometry import Camera, unproject, valid_depth
 from depth_denoise.masking.region_growing import region_growing
-from depth_denoise.parallel import ordered_map
 from depth_denoise.params import parse_params
 
 
@@ -212,24 +211,3 @@ def object_mask(frame: Frame, camera: Camera, params: MaskParams) -> np.ndarray:
     contradicted = inside.copy()
     contradicted[inside] = ~lq_object_points(lq_points, params)
     return hq_mask & ~contradicted
-
-
-@dataclass(frozen=True)
-class FrameMasker:
-    """Masks frame `index` of an aligned frame store (picklable: runs in worker processes)."""
-
-    store: FrameStore
-    params: MaskParams
-
-    def __call__(self, index: int) -> Frame:
-        frame = self.store[index]
-        return replace(frame, mask=object_mask(frame, self.store.lq_camera, self.params))
-
-
-def mask_store(aligned: FrameStore, params: MaskParams, workers: int) -> FrameStream:
-    """Every aligned frame with its object mask, in `workers` processes, streamed in order (a
-    frame without objects keeps an empty mask: the store flags it in `empty_frames`)."""
-    frames = ordered_map(FrameMasker(aligned, params), range(len(aligned)), workers)
-    return FrameStream(frame_ids=aligned.frame_ids, lq_camera=aligned.lq_camera, extrinsic=aligned.extrinsic,
-                       frames=frames, with_mask=True,
-                       made_from={"aligned_store": aligned.store_id, "mask": asdict(params)})

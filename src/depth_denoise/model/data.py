@@ -18,9 +18,12 @@ class FrameDataset(Dataset):
     (NaN where missing) and mask (1,H,W) bool, all scaled by `image_scale`."""
 
     def __init__(self, store: FrameStore, ids: list[str], image_scale: float, depth_scale_mm: float,
-                 valid_channel: bool) -> None:
+                 valid_channel: bool, input_mask: str = "hq") -> None:
         if not store.has_mask:
             raise InputError(f"{store.path}: the frame store has no masks (train on the masked or augmented store)")
+        if input_mask == "lq" and not store.has_lq_mask:
+            raise InputError(f"{store.path}: no LQ-only masks for train.input_mask lq: rerun kedro run "
+                             "--pipeline=dataset")
         unknown = sorted(set(ids) - set(store.frame_ids))
         if unknown:
             raise InputError(f"{store.path}: the split names frames the store does not hold: {', '.join(unknown[:5])}")
@@ -29,6 +32,7 @@ class FrameDataset(Dataset):
         self.store = store
         self.indices = [store.index(frame_id) for frame_id in ids]
         self.image_scale, self.depth_scale_mm, self.valid_channel = image_scale, depth_scale_mm, valid_channel
+        self.input_mask = input_mask
 
     def __len__(self) -> int:
         return len(self.indices)
@@ -38,8 +42,10 @@ class FrameDataset(Dataset):
         scale = self.image_scale
         rgb, mask = rescale(frame.lq_rgb, scale), rescale(frame.mask, scale)
         lq, hq = rescale(frame.lq_depth, scale), rescale(frame.hq_depth, scale)
-        return {
-            "input": torch.from_numpy(network_input(rgb, lq, mask, self.depth_scale_mm, self.valid_channel)),
+        channel = {"hq": mask, "lq": None if frame.lq_mask is None else rescale(frame.lq_mask, scale),
+                   "none": None}[self.input_mask]
+        return {  # the loss region stays the HQ-derived mask, whatever the network sees
+            "input": torch.from_numpy(network_input(rgb, lq, channel, self.depth_scale_mm, self.valid_channel)),
             "lq_depth": torch.from_numpy(lq[None].astype(np.float32)),
             "target": torch.from_numpy(hq[None].astype(np.float32)),
             "mask": torch.from_numpy(mask[None]),
@@ -57,7 +63,8 @@ class FrameDataModule(pl.LightningDataModule):
 
     def _dataset(self, store: FrameStore, ids: list[str]) -> FrameDataset:
         params = self.params
-        return FrameDataset(store, ids, params.image_scale, params.model.depth_scale_mm, params.model.valid_channel)
+        return FrameDataset(store, ids, params.image_scale, params.model.depth_scale_mm, params.model.valid_channel,
+                            params.input_mask)
 
     def setup(self, stage: str | None = None) -> None:
         self.train_set = self._dataset(self.augmented, self.augmented.usable_frame_ids)

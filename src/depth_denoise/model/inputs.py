@@ -7,27 +7,31 @@ import numpy as np
 
 from depth_denoise.geometry import valid_depth
 
-#: the network input's channels (`network_input`): RGB 0-2, LQ depth, mask, optionally valid depth
-DEPTH_CHANNEL, MASK_CHANNEL, VALID_CHANNEL = 3, 4, 5
+#: the network input's channels (`network_input`): RGB 0-2, LQ depth, then the mask (unless the
+#: model has none) and optionally the valid-depth mask
+DEPTH_CHANNEL, MASK_CHANNEL = 3, 4
+INPUT_MASKS = ("hq", "lq", "none")  # what the mask channel holds: train.input_mask
 
 
-def input_channels(valid_channel: bool) -> int:
-    """How many channels `network_input` stacks: 5, or 6 with the valid-depth channel."""
-    return VALID_CHANNEL + 1 if valid_channel else VALID_CHANNEL
+def input_channels(valid_channel: bool, mask_channel: bool = True) -> int:
+    """How many channels `network_input` stacks: 4, one more with the mask, one more with the
+    valid-depth channel."""
+    return DEPTH_CHANNEL + 1 + mask_channel + valid_channel
 
 
-def network_input(lq_rgb: np.ndarray, lq_depth: np.ndarray, mask: np.ndarray, depth_scale_mm: float,
+def network_input(lq_rgb: np.ndarray, lq_depth: np.ndarray, mask: np.ndarray | None, depth_scale_mm: float,
                   valid_channel: bool) -> np.ndarray:
-    """(C,H,W) float32: RGB in [0, 1], LQ depth / depth_scale_mm, the mask, and optionally the
-    valid-depth mask (C = 5 or 6). Pixels outside the mask, and missing depth, are blanked to 0
-    (the paper blanks what is not an object)."""
-    inside = mask.astype(np.float32)
+    """(C,H,W) float32: RGB in [0, 1], LQ depth / depth_scale_mm, the mask (none when `mask` is
+    None: the whole frame is the network's), and optionally the valid-depth mask. Pixels outside
+    the mask, and missing depth, are blanked to 0 (the paper blanks what is not an object)."""
+    inside = np.ones(lq_depth.shape, np.float32) if mask is None else mask.astype(np.float32)
     valid = valid_depth(lq_depth)
     channels = [lq_rgb[..., k].astype(np.float32) / 255.0 * inside for k in range(3)]
     channels.append(np.where(valid, lq_depth, 0.0).astype(np.float32) / np.float32(depth_scale_mm) * inside)
-    channels.append(inside)
+    if mask is not None:
+        channels.append(inside)
     if valid_channel:
-        channels.append((valid & mask).astype(np.float32))
+        channels.append((valid & (inside > 0)).astype(np.float32))
     return np.stack(channels)
 
 

@@ -25,13 +25,14 @@ class DenoiseModule(pl.LightningModule):
 
     def __init__(self, channels: int = 32, bilinear: bool = True, input_skips: bool = True, relu_output: bool = True,
                  valid_channel: bool = False, residual: bool = True, loss: str = "l1", optimizer: str = "rmsprop",
-                 learning_rate: float = 1e-3, lr_patience: int = 5, depth_scale_mm: float = 1000.0) -> None:
+                 learning_rate: float = 1e-3, lr_patience: int = 5, depth_scale_mm: float = 1000.0,
+                 mask_channel: bool = True) -> None:
         super().__init__()
         if optimizer not in OPTIMIZERS:
             raise InputError(f"parameter train.optimizer must be one of {OPTIMIZERS}, got {optimizer!r}")
         masked_loss(torch.zeros(1), torch.zeros(1), torch.ones(1, dtype=torch.bool), loss)  # checks the name
         self.save_hyperparameters()
-        self.net = UNet(in_channels=input_channels(valid_channel), channels=channels, bilinear=bilinear,
+        self.net = UNet(in_channels=input_channels(valid_channel, mask_channel), channels=channels, bilinear=bilinear,
                         input_skips=input_skips)
         if residual:  # start from the identity: the LQ depth itself, corrected as training goes
             torch.nn.init.zeros_(self.net.out.weight)
@@ -44,11 +45,14 @@ class DenoiseModule(pl.LightningModule):
             depth = depth + self.residual_base(x) * self.hparams.depth_scale_mm
         return F.relu(depth) if self.hparams.relu_output else depth
 
-    @staticmethod
-    def residual_base(x: torch.Tensor) -> torch.Tensor:
+    def residual_base(self, x: torch.Tensor) -> torch.Tensor:
         """(B,1,H,W): the LQ depth channel, its holes inside the mask filled with the mean LQ
         depth of the image's objects (what the correction starts from)."""
-        depth, mask = x[:, DEPTH_CHANNEL:DEPTH_CHANNEL + 1], x[:, MASK_CHANNEL:MASK_CHANNEL + 1] > 0
+        depth = x[:, DEPTH_CHANNEL:DEPTH_CHANNEL + 1]
+        if self.hparams.mask_channel:
+            mask = x[:, MASK_CHANNEL:MASK_CHANNEL + 1] > 0
+        else:
+            mask = torch.ones_like(depth, dtype=torch.bool)
         valid = mask & (depth > 0)
         mean = (depth * valid).sum(dim=(2, 3), keepdim=True) / valid.sum(dim=(2, 3), keepdim=True).clamp(min=1)
         return torch.where(mask & ~valid, mean, depth)

@@ -7,7 +7,8 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 from depth_denoise.errors import InputError
-from depth_denoise.params import parse_params
+from depth_denoise.model.inputs import INPUT_MASKS
+from depth_denoise.params import check_choice, parse_params
 
 
 @dataclass(frozen=True)
@@ -40,6 +41,7 @@ class TrainParams:
     batch_size: int
     loader_workers: int
     image_scale: float
+    input_mask: str  # the mask channel: hq (the paper's HQ-derived mask), lq (the LQ-only mask) or none
     model: ModelParams
 
     def __post_init__(self) -> None:
@@ -47,6 +49,7 @@ class TrainParams:
             value = getattr(self, key)
             if isinstance(value, bool) or not isinstance(value, int) or value < least:
                 raise InputError(f"parameter train.{key} must be an integer >= {least}, got {value!r}")
+        check_choice(self.input_mask, INPUT_MASKS, "train.input_mask")
         if not 0 < self.image_scale <= 1:
             raise InputError(f"parameter train.image_scale must be in (0, 1], got {self.image_scale!r}")
 

@@ -9,6 +9,7 @@ import numpy as np
 import torch
 from scipy import ndimage
 
+from depth_denoise.errors import InputError
 from depth_denoise.model.inputs import network_input, rescale
 from depth_denoise.model.module import load_model
 
@@ -23,14 +24,25 @@ class Denoiser:
         self.module = load_model(checkpoint).eval()
         self.image_scale = image_scale
 
+    @property
+    def needs_mask(self) -> bool:
+        """Whether the model was trained with a mask channel (train.input_mask hq or lq)."""
+        return bool(self.module.hparams.get("mask_channel", True))
+
     @torch.no_grad()
-    def __call__(self, lq_rgb: np.ndarray, lq_depth: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    def __call__(self, lq_rgb: np.ndarray, lq_depth: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
         """(H,W,3) uint8 RGB, (H,W) depth mm (NaN missing), (H,W) bool objects → (H,W) float32
-        denoised depth in mm inside the mask (holes filled), NaN outside."""
+        denoised depth in mm inside the mask (holes filled), NaN outside; a model without a mask
+        channel denoises the whole frame (and `mask` is ignored)."""
         hparams, scale = self.module.hparams, self.image_scale
+        if not self.needs_mask:
+            mask = np.ones(lq_depth.shape, dtype=bool)
+        elif mask is None:
+            raise InputError("this model was trained with a mask channel (train.input_mask hq or lq): give it a mask")
         small_mask = rescale(mask, scale)
         rgb, depth = rescale(lq_rgb, scale), rescale(lq_depth, scale)
-        x = torch.from_numpy(network_input(rgb, depth, small_mask, hparams.depth_scale_mm, hparams.valid_channel))[None]
+        channel = small_mask if self.needs_mask else None
+        x = torch.from_numpy(network_input(rgb, depth, channel, hparams.depth_scale_mm, hparams.valid_channel))[None]
         x = x.to(self.module.device)
         depth = self.module(x)[0, 0].float().cpu().numpy()
         # each pixel outside the mask takes its nearest inside value before interpolating, so the

@@ -43,7 +43,7 @@ def train(augmented: FrameStore, masked: FrameStore, split: dict[str, list[str]]
                     "rerun kedro run --pipeline=dataset --from-nodes=split")
     pl.seed_everything(params.seed, workers=True)
     data = FrameDataModule(augmented, masked, split, params)
-    model = DenoiseModule(**params.model.arguments())
+    model = DenoiseModule(**params.model.arguments(), mask_channel=params.input_mask != "none")
     for previous in (models_dir / "checkpoints", models_dir / "logs"):  # keep only what this run reports
         shutil.rmtree(previous, ignore_errors=True)
     checkpoint = ModelCheckpoint(dirpath=models_dir / "checkpoints", filename="epoch{epoch:03d}", monitor="val/loss",

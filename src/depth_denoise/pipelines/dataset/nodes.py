@@ -20,7 +20,7 @@ from depth_denoise.calibration import CalibrationParams, calibrate
 from depth_denoise.calibration.plots import residual_figure
 from depth_denoise.frames import FrameStore, FrameStream, RawFrames
 from depth_denoise.frames.align import Alignment, AlignParams, align_store
-from depth_denoise.masking import MaskParams, mask_store
+from depth_denoise.masking import LqMaskParams, MaskParams, mask_store
 from depth_denoise.masking.plots import mask_figure
 from depth_denoise.parallel import resolve_workers
 from depth_denoise.rig.configuration import rig_cameras, rig_extrinsic
@@ -58,9 +58,12 @@ def align_frames(raw_frames: RawFrames, extrinsic: dict[str, Any] | None, record
     return align_store(raw_frames, Alignment.from_params(lq, hq, T, params), params, resolve_workers(workers))
 
 
-def mask_frames(aligned_frames: FrameStore, mask_params: dict[str, Any], workers: int | None) -> FrameStream:
-    """Find the objects of every aligned frame (streamed to the masked frame store)."""
-    return mask_store(aligned_frames, MaskParams.from_params(mask_params), resolve_workers(workers))
+def mask_frames(aligned_frames: FrameStore, mask_params: dict[str, Any], lq_mask_params: dict[str, Any],
+                workers: int | None) -> FrameStream:
+    """Find the objects of every aligned frame, from the HQ frame and from the LQ frame alone
+    (streamed to the masked frame store)."""
+    return mask_store(aligned_frames, MaskParams.from_params(mask_params), LqMaskParams.from_params(lq_mask_params),
+                      resolve_workers(workers))
 
 
 def mask_overlays(masked_frames: FrameStore, count: int) -> dict[str, Figure]:

@@ -1,0 +1,99 @@
+"""The object mask from the LQ frame alone: what a robot with only a D435 can compute.
+
+1. The support plane by the seeded RANSAC of `mask.support_plane`, on the LQ cloud.
+2. The points between `min_height_m` and `max_height_m` above it, on a voxel grid.
+3. DBSCAN keeps the largest cluster and those within `keep_within_m` of kept ones, as for the HQ
+   mask; the D435's flying pixels and stray depth fall out as small clusters.
+4. Back in the image: a closing of `closing_px` joins what the LQ depth left apart, and holes
+   enclosed by the objects (pixels without LQ depth) are filled, since the objects' true mask
+   covers them.
+5. RGB: near the border, a pixel joins or leaves the mask by whether its color is nearer the
+   objects' colors or the support's (the table's texture against the objects' own colors).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import cv2
+import numpy as np
+from scipy.ndimage import binary_fill_holes
+
+from depth_denoise.geometry import Camera, unproject, valid_depth
+from depth_denoise.masking.mask import dbscan, keep_near_largest, support_plane, voxelize
+from depth_denoise.params import parse_params
+
+
+@dataclass(frozen=True)
+class LqMaskParams:
+    """`dataset.lq_mask` (lengths in metres, counts in voxels, each commented in the YAML)."""
+
+    voxel_m: float
+    plane_distance_m: float
+    plane_iterations: int
+    min_height_m: float
+    max_height_m: float
+    dbscan_eps_m: float
+    dbscan_min_points: int
+    keep_within_m: float
+    min_cluster_points: int
+    closing_px: int
+    border_px: int
+    color_margin: float
+    seed: int
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any]) -> LqMaskParams:
+        """From `dataset.lq_mask`; raises naming a missing or unknown parameter."""
+        return parse_params(cls, params, "dataset.lq_mask")
+
+
+def lq_object_mask(lq_rgb: np.ndarray, lq_depth: np.ndarray, camera: Camera, params: LqMaskParams) -> np.ndarray:
+    """(H,W) bool: the objects in an LQ frame (RGB (H,W,3) uint8, depth (H,W) mm, NaN missing)."""
+    empty = np.zeros(camera.shape, dtype=bool)
+    valid = valid_depth(lq_depth)
+    points, _ = unproject(lq_depth, camera)
+    if len(points) < 3 or (plane := support_plane(points, params)) is None:
+        return empty
+    height = points @ plane[:3] + plane[3]
+    above = (height > params.min_height_m) & (height < params.max_height_m)
+    if not above.any():
+        return empty
+    centroids, voxel_of = voxelize(points[above], params.voxel_m)
+    labels = dbscan(centroids, params.dbscan_eps_m, params.dbscan_min_points)
+    kept = keep_near_largest(centroids, labels, params.min_cluster_points, params.keep_within_m)
+    objects = np.zeros(len(points), dtype=bool)
+    objects[np.flatnonzero(above)] = kept[voxel_of]
+    mask = empty.copy()
+    mask[valid] = objects
+    if not mask.any():
+        return mask
+    kernel = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (2 * params.closing_px + 1,) * 2)
+    mask = binary_fill_holes(cv2.morphologyEx(mask.astype(np.uint8), cv2.MORPH_CLOSE, kernel) > 0)
+    support = empty.copy()
+    support[valid] = np.abs(height) < params.plane_distance_m
+    return _refine_by_color(mask, support & ~mask, lq_rgb, params)
+
+
+def _refine_by_color(mask: np.ndarray, support: np.ndarray, rgb: np.ndarray, params: LqMaskParams) -> np.ndarray:
+    """The mask with its `border_px` band decided by color: a band pixel is an object's when its
+    color is nearer (by `color_margin`, in the mean squared 0-255 distance) the mean color of the
+    mask's inside than that of the support points beside it."""
+    if not support.any() or params.border_px <= 0:
+        return mask
+    kernel = np.ones((2 * params.border_px + 1,) * 2, np.uint8)
+    inside = cv2.erode(mask.astype(np.uint8), kernel) > 0
+    band = (cv2.dilate(mask.astype(np.uint8), kernel) > 0) & ~inside
+    near_support = support & band
+    if not inside.any() or not near_support.any():
+        return mask
+    colors = rgb.astype(np.float32)
+    object_color, support_color = colors[inside].mean(axis=0), colors[near_support].mean(axis=0)
+    to_object = np.square(colors - object_color).mean(axis=-1)
+    to_support = np.square(colors - support_color).mean(axis=-1)
+    decided = band & (np.abs(to_object - to_support) > params.color_margin)
+    refined = mask.copy()
+    refined[decided] = (to_object < to_support)[decided]
+    return binary_fill_holes(refined)

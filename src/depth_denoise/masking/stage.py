@@ -1,0 +1,36 @@
+"""The mask stage: every aligned frame's two masks, in worker processes."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, replace
+
+from depth_denoise.frames.store import Frame, FrameStore, FrameStream
+from depth_denoise.masking.lq_mask import LqMaskParams, lq_object_mask
+from depth_denoise.masking.mask import MaskParams, object_mask
+from depth_denoise.parallel import ordered_map
+
+
+@dataclass(frozen=True)
+class FrameMasker:
+    """Masks frame `index` of an aligned frame store (picklable: runs in worker processes)."""
+
+    store: FrameStore
+    params: MaskParams
+    lq_params: LqMaskParams
+
+    def __call__(self, index: int) -> Frame:
+        frame = self.store[index]
+        camera = self.store.lq_camera
+        return replace(frame, mask=object_mask(frame, camera, self.params),
+                       lq_mask=lq_object_mask(frame.lq_rgb, frame.lq_depth, camera, self.lq_params))
+
+
+def mask_store(aligned: FrameStore, params: MaskParams, lq_params: LqMaskParams, workers: int) -> FrameStream:
+    """Every aligned frame with its object mask (from the HQ frame, refined by the LQ one) and its
+    LQ-only mask, in `workers` processes, streamed in order (a frame without objects keeps an
+    empty mask: the store flags it in `empty_frames`)."""
+    frames = ordered_map(FrameMasker(aligned, params, lq_params), range(len(aligned)), workers)
+    return FrameStream(frame_ids=aligned.frame_ids, lq_camera=aligned.lq_camera, extrinsic=aligned.extrinsic,
+                       frames=frames, with_mask=True, with_lq_mask=True,
+                       made_from={"aligned_store": aligned.store_id, "mask": asdict(params),
+                                  "lq_mask": asdict(lq_params)})
