@@ -176,3 +176,26 @@ error_maps:
   metadata:
     kedro-viz:
       layer: reporting
+
+lq_frames:  # frames of a D435 alone (no HQ camera): <id>.npz or <id>_color.png + <id>_depth.png
+  type: depth_denoise.datasets.LqFramesDataset
+  path: data/01_raw/lq_frames
+  metadata:
+    kedro-viz:
+      layer: raw
+
+denoised_frames:  # kedro run --pipeline=predict: <id>.npz (depth mm, mask) and <id>.png (16-bit mm)
+  type: depth_denoise.datasets.DenoisedFramesDataset
+  path: data/07_model_output/denoised
+  metadata:
+    kedro-viz:
+      layer: model_output
+
+predict_previews:  # LQ RGB and mask, LQ depth, denoised depth and the change, of the first frames
+  type: partitions.PartitionedDataset
+  path: data/08_reporting/predict
+  dataset: matplotlib.MatplotlibDataset
+  filename_suffix: .png
+  metadata:
+    kedro-viz:
+      layer: reporting

@@ -1,5 +1,6 @@
 import json
 
+import cv2
 import numpy as np
 import pytest
 
@@ -93,3 +94,20 @@ def test_the_network_can_see_the_lq_mask_or_no_mask(project, input_mask):
     assert module.net.inc[0].in_channels == (5 if input_mask == "lq" else 4)
     metrics = json.loads((project / "data" / "08_reporting" / "metrics.json").read_text())
     assert metrics["deployed"]["prediction_target"]["l1"]["median"] > 0
+
+    # kedro run --pipeline=predict on frames with no HQ at all: .npz files, or PNG pairs as RealSense tools save
+    raw = np.load(project / "data" / "01_raw" / "frames" / "00000.npz")
+    lq_frames = project / "data" / "01_raw" / "lq_frames"
+    lq_frames.mkdir()
+    if input_mask == "lq":
+        np.savez(lq_frames / "a.npz", lq_rgb=raw["lq_rgb"], lq_depth=raw["lq_depth"])
+    else:
+        cv2.imwrite(str(lq_frames / "a_color.png"), raw["lq_rgb"][..., ::-1])
+        cv2.imwrite(str(lq_frames / "a_depth.png"), np.nan_to_num(raw["lq_depth"]).astype(np.uint16))
+    run(project, "predict", {"predict": {"mask": input_mask}})
+    denoised = np.load(project / "data" / "07_model_output" / "denoised" / "a.npz")
+    assert denoised["depth"].shape == raw["lq_depth"].shape and denoised["mask"].any()
+    assert np.isfinite(denoised["depth"]).sum() >= np.isfinite(raw["lq_depth"]).sum() * 0.99
+    png = cv2.imread(str(project / "data" / "07_model_output" / "denoised" / "a.png"), cv2.IMREAD_UNCHANGED)
+    assert png.dtype == np.uint16 and png.shape == raw["lq_depth"].shape
+    assert (project / "data" / "08_reporting" / "predict" / "a.png").stat().st_size > 0

@@ -43,7 +43,7 @@ class RawPair:
                     )
 
 
-def _depth_mm(depth: np.ndarray, source: str, key: str) -> np.ndarray:
+def checked_depth_mm(depth: np.ndarray, source: str, key: str) -> np.ndarray:
     """(H,W) float32 mm with NaN for invalid (raw captures may use 0)."""
     if depth.ndim != 2:
         raise InputError(f"{source}: {key} must be (H,W), got shape {depth.shape}")
@@ -71,7 +71,7 @@ def check_depth_range(pair: RawPair, depth_range_m: tuple[float, float], source:
                              "micrometres?")
 
 
-def _rgb(rgb: np.ndarray, source: str, key: str) -> np.ndarray:
+def checked_rgb(rgb: np.ndarray, source: str, key: str) -> np.ndarray:
     if rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.dtype != np.uint8:
         raise InputError(f"{source}: {key} must be (H,W,3) uint8, got shape {rgb.shape} {rgb.dtype}")
     return rgb
@@ -83,14 +83,14 @@ def _checked_pair(arrays: dict[str, np.ndarray], source: str) -> RawPair:
         if rgb.shape[:2] != depth.shape[:2]:
             raise InputError(f"{source}: {kind}_rgb is {rgb.shape[:2]} but {kind}_depth is {depth.shape[:2]}")
     return RawPair(
-        lq_rgb=_rgb(arrays["lq_rgb"], source, "lq_rgb"),
-        lq_depth=_depth_mm(arrays["lq_depth"], source, "lq_depth"),
-        hq_rgb=_rgb(arrays["hq_rgb"], source, "hq_rgb"),
-        hq_depth=_depth_mm(arrays["hq_depth"], source, "hq_depth"),
+        lq_rgb=checked_rgb(arrays["lq_rgb"], source, "lq_rgb"),
+        lq_depth=checked_depth_mm(arrays["lq_depth"], source, "lq_depth"),
+        hq_rgb=checked_rgb(arrays["hq_rgb"], source, "hq_rgb"),
+        hq_depth=checked_depth_mm(arrays["hq_depth"], source, "hq_depth"),
     )
 
 
-def _read_npz(path: Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
+def read_npz(path: Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
     try:
         with np.load(path) as npz:
             arrays = {key: npz[key] for key in npz.files}
@@ -104,15 +104,15 @@ def _read_npz(path: Path, keys: tuple[str, ...]) -> dict[str, np.ndarray]:
 
 def load_raw_pair(path: Path) -> RawPair:
     """Read a raw pair; depth 0 or NaN becomes NaN, depth in mm."""
-    return _checked_pair(_read_npz(Path(path), RAW_KEYS), str(path))
+    return _checked_pair(read_npz(Path(path), RAW_KEYS), str(path))
 
 
 def load_original_pair(path: Path) -> RawPair:
     """Read a file of the original project (`rs_rgb, rs_depth, zv_rgb, zv_depth`, BGR colors)."""
-    arrays = _read_npz(Path(path), tuple(ORIGINAL_KEYS))
+    arrays = read_npz(Path(path), tuple(ORIGINAL_KEYS))
     renamed = {ours: arrays[theirs] for theirs, ours in ORIGINAL_KEYS.items()}
     for key in ("lq_rgb", "hq_rgb"):
-        renamed[key] = np.ascontiguousarray(_rgb(renamed[key], str(path), key)[..., ::-1])
+        renamed[key] = np.ascontiguousarray(checked_rgb(renamed[key], str(path), key)[..., ::-1])
     return _checked_pair(renamed, str(path))
 
 

@@ -2,16 +2,25 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import cv2
 import numpy as np
 import torch
+from matplotlib.figure import Figure
 from scipy import ndimage
 
 from depth_denoise.errors import InputError
+from depth_denoise.figures import color_limits
+from depth_denoise.frames.lq import DenoisedStream, LqFrames
+from depth_denoise.geometry import Camera
+from depth_denoise.masking import LqMaskParams, lq_object_mask
 from depth_denoise.model.inputs import network_input, rescale
 from depth_denoise.model.module import load_model
+from depth_denoise.params import check_choice, parse_params
 
 
 class Denoiser:
@@ -23,6 +32,18 @@ class Denoiser:
     def __init__(self, checkpoint: Path, image_scale: float) -> None:
         self.module = load_model(checkpoint).eval()
         self.image_scale = image_scale
+
+    @classmethod
+    def from_summary(cls, summary: dict[str, Any], models_dir: Path) -> Denoiser:
+        """The denoiser of a training run's summary (data/06_models/model.json): its checkpoint,
+        which must be a file of `models_dir`, at its image scale."""
+        source = Path(models_dir) / "model.json"
+        if "image_scale" not in summary:
+            raise InputError(f"{source}: no image_scale (written by an older version): train again")
+        checkpoint = (Path(models_dir) / str(summary.get("checkpoint", ""))).resolve()
+        if checkpoint.parent != Path(models_dir).resolve():
+            raise InputError(f"{source}: checkpoint {summary.get('checkpoint')!r} is not a file of {models_dir}")
+        return cls(checkpoint, summary["image_scale"])
 
     @property
     def needs_mask(self) -> bool:
@@ -60,3 +81,76 @@ class Denoiser:
 def _upsample(image: np.ndarray, size: tuple[int, int]) -> np.ndarray:
     """(h,w) → (H,W) = size[::-1], bilinear."""
     return cv2.resize(image.astype(np.float32), size, interpolation=cv2.INTER_LINEAR)
+
+
+@dataclass(frozen=True)
+class PredictParams:
+    """`predict`: where the network's mask comes from on a D435 alone, and how many previews."""
+
+    mask: str  # lq: the LQ-only mask (a model trained with a mask channel); none: a model without one
+    previews: int  # side-by-side PNGs of the first frames
+
+    def __post_init__(self) -> None:
+        check_choice(self.mask, ("lq", "none"), "predict.mask")
+
+    @classmethod
+    def from_params(cls, params: Mapping[str, Any]) -> PredictParams:
+        """From `predict`; raises naming a missing, unknown or bad parameter."""
+        return parse_params(cls, params, "predict")
+
+
+def denoise_lq_frame(rgb: np.ndarray, depth: np.ndarray, camera: Camera, denoiser: Denoiser,
+                     lq_params: LqMaskParams, mask_mode: str) -> tuple[np.ndarray, np.ndarray]:
+    """One LQ-only frame (RGB (H,W,3) uint8, depth (H,W) mm, NaN missing) denoised without any HQ
+    data: (depth (H,W) float32 mm, NaN invalid, the LQ depth where the mask leaves a pixel out;
+    the mask the network denoised, (H,W) bool)."""
+    if mask_mode == "none" and denoiser.needs_mask:
+        raise InputError("predict.mask none needs a model trained with train.input_mask none (this one has a mask "
+                         "channel): use predict.mask lq")
+    if not denoiser.needs_mask:
+        mask = np.ones(depth.shape, dtype=bool)
+    else:
+        mask = lq_object_mask(rgb, depth, camera, lq_params)
+    denoised = denoiser(rgb, depth, mask)
+    return np.where(np.isfinite(denoised), denoised, depth).astype(np.float32), mask
+
+
+def denoise_lq_frames(frames: LqFrames, camera: Camera, denoiser: Denoiser, lq_params: LqMaskParams,
+                      mask_mode: str) -> DenoisedStream:
+    """Every frame of `frames` denoised by `denoise_lq_frame`, lazily; a frame whose size is not
+    the camera's is refused naming it."""
+
+    def results() -> Iterator[tuple[np.ndarray, np.ndarray]]:
+        for frame_id in frames.frame_ids:
+            rgb, depth = frames.load(frame_id)
+            if depth.shape != camera.shape:
+                raise InputError(f"{frames.folder / frame_id}: the frame is {depth.shape[1]}x{depth.shape[0]} but the "
+                                 f"LQ camera (data/01_raw/rig.yml or rig.lq) is {camera.width}x{camera.height}")
+            yield denoise_lq_frame(rgb, depth, camera, denoiser, lq_params, mask_mode)
+
+    if not frames.frame_ids:
+        raise InputError(f"{frames.folder}: no LQ frames (<id>.npz or <id>_color.png + <id>_depth.png)")
+    return DenoisedStream(frames.frame_ids, results())
+
+
+def preview_figure(rgb: np.ndarray, lq_depth: np.ndarray, denoised: np.ndarray, mask: np.ndarray,
+                   frame_id: str) -> Figure:
+    """LQ RGB with the network's mask, the LQ depth, the denoised depth (one color scale, mm) and
+    their difference."""
+    figure = Figure(figsize=(16, 4.2), layout="constrained")
+    axes = figure.subplots(1, 4)
+    tinted = rgb.astype(np.float32)
+    tinted[mask] = 0.5 * tinted[mask] + [0, 127, 0]
+    axes[0].imshow(tinted.astype(np.uint8))
+    axes[0].set_title(f"{frame_id}: LQ RGB and mask")
+    low, high = color_limits([lq_depth[mask], denoised[mask]])
+    for ax, image, title in ((axes[1], lq_depth, "LQ depth (mm)"), (axes[2], denoised, "denoised (mm)")):
+        shown = ax.imshow(image, cmap="viridis", vmin=low, vmax=high)
+        ax.set_title(title)
+    figure.colorbar(shown, ax=list(axes[1:3]), fraction=0.02)
+    change = axes[3].imshow(denoised - lq_depth, cmap="coolwarm", vmin=-20, vmax=20)
+    axes[3].set_title("denoised − LQ (mm)")
+    figure.colorbar(change, ax=axes[3], fraction=0.04)
+    for ax in axes:
+        ax.set_axis_off()
+    return figure

@@ -9,7 +9,6 @@ from typing import Any
 import pandas as pd
 from matplotlib.figure import Figure
 
-from depth_denoise.errors import InputError
 from depth_denoise.evaluation import baselines, box_figure, error_figure, headline, sample_figure
 from depth_denoise.evaluation.score import (
     GROUND_TRUTH,
@@ -35,18 +34,12 @@ def predict(masked_frames: FrameStore, split: dict[str, list[str]], model: dict[
             evaluate_params: dict[str, Any]) -> NpzStream:
     """The model's and each baseline's depth for every test and unseen-object frame
     (data/07_model_output)."""
-    if "image_scale" not in model:
-        raise InputError(f"{models_dir / 'model.json'}: no image_scale (written by an older version): train again")
     params = EvaluateParams.from_params(evaluate_params)
     check_made_from(model.get("split"), split_digest(split), f"{models_dir / 'model.json'} against the split in "
                     "data/05_model_input/split.json", "rerun kedro run --pipeline=train")
     check_made_from(split.get("masked_store"), masked_frames.store_id, f"the split against {masked_frames.path}",
                     "rerun kedro run --pipeline=dataset --from-nodes=split")
-    checkpoint = (models_dir / str(model.get("checkpoint", ""))).resolve()
-    if checkpoint.parent != Path(models_dir).resolve():
-        raise InputError(f"{models_dir / 'model.json'}: checkpoint {model.get('checkpoint')!r} is not a file of "
-                         f"{models_dir}")
-    denoiser = Denoiser(checkpoint, model["image_scale"])
+    denoiser = Denoiser.from_summary(model, models_dir)
     return predict_frames(masked_frames, _evaluated(split), denoiser,
                           baselines(masked_frames.lq_camera, params.baselines))
 
