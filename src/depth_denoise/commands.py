@@ -5,14 +5,22 @@ from __future__ import annotations
 import argparse
 import json
 import logging
+import time
+from collections.abc import Iterator
 from pathlib import Path
 
+import numpy as np
+import yaml
 from tqdm.auto import tqdm
 
 from depth_denoise.errors import USER_ERRORS, InputError
 from depth_denoise.evaluation import headline
 from depth_denoise.frames import RawFrames, load_original_pair
+from depth_denoise.frames.lq import DenoisedStream, LqFrames, save_denoised, write_denoised
+from depth_denoise.geometry import Camera
 from depth_denoise.locks import DataLock
+from depth_denoise.masking import LqMaskParams
+from depth_denoise.model.predict import Denoiser, denoise_lq_frame, denoise_lq_frames
 from depth_denoise.rig.capture import CaptureError, capture_pairs
 from depth_denoise.rig.realsense import RealSenseCamera
 from depth_denoise.rig.zivid import ZividCamera
@@ -74,6 +82,101 @@ def report(reporting: Path) -> str:
     return f"{table}\n\nmetrics: {path}\nfigures in {reporting}/: {', '.join(figures)}"
 
 
+RECORDINGS = (".db3", ".bag")
+
+
+def _denoiser_and_camera(checkpoint: Path | None, models: Path) -> tuple[Denoiser, Camera | None]:
+    """The denoiser of `checkpoint` (at model.json's image scale) or of data/06_models/model.json,
+    and the LQ camera of data/01_raw/rig.yml when there is one."""
+    summary_path = models / "model.json"
+    if not summary_path.is_file():
+        raise InputError(f"{summary_path} does not exist: `kedro run --pipeline=train` makes it")
+    summary = json.loads(summary_path.read_text())
+    if checkpoint is not None:
+        summary = {**summary, "checkpoint": Path(checkpoint).resolve().name}
+        models = Path(checkpoint).resolve().parent
+    rig = Path("data/01_raw/rig.yml")
+    camera = Camera.from_dict(yaml.safe_load(rig.read_text())["lq"], f"{rig} lq") if rig.is_file() else None
+    return Denoiser.from_summary(summary, models), camera
+
+
+def predict(inputs: list[Path], out: Path, checkpoint: Path | None, mask: str, models: Path) -> None:
+    """Denoise LQ-only frames (files, folders of them, or RealSense recordings) into `out` as
+    `<id>.npz` and `<id>.png`, one frame in memory at a time."""
+    denoiser, rig_camera = _denoiser_and_camera(checkpoint, models)
+    lq_params = LqMaskParams.from_params(_parameters("dataset")["lq_mask"])
+    for source in inputs:
+        if not source.exists():
+            raise InputError(f"{source} does not exist")
+
+    def frames() -> Iterator[tuple[str, np.ndarray, np.ndarray]]:
+        for source in inputs:
+            if source.suffix in RECORDINGS:
+                camera = RealSenseCamera(playback=source)
+                camera.open()
+                try:
+                    for index, (rgb, depth) in enumerate(camera.stream()):
+                        yield f"{source.stem}_{index:05d}", *denoise_lq_frame(rgb, depth, camera.camera, denoiser,
+                                                                              lq_params, mask)
+                finally:
+                    camera.close()
+                continue
+            folder = LqFrames(source if source.is_dir() else source.parent)
+            ids = folder.frame_ids if source.is_dir() else [_frame_id(source)]
+            yield from denoise_lq_frames(folder, rig_camera or _parameters_camera(), denoiser, lq_params, mask,
+                                         ids).frames
+
+    write_denoised(out, DenoisedStream(frames()))
+    logger.info("Denoised frames written to %s", out)
+
+
+def _frame_id(path: Path) -> str:
+    """The frame id of an LQ file: `<id>.npz`, `<id>_color.png` or `<id>_depth.png`."""
+    name = path.name.removesuffix(path.suffix)
+    return name.removesuffix("_color").removesuffix("_depth")
+
+
+def live(playback: Path | None, serial: str | None, checkpoint: Path | None, mask: str, models: Path,
+         save: Path | None, frames: int | None) -> float:
+    """Denoise a connected D435's stream (or a recording's) frame by frame, printing the frame
+    rate; with `save`, each frame's result goes there. Returns the mean frames per second."""
+    denoiser, _ = _denoiser_and_camera(checkpoint, models)
+    lq_params = LqMaskParams.from_params(_parameters("dataset")["lq_mask"])
+    camera = RealSenseCamera(serial=serial, playback=playback)
+    camera.open()
+    count, start = 0, time.perf_counter()
+    try:
+        for rgb, depth in camera.stream():
+            depth_out, region = denoise_lq_frame(rgb, depth, camera.camera, denoiser, lq_params, mask)
+            if save is not None:
+                save_denoised(save, f"{count:05d}", depth_out, region)
+            count += 1
+            rate = count / (time.perf_counter() - start)
+            print(f"\rframe {count}: {rate:.1f} frames/s", end="", flush=True)
+            if frames is not None and count >= frames:
+                break
+    finally:
+        camera.close()
+        print()
+    return count / max(time.perf_counter() - start, 1e-9)
+
+
+def _parameters(name: str) -> dict:
+    """conf/base's parameters_<name>.yml section `name`, with conf/local's keys over it."""
+    merged: dict = {}
+    for env in ("base", "local"):
+        path = Path("conf") / env / f"parameters_{name}.yml"
+        if path.is_file():
+            merged.update(yaml.safe_load(path.read_text()).get(name, {}))
+    if not merged:
+        raise InputError(f"conf/base/parameters_{name}.yml not found: run depth-denoise in the project's folder")
+    return merged
+
+
+def _parameters_camera() -> Camera:
+    return Camera.from_dict(_parameters("rig")["lq"], "rig.lq")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of `depth-denoise`."""
     parser = argparse.ArgumentParser(prog="depth-denoise", description=__doc__)
@@ -90,6 +193,17 @@ def main(argv: list[str] | None = None) -> int:
     capturer.add_argument("--zivid-settings", type=Path, default=None,
                           help="Zivid settings YAML (default: the SDK's capture assistant)")
     capturer.add_argument("--serial", default=None, help="the RealSense's serial number, when several are connected")
+    predictor = commands.add_parser("predict", help="denoise LQ-only frames: .npz, PNG pairs, folders, recordings")
+    predictor.add_argument("inputs", nargs="+", type=Path, help="files, folders or .db3/.bag recordings")
+    predictor.add_argument("--out", type=Path, required=True, help="folder of the denoised <id>.npz and <id>.png")
+    for sub in (predictor, live_parser := commands.add_parser("live", help="denoise a connected D435's stream")):
+        sub.add_argument("--checkpoint", type=Path, default=None, help="default: data/06_models/model.json's")
+        sub.add_argument("--mask", choices=("lq", "none"), default="lq", help="the network's mask (default lq)")
+        sub.add_argument("--models", type=Path, default=Path("data/06_models"), help=argparse.SUPPRESS)
+    live_parser.add_argument("--playback", type=Path, default=None, help="a recording instead of the device")
+    live_parser.add_argument("--serial", default=None, help="the RealSense's serial number")
+    live_parser.add_argument("--save", type=Path, default=None, help="a folder for every denoised frame")
+    live_parser.add_argument("--frames", type=int, default=None, help="stop after this many frames")
     reporter = commands.add_parser("report", help="print the evaluation's headline figures and where the plots are")
     reporter.add_argument("--reporting", type=Path, default=Path("data/08_reporting"), help="reporting folder")
     args = parser.parse_args(argv)
@@ -103,6 +217,10 @@ def main(argv: list[str] | None = None) -> int:
             lock.acquire("depth-denoise capture")
             out = args.out or Path("data/01_raw") / ("calibration" if args.calibration else "frames")
             capture(args.frames, out, args.calibration, args.zivid_settings, args.serial)
+        elif args.command == "predict":
+            predict(args.inputs, args.out, args.checkpoint, args.mask, args.models)
+        elif args.command == "live":
+            live(args.playback, args.serial, args.checkpoint, args.mask, args.models, args.save, args.frames)
         else:
             print(report(args.reporting))
     except KeyboardInterrupt:

@@ -37,7 +37,7 @@ def test_denoised_frames_are_written_as_npz_and_16_bit_png(tmp_path):
     depth = np.full((6, 8), 800.4, np.float32)
     depth[2, 3] = np.nan
     mask = np.zeros((6, 8), bool)
-    write_denoised(tmp_path / "out", DenoisedStream(["a"], iter([(depth, mask)])))
+    write_denoised(tmp_path / "out", DenoisedStream(iter([("a", depth, mask)]), 1))
     saved = np.load(tmp_path / "out" / "a.npz")
     np.testing.assert_array_equal(saved["depth"], depth)
     png = cv2.imread(str(tmp_path / "out" / "a.png"), cv2.IMREAD_UNCHANGED)

@@ -194,3 +194,58 @@ def test_captured_pairs_and_rig_yml_run_through_the_dataset_pipeline_unchanged(r
     run(project, "dataset", {"dataset": {"workers": 1}}, to_outputs=["aligned_frames"])
     store = FrameStore(project / "data" / "02_aligned" / "frames.zarr")
     assert store.frame_ids == ["00000"] and store.lq_camera == lq.camera  # rig.yml over parameters_rig.yml
+
+
+def _trained_project(project: Path) -> Path:
+    """A project copy holding an (untrained) model as data/06_models/best.ckpt + model.json."""
+    import json
+
+    import pytorch_lightning as pl
+
+    from depth_denoise.model.module import DenoiseModule
+
+    models = project / "data" / "06_models"
+    trainer = pl.Trainer(max_epochs=1, logger=False, enable_checkpointing=False, enable_progress_bar=False)
+    trainer.strategy.connect(DenoiseModule(channels=4))
+    trainer.save_checkpoint(models / "best.ckpt")
+    (models / "model.json").write_text(json.dumps({"checkpoint": "best.ckpt", "image_scale": 0.25}))
+    return project
+
+
+def test_predict_denoises_a_recording_and_png_pairs_and_live_reports_the_frame_rate(recording, project, tmp_path):
+    path, color = recording
+    _trained_project(project)
+    command = Path(sys.executable).with_name("depth-denoise")
+    result = subprocess.run([str(command), "predict", str(path), "--out", str(tmp_path / "out")], cwd=project,
+                            capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr[-3000:]
+    written = sorted(p.name for p in (tmp_path / "out").glob("*.npz"))
+    assert len(written) >= 5 and all(name.startswith("d435_") for name in written)  # playback may drop a few sets
+    denoised = np.load(tmp_path / "out" / written[0])
+    assert denoised["depth"].shape == color.shape[:2]
+    assert np.isnan(denoised["depth"][:, :100]).all() and np.nanmedian(denoised["depth"]) == pytest.approx(800, abs=2)
+
+    pairs = tmp_path / "pairs"
+    pairs.mkdir()
+    import cv2
+
+    cv2.imwrite(str(pairs / "x_color.png"), np.zeros((30, 40, 3), np.uint8))
+    cv2.imwrite(str(pairs / "x_depth.png"), np.full((30, 40), 800, np.uint16))
+    wrong = subprocess.run([str(command), "predict", str(pairs), "--out", str(tmp_path / "pairs_out")], cwd=project,
+                           capture_output=True, text=True, timeout=300)
+    assert wrong.returncode == 2 and "Traceback" not in wrong.stderr
+    assert "x: the frame is 40x30 but the LQ camera" in wrong.stderr and not (tmp_path / "pairs_out").exists()
+
+    live = subprocess.run([str(command), "live", "--playback", str(path), "--frames", "3", "--save",
+                           str(tmp_path / "live")], cwd=project, capture_output=True, text=True, timeout=300)
+    assert live.returncode == 0, live.stderr[-3000:]
+    assert "frame 3:" in live.stdout and "frames/s" in live.stdout
+    assert len(list((tmp_path / "live").glob("*.png"))) == 3
+
+
+def test_predict_without_a_trained_model_says_how_to_make_one(project, tmp_path):
+    command = Path(sys.executable).with_name("depth-denoise")
+    result = subprocess.run([str(command), "predict", str(tmp_path), "--out", str(tmp_path / "out")], cwd=project,
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2
+    assert "model.json does not exist: `kedro run --pipeline=train` makes it" in result.stderr

@@ -66,24 +66,34 @@ def _png_pair(folder: Path, frame_id: str) -> tuple[np.ndarray, np.ndarray]:
 
 @dataclass
 class DenoisedStream:
-    """Denoised frames to write, one (depth (H,W) float32 mm, mask (H,W) bool) per id, lazily."""
+    """Denoised frames to write, lazily: (id, depth (H,W) float32 mm, mask (H,W) bool) each;
+    `count` (None: unknown, e.g. a recording) for the progress bar."""
 
-    frame_ids: list[str]
-    frames: Iterable[tuple[np.ndarray, np.ndarray]]
+    frames: Iterable[tuple[str, np.ndarray, np.ndarray]]
+    count: int | None = None
+
+
+def save_denoised(folder: Path, frame_id: str, depth: np.ndarray, mask: np.ndarray) -> None:
+    """`<frame_id>.npz` (depth float32 mm, mask) and `<frame_id>.png` (16-bit mm, 0 invalid) in
+    `folder`, each written atomically."""
+    save_npz_atomic(folder / f"{frame_id}.npz", {"depth": depth.astype(np.float32), "mask": mask})
+    millimetres = np.clip(np.nan_to_num(np.rint(depth), nan=0.0), 0, np.iinfo(np.uint16).max).astype(np.uint16)
+    encoded, png = cv2.imencode(".png", millimetres)
+    if not encoded:
+        raise InputError(f"{folder / frame_id}.png: OpenCV could not encode the denoised depth")
+    with atomic_file(folder / f"{frame_id}.png") as file:
+        file.write(png.tobytes())
 
 
 def write_denoised(folder: Path, stream: DenoisedStream) -> None:
-    """Write `<id>.npz` and `<id>.png` per frame as the folder's whole content (atomically)."""
+    """`save_denoised` of every frame as the folder's whole content, swapped in once complete."""
     folder = Path(folder)
     partial = partial_folder(folder)
     partial.mkdir()
-    for frame_id, (depth, mask) in zip(stream.frame_ids, tqdm(stream.frames, total=len(stream.frame_ids),
-                                                             desc=folder.name, unit="frame"), strict=True):
-        save_npz_atomic(partial / f"{frame_id}.npz", {"depth": depth.astype(np.float32), "mask": mask})
-        millimetres = np.clip(np.nan_to_num(np.rint(depth), nan=0.0), 0, np.iinfo(np.uint16).max).astype(np.uint16)
-        encoded, png = cv2.imencode(".png", millimetres)
-        if not encoded:
-            raise InputError(f"{folder / frame_id}.png: OpenCV could not encode the denoised depth")
-        with atomic_file(partial / f"{frame_id}.png") as file:
-            file.write(png.tobytes())
+    written = 0
+    for frame_id, depth, mask in tqdm(stream.frames, total=stream.count, desc=folder.name, unit="frame"):
+        save_denoised(partial, frame_id, depth, mask)
+        written += 1
+    if not written:
+        raise InputError(f"{folder}: no frame to write")
     replace_folder(partial, folder)

@@ -116,21 +116,22 @@ def denoise_lq_frame(rgb: np.ndarray, depth: np.ndarray, camera: Camera, denoise
 
 
 def denoise_lq_frames(frames: LqFrames, camera: Camera, denoiser: Denoiser, lq_params: LqMaskParams,
-                      mask_mode: str) -> DenoisedStream:
-    """Every frame of `frames` denoised by `denoise_lq_frame`, lazily; a frame whose size is not
-    the camera's is refused naming it."""
+                      mask_mode: str, frame_ids: list[str] | None = None) -> DenoisedStream:
+    """Every frame of `frames` (or those of `frame_ids`) denoised by `denoise_lq_frame`, lazily;
+    a frame whose size is not the camera's is refused naming it."""
 
-    def results() -> Iterator[tuple[np.ndarray, np.ndarray]]:
-        for frame_id in frames.frame_ids:
+    def results() -> Iterator[tuple[str, np.ndarray, np.ndarray]]:
+        for frame_id in frame_ids:
             rgb, depth = frames.load(frame_id)
             if depth.shape != camera.shape:
                 raise InputError(f"{frames.folder / frame_id}: the frame is {depth.shape[1]}x{depth.shape[0]} but the "
                                  f"LQ camera (data/01_raw/rig.yml or rig.lq) is {camera.width}x{camera.height}")
-            yield denoise_lq_frame(rgb, depth, camera, denoiser, lq_params, mask_mode)
+            yield frame_id, *denoise_lq_frame(rgb, depth, camera, denoiser, lq_params, mask_mode)
 
-    if not frames.frame_ids:
+    frame_ids = frames.frame_ids if frame_ids is None else frame_ids
+    if not frame_ids:
         raise InputError(f"{frames.folder}: no LQ frames (<id>.npz or <id>_color.png + <id>_depth.png)")
-    return DenoisedStream(frames.frame_ids, results())
+    return DenoisedStream(results(), len(frame_ids))
 
 
 def preview_figure(rgb: np.ndarray, lq_depth: np.ndarray, denoised: np.ndarray, mask: np.ndarray,

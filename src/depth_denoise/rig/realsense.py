@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -88,6 +89,24 @@ class RealSenseCamera:
         z16 = np.asanyarray(depth.get_data())
         depth_mm = np.where(z16 > 0, z16 * np.float32(self._depth_scale_mm), np.nan).astype(np.float32)
         return np.array(np.asanyarray(color.get_data()), dtype=np.uint8), depth_mm
+
+    def stream(self) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+        """Every frame set from now on, as `capture` gives one (no warm-up): a recording's until
+        it ends, a device's until the caller stops."""
+        while True:
+            try:
+                frames = self._align.process(self._pipeline.wait_for_frames(self.timeout_ms))
+            except RuntimeError:
+                if self.playback is not None:
+                    return  # the recording ended
+                raise CaptureError(f"RealSense camera lost: no frames for {self.timeout_ms} ms") from None
+            depth, color = frames.get_depth_frame(), frames.get_color_frame()
+            if not depth or not color:
+                raise CaptureError(f"{self.playback or 'RealSense'}: a frame set without depth or color (the "
+                                   "recording needs both streams)")
+            z16 = np.asanyarray(depth.get_data())
+            depth_mm = np.where(z16 > 0, z16 * np.float32(self._depth_scale_mm), np.nan).astype(np.float32)
+            yield np.array(np.asanyarray(color.get_data()), dtype=np.uint8), depth_mm
 
     def _wait(self) -> rs.composite_frame:
         try:
