@@ -20,6 +20,7 @@ from depth_denoise.frames.lq import DenoisedStream, LqFrames, save_denoised, wri
 from depth_denoise.geometry import Camera
 from depth_denoise.locks import DataLock
 from depth_denoise.masking import LqMaskParams
+from depth_denoise.model.export import FORMATS, export
 from depth_denoise.model.predict import Denoiser, denoise_lq_frame, denoise_lq_frames
 from depth_denoise.rig.capture import CaptureError, capture_pairs
 from depth_denoise.rig.realsense import RealSenseCamera
@@ -161,6 +162,14 @@ def live(playback: Path | None, serial: str | None, checkpoint: Path | None, mas
     return count / max(time.perf_counter() - start, 1e-9)
 
 
+def export_model(kind: str, out: Path | None, checkpoint: Path | None, models: Path) -> Path:
+    """`model/export.py`'s export of the trained model for the LQ camera's frames, by default to
+    data/06_models/denoiser.onnx or denoiser.pt."""
+    denoiser, camera = _denoiser_and_camera(checkpoint, models)
+    target = out or models / FORMATS.get(kind, "denoiser")
+    return export(denoiser.module, camera or _parameters_camera(), denoiser.image_scale, target, kind)
+
+
 def _parameters(name: str) -> dict:
     """conf/base's parameters_<name>.yml section `name`, with conf/local's keys over it."""
     merged: dict = {}
@@ -204,6 +213,11 @@ def main(argv: list[str] | None = None) -> int:
     live_parser.add_argument("--serial", default=None, help="the RealSense's serial number")
     live_parser.add_argument("--save", type=Path, default=None, help="a folder for every denoised frame")
     live_parser.add_argument("--frames", type=int, default=None, help="stop after this many frames")
+    exporter = commands.add_parser("export", help="export the trained network (ONNX or TorchScript)")
+    exporter.add_argument("--format", choices=tuple(FORMATS), default="onnx", dest="kind")
+    exporter.add_argument("--out", type=Path, default=None, help="default data/06_models/denoiser.onnx or .pt")
+    exporter.add_argument("--checkpoint", type=Path, default=None, help="default: data/06_models/model.json's")
+    exporter.add_argument("--models", type=Path, default=Path("data/06_models"), help=argparse.SUPPRESS)
     reporter = commands.add_parser("report", help="print the evaluation's headline figures and where the plots are")
     reporter.add_argument("--reporting", type=Path, default=Path("data/08_reporting"), help="reporting folder")
     args = parser.parse_args(argv)
@@ -219,6 +233,8 @@ def main(argv: list[str] | None = None) -> int:
             capture(args.frames, out, args.calibration, args.zivid_settings, args.serial)
         elif args.command == "predict":
             predict(args.inputs, args.out, args.checkpoint, args.mask, args.models)
+        elif args.command == "export":
+            print(export_model(args.kind, args.out, args.checkpoint, args.models))
         elif args.command == "live":
             live(args.playback, args.serial, args.checkpoint, args.mask, args.models, args.save, args.frames)
         else:

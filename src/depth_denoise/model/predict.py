@@ -29,9 +29,26 @@ class Denoiser:
     model's correction is interpolated and added to the full-size LQ depth (its detail kept); an
     absolute model's depth is interpolated."""
 
-    def __init__(self, checkpoint: Path, image_scale: float) -> None:
+    def __init__(self, checkpoint: Path, image_scale: float, backend: str = "torch",
+                 exported: Path | None = None) -> None:
+        """`backend` torch runs the checkpoint's module; onnx runs `exported` (the same network
+        exported by `depth-denoise export --format onnx`) with onnxruntime."""
         self.module = load_model(checkpoint).eval()
         self.image_scale = image_scale
+        check_choice(backend, ("torch", "onnx"), "backend")
+        self._session = None
+        if backend == "onnx":
+            import onnxruntime
+
+            if exported is None or not Path(exported).is_file():
+                raise InputError(f"{exported}: no exported model: `depth-denoise export --format onnx` writes it")
+            self._session = onnxruntime.InferenceSession(str(exported), providers=["CPUExecutionProvider"])
+
+    def _forward(self, x: torch.Tensor) -> np.ndarray:
+        """The network's depth (h,w) mm for input (1,C,h,w), by the chosen backend."""
+        if self._session is None:
+            return self.module(x)[0, 0].float().cpu().numpy()
+        return self._session.run(None, {self._session.get_inputs()[0].name: x.numpy()})[0][0, 0]
 
     @classmethod
     def from_summary(cls, summary: dict[str, Any], models_dir: Path) -> Denoiser:
@@ -65,7 +82,7 @@ class Denoiser:
         channel = small_mask if self.needs_mask else None
         x = torch.from_numpy(network_input(rgb, depth, channel, hparams.depth_scale_mm, hparams.valid_channel))[None]
         x = x.to(self.module.device)
-        depth = self.module(x)[0, 0].float().cpu().numpy()
+        depth = self._forward(x)
         # each pixel outside the mask takes its nearest inside value before interpolating, so the
         # objects' border never mixes with background
         nearest = tuple(ndimage.distance_transform_edt(~small_mask, return_distances=False, return_indices=True)) \

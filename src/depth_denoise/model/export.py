@@ -1,0 +1,51 @@
+"""The trained network exported for deployment: ONNX (onnxruntime) or TorchScript, at the
+network's input size for the camera (`image_scale` of its resolution)."""
+
+from __future__ import annotations
+
+import logging
+import warnings
+from pathlib import Path
+
+import torch
+
+from depth_denoise.errors import InputError
+from depth_denoise.geometry import Camera
+from depth_denoise.model.inputs import input_channels
+from depth_denoise.model.module import DenoiseModule
+
+logger = logging.getLogger(__name__)
+
+FORMATS = {"onnx": "denoiser.onnx", "torchscript": "denoiser.pt"}
+
+
+def network_size(camera: Camera, image_scale: float) -> tuple[int, int]:
+    """(height, width) of the network's input for frames of `camera` (`rescale`'s rounding)."""
+    return max(1, round(camera.height * image_scale)), max(1, round(camera.width * image_scale))
+
+
+def export(module: DenoiseModule, camera: Camera, image_scale: float, out: Path, kind: str) -> Path:
+    """Write the module's forward (network input (1,C,h,w) → depth (1,1,h,w) mm) as `kind`
+    (onnx or torchscript) to `out`, atomically enough: a failed export leaves no file."""
+    if kind not in FORMATS:
+        raise InputError(f"--format must be one of {tuple(FORMATS)}, got {kind!r}")
+    hparams = module.hparams
+    x = torch.zeros(1, input_channels(hparams.valid_channel, hparams.get("mask_channel", True)),
+                    *network_size(camera, image_scale))
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    temporary = out.with_name(f".{out.name}.partial")
+    module = module.eval()
+    try:
+        with torch.no_grad(), warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            if kind == "onnx":
+                torch.onnx.export(module, (x,), str(temporary), dynamo=True, input_names=["input"],
+                                  output_names=["depth"], verbose=False)
+            else:
+                torch.jit.save(module.to_torchscript(method="trace", example_inputs=x), str(temporary))
+        temporary.replace(out)
+    finally:
+        temporary.unlink(missing_ok=True)
+    logger.info("Exported %s for %dx%d network input to %s", kind, x.shape[3], x.shape[2], out)
+    return out

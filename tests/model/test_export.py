@@ -1,0 +1,37 @@
+"""The exported network gives what the PyTorch module gives."""
+
+import numpy as np
+import pytorch_lightning as pl
+import torch
+
+from depth_denoise.geometry import Camera
+from depth_denoise.model.export import export
+from depth_denoise.model.module import DenoiseModule
+from depth_denoise.model.predict import Denoiser
+
+CAMERA = Camera(width=96, height=64, fx=80.0, fy=80.0, cx=48.0, cy=32.0)
+
+
+def test_onnx_and_torchscript_agree_with_pytorch_within_a_hundredth_of_a_millimetre(tmp_path):
+    torch.manual_seed(0)
+    module = DenoiseModule(channels=4, residual=True)
+    torch.nn.init.normal_(module.net.out.weight, std=0.01)  # a correction that is not zero
+    trainer = pl.Trainer(max_epochs=1, logger=False, enable_checkpointing=False, enable_progress_bar=False)
+    trainer.strategy.connect(module)
+    trainer.save_checkpoint(tmp_path / "best.ckpt")
+    onnx = export(Denoiser(tmp_path / "best.ckpt", 0.5).module, CAMERA, 0.5, tmp_path / "denoiser.onnx", "onnx")
+    script = export(Denoiser(tmp_path / "best.ckpt", 0.5).module, CAMERA, 0.5, tmp_path / "denoiser.pt",
+                    "torchscript")
+    rng = np.random.default_rng(0)
+    rgb = rng.integers(0, 255, (*CAMERA.shape, 3), dtype=np.uint8)
+    depth = (700 + rng.normal(0, 5, CAMERA.shape)).astype(np.float32)
+    mask = np.zeros(CAMERA.shape, bool)
+    mask[10:50, 20:80] = True
+    reference = Denoiser(tmp_path / "best.ckpt", 0.5)(rgb, depth, mask)
+    exported = Denoiser(tmp_path / "best.ckpt", 0.5, backend="onnx", exported=onnx)(rgb, depth, mask)
+    inside = np.isfinite(reference)
+    assert inside.sum() == mask.sum() and np.abs(reference[inside] - depth[inside]).max() > 0.01  # it corrects
+    assert np.abs(exported[inside] - reference[inside]).max() < 0.01
+    traced = torch.jit.load(str(script))
+    x = torch.rand(1, 5, 32, 48)
+    np.testing.assert_allclose(traced(x).detach().numpy(), module.eval()(x).detach().numpy(), atol=1e-4)
