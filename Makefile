@@ -36,7 +36,8 @@ bench: setup
 	$(BIN)/python bench/calibration.py
 	$(BIN)/python bench/masking.py
 	$(BIN)/python bench/augmentation.py
-	$(BIN)/python bench/train.py throughput  # "compare" needs the data of a kedro run
+	$(BIN)/python bench/predict.py
+	$(BIN)/python bench/train.py throughput  # "compare" and "seeds" need the data of a kedro run
 
 clean:
 	rm -rf $(VENV)

@@ -1,0 +1,88 @@
+"""Latency of the deployed chain on one full-size 1920x1080 LQ frame (no HQ data): the LQ-only
+mask, the network, and the whole chain (mask + network + upsampling), for conf/base's model and
+the paper's (untrained: latency does not depend on the weights), PyTorch and onnxruntime, one
+and two threads. Median of REPEATS runs after one warm-up.
+"""
+
+from __future__ import annotations
+
+import tempfile
+import time
+import warnings
+from pathlib import Path
+
+import numpy as np
+import onnxruntime
+import pytorch_lightning as pl
+import torch
+
+from common import parameters
+from depth_denoise.masking import LqMaskParams, lq_object_mask
+from depth_denoise.model.export import export, network_size
+from depth_denoise.model.inputs import input_channels
+from depth_denoise.model.module import DenoiseModule
+from depth_denoise.model.predict import Denoiser
+from depth_denoise.rig.simulated import SimulatedRig
+
+REPEATS = 5
+warnings.filterwarnings("ignore")
+
+
+def median_ms(function, repeats: int = REPEATS) -> float:
+    function()
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        function()
+        times.append(time.perf_counter() - start)
+    return 1e3 * float(np.median(times))
+
+
+def main() -> None:
+    rig = SimulatedRig.from_params({**parameters("simulate"), "resolution_scale": 1.0, "num_frames": 1,
+                                    "num_unseen_frames": 0}, parameters("rig"))
+    pair = rig.render(0)
+    rgb, depth, camera = pair.lq_rgb, pair.lq_depth, rig.lq
+    lq_params = LqMaskParams.from_params(parameters("dataset")["lq_mask"])
+    train = parameters("train")
+    models = {"conf/base": train["model"], "paper": {**train["model"], **parameters("train", "paper")["model"]}}
+    print(f"deployed chain on one {camera.width}x{camera.height} LQ frame, network input "
+          f"{network_size(camera, train['image_scale'])[1]}x{network_size(camera, train['image_scale'])[0]}")
+    for threads in (1, 2):
+        torch.set_num_threads(threads)
+        mask_ms = median_ms(lambda: lq_object_mask(rgb, depth, camera, lq_params))
+        print(f"  {threads} thread(s): LQ-only mask {mask_ms:.0f} ms")
+        mask = lq_object_mask(rgb, depth, camera, lq_params)
+        for name, model in models.items():
+            print(f"    {name:<9} ({model['channels']} ch): " + model_latency(model, threads, rgb, depth, mask, camera,
+                                                                        lq_params, train["image_scale"]))
+
+
+def model_latency(model: dict, threads: int, rgb: np.ndarray, depth: np.ndarray, mask: np.ndarray, camera,
+                  lq_params: LqMaskParams, scale: float) -> str:
+    """The network's and the whole chain's milliseconds with PyTorch and onnxruntime."""
+    with tempfile.TemporaryDirectory() as tmp:
+        module = DenoiseModule(**model)
+        trainer = pl.Trainer(logger=False, enable_checkpointing=False, enable_progress_bar=False)
+        trainer.strategy.connect(module)
+        trainer.save_checkpoint(Path(tmp) / "model.ckpt")
+        onnx = export(module, camera, scale, Path(tmp) / "denoiser.onnx", "onnx")
+        torch_chain = Denoiser(Path(tmp) / "model.ckpt", scale)
+        onnx_chain = Denoiser(Path(tmp) / "model.ckpt", scale, backend="onnx", exported=onnx)
+        options = onnxruntime.SessionOptions()
+        options.intra_op_num_threads = threads
+        onnx_chain._session = onnxruntime.InferenceSession(str(onnx), options, providers=["CPUExecutionProvider"])
+        x = torch.zeros(1, input_channels(model["valid_channel"]), *network_size(camera, scale))
+        with torch.no_grad():
+            network_torch = median_ms(lambda: torch_chain.module(x))
+        network_onnx = median_ms(lambda: onnx_chain._session.run(None, {"input": x.numpy()}))
+        with_mask_torch = median_ms(lambda: torch_chain(rgb, depth, mask))
+        with_mask_onnx = median_ms(lambda: onnx_chain(rgb, depth, mask))
+        mask_ms = median_ms(lambda: lq_object_mask(rgb, depth, camera, lq_params), 2)
+    return (f"network PyTorch {network_torch:.0f} ms, onnxruntime {network_onnx:.0f} ms; input + upsampling "
+            f"{with_mask_torch - network_torch:.0f} ms; whole chain (mask + network + upsampling) PyTorch "
+            f"{mask_ms + with_mask_torch:.0f} ms, onnxruntime {mask_ms + with_mask_onnx:.0f} ms")
+
+
+if __name__ == "__main__":
+    main()
