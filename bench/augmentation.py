@@ -29,7 +29,8 @@ def stage(store: Path, k: int) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
         masked = FrameStore(store)
-        write_frame_store(Path(tmp) / "a.zarr", augment_frames(masked, {"train": masked.frame_ids}, augment, 1))
+        split = {"train": masked.frame_ids, "masked_store": masked.store_id}
+        write_frame_store(Path(tmp) / "a.zarr", augment_frames(masked, split, augment, 1))
         seconds = time.perf_counter() - start
     print(seconds, peak_memory_mb())
 
@@ -39,7 +40,8 @@ def main() -> None:
     from depth_denoise.masking import MaskParams, object_mask
     from depth_denoise.rig.simulated import SimulatedRig
 
-    rig = SimulatedRig.from_params({**parameters("simulate"), "resolution_scale": 1.0}, parameters("rig"))
+    rig = SimulatedRig.from_params({**parameters("simulate"), "resolution_scale": 1.0, "num_unseen_frames": 0},
+                                   parameters("rig"))
     frame = Alignment(rig.lq, rig.hq, rig.T_lq_from_hq).align(rig.render(0))
     frame = frame.__class__(**{**frame.arrays(), "mask": object_mask(frame, rig.lq,
                                                                       MaskParams.from_params(parameters("dataset")["mask"]))})

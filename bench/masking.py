@@ -16,7 +16,7 @@ import numpy as np
 from common import one_core, parameters
 from depth_denoise.frames.align import Alignment
 from depth_denoise.geometry import valid_depth
-from depth_denoise.masking import MaskParams, object_mask
+from depth_denoise.masking import LqMaskParams, MaskParams, lq_object_mask, object_mask
 from depth_denoise.rig.simulated import SimulatedRig
 
 
@@ -31,15 +31,18 @@ def main() -> None:
     params = MaskParams.from_params(parameters("dataset")["mask"])
     rig = SimulatedRig.from_params({**simulate, "resolution_scale": scale}, rig_params)
     alignment = Alignment(lq=rig.lq, hq=rig.hq, T_lq_from_hq=rig.T_lq_from_hq)
-    where_hq, everywhere = [], []
+    lq_params = LqMaskParams.from_params(parameters("dataset")["lq_mask"])
+    where_hq, everywhere, lq_only = [], [], []
     for index in range(frames):
         frame, truth = alignment.align(rig.render(index)), rig.ground_truth(index)["mask"]
         mask = object_mask(frame, rig.lq, params)
         seen = valid_depth(frame.hq_depth)
         where_hq.append(iou(mask & seen, truth & seen))
         everywhere.append(iou(mask, truth))
+        lq_only.append(iou(lq_object_mask(frame.lq_rgb, frame.lq_depth, rig.lq, lq_params), truth))
     print(f"masks of {frames} frames at LQ {rig.lq.width}x{rig.lq.height}, IoU against the ground truth:")
-    for name, values in (("where the aligned HQ has depth", where_hq), ("over every pixel", everywhere)):
+    for name, values in (("where the aligned HQ has depth", where_hq), ("over every pixel", everywhere),
+                         ("LQ-only mask, every pixel", lq_only)):
         worst = int(np.argmin(values))
         print(f"  {name:<32} mean {np.mean(values):.3f}, median {np.median(values):.3f}, "
               f"worst {values[worst]:.3f} (frame {worst:05d})")
@@ -56,6 +59,12 @@ def main() -> None:
         seconds.append(time.perf_counter() - start)
     print(f"  full size (LQ {full.lq.width}x{full.lq.height}), one core: median {np.median(seconds):.2f} s per frame "
           f"(max {max(seconds):.2f} s, {len(seconds)} frames)")
+    seconds = []
+    for frame in aligned:
+        start = time.perf_counter()
+        lq_object_mask(frame.lq_rgb, frame.lq_depth, full.lq, lq_params)
+        seconds.append(time.perf_counter() - start)
+    print(f"  LQ-only mask, full size, one core: median {np.median(seconds):.2f} s per frame (goal <= 0.5 s)")
 
 
 if __name__ == "__main__":
