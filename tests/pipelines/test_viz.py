@@ -15,7 +15,8 @@ def test_the_exported_graph_has_every_pipeline_layers_and_stages_in_order(projec
                             env={**os.environ, "KEDRO_DISABLE_TELEMETRY": "true"})
     assert result.returncode == 0, result.stdout + result.stderr
     graph = json.loads((project / "build" / "api" / "main").read_text())
-    assert {p["id"] for p in graph["pipelines"]} == {"simulate", "dataset", "train", "evaluate", "hpo", "__default__"}
+    assert {p["id"] for p in graph["pipelines"]} == {"simulate", "dataset", "train", "evaluate", "hpo", "predict",
+                                                  "__default__"}
     assert graph["layers"][0] == "raw" and graph["layers"][-1] == "reporting"
     datasets = [n for n in graph["nodes"] if n["type"] == "data"]
     assert datasets and all(n["layer"] for n in datasets), [n["name"] for n in datasets if not n["layer"]]
