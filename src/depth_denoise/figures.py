@@ -6,13 +6,11 @@ from collections.abc import Iterable
 
 import numpy as np
 
-from depth_denoise.frames.store import Frame
 
-
-def overlay(frame: Frame) -> np.ndarray:
-    """(H,W,3) uint8: the LQ RGB image with the mask tinted green."""
-    tinted = frame.lq_rgb.astype(np.float32)
-    tinted[frame.mask] = 0.5 * tinted[frame.mask] + [0, 127, 0]
+def overlay(rgb: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """(H,W,3) uint8: the RGB image (H,W,3) uint8 with the (H,W) bool mask tinted green."""
+    tinted = rgb.astype(np.float32)
+    tinted[mask] = 0.5 * tinted[mask] + [0, 127, 0]
     return tinted.astype(np.uint8)
 
 

@@ -14,7 +14,7 @@ def pair_figure(source: Frame, augmented: Frame, source_id: str, augmented_id: s
     axes = figure.subplots(2, 3)
     low, high = color_limits(frame.hq_depth[frame.mask] for frame in (source, augmented))
     for row, frame, name in ((axes[0], source, source_id), (axes[1], augmented, augmented_id)):
-        row[0].imshow(overlay(frame))
+        row[0].imshow(overlay(frame.lq_rgb, frame.mask))
         row[0].set_title(f"{name}: LQ RGB and mask")
         for ax, key in ((row[1], "lq_depth"), (row[2], "hq_depth")):
             ax.imshow(getattr(frame, key), cmap="viridis", vmin=low, vmax=high)

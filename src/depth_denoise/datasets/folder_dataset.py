@@ -3,17 +3,12 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
-from kedro.io import AbstractDataset
+from depth_denoise.datasets.path_dataset import PathDataset
 
 
-class FolderDataset(AbstractDataset[None, Path]):
+class FolderDataset(PathDataset[None, Path]):
     """Loads as the folder's absolute path (created when absent); a node writes into it itself."""
-
-    def __init__(self, path: str, metadata: dict[str, Any] | None = None) -> None:
-        self._path = Path(path)
-        self.metadata = metadata
 
     def load(self) -> Path:
         self._path.mkdir(parents=True, exist_ok=True)
@@ -24,6 +19,3 @@ class FolderDataset(AbstractDataset[None, Path]):
 
     def _exists(self) -> bool:
         return self._path.is_dir()
-
-    def _describe(self) -> dict[str, Any]:
-        return {"path": str(self._path)}

@@ -2,21 +2,13 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-from typing import Any
-
-from kedro.io import AbstractDataset
-
+from depth_denoise.datasets.path_dataset import PathDataset
 from depth_denoise.files import NpzStream, npz_names, write_npz_folder
 from depth_denoise.frames import NpzFolder
 
 
-class NpzFolderDataset(AbstractDataset[NpzStream, NpzFolder]):
+class NpzFolderDataset(PathDataset[NpzStream, NpzFolder]):
     """Saves an `NpzStream` as the folder's whole content (atomically); loads an `NpzFolder`."""
-
-    def __init__(self, path: str, metadata: dict[str, Any] | None = None) -> None:
-        self._path = Path(path)
-        self.metadata = metadata
 
     def load(self) -> NpzFolder:
         return NpzFolder(self._path)
@@ -26,6 +18,3 @@ class NpzFolderDataset(AbstractDataset[NpzStream, NpzFolder]):
 
     def _exists(self) -> bool:
         return bool(npz_names(self._path))
-
-    def _describe(self) -> dict[str, Any]:
-        return {"path": str(self._path)}

@@ -13,7 +13,7 @@ def mask_figure(frame: Frame, frame_id: str) -> Figure:
     """LQ RGB with the mask overlaid, and the LQ and aligned HQ depth (mm) inside the mask."""
     figure = Figure(figsize=(12, 3.6))
     axes = figure.subplots(1, 3)
-    axes[0].imshow(overlay(frame))
+    axes[0].imshow(overlay(frame.lq_rgb, frame.mask))
     axes[0].set_title(f"{frame_id}: mask ({frame.mask.sum()} px)")
     low, high = color_limits([frame.lq_depth[frame.mask], frame.hq_depth[frame.mask]])
     for ax, key, title in ((axes[1], "lq_depth", "LQ depth"), (axes[2], "hq_depth", "aligned HQ depth")):

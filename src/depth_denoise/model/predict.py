@@ -14,7 +14,7 @@ from matplotlib.figure import Figure
 from scipy import ndimage
 
 from depth_denoise.errors import InputError
-from depth_denoise.figures import color_limits
+from depth_denoise.figures import color_limits, overlay
 from depth_denoise.frames.lq import DenoisedStream, LqFrames
 from depth_denoise.geometry import Camera
 from depth_denoise.masking import LqMaskParams, lq_object_mask
@@ -157,9 +157,7 @@ def preview_figure(rgb: np.ndarray, lq_depth: np.ndarray, denoised: np.ndarray, 
     their difference."""
     figure = Figure(figsize=(16, 4.2), layout="constrained")
     axes = figure.subplots(1, 4)
-    tinted = rgb.astype(np.float32)
-    tinted[mask] = 0.5 * tinted[mask] + [0, 127, 0]
-    axes[0].imshow(tinted.astype(np.uint8))
+    axes[0].imshow(overlay(rgb, mask))
     axes[0].set_title(f"{frame_id}: LQ RGB and mask")
     low, high = color_limits([lq_depth[mask], denoised[mask]])
     for ax, image, title in ((axes[1], lq_depth, "LQ depth (mm)"), (axes[2], denoised, "denoised (mm)")):
