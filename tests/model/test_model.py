@@ -143,7 +143,7 @@ def test_one_batch_of_training_and_validation_runs_through_lightning(tmp_path):
 
 
 def test_downscaling_is_centred_for_color_depth_and_mask():
-    from depth_denoise.model.inputs import rescale
+    from depth_denoise.geometry import rescale
 
     cols = np.tile(np.arange(8, dtype=np.float32), (6, 1))
     depth = 500.0 + cols  # a ramp along u: a centred 2x2 area mean is the value between the columns

@@ -12,6 +12,7 @@ from depth_denoise.geometry.projection import (
     warp,
     warp_within,
 )
+from depth_denoise.geometry.resize import rescale
 from depth_denoise.geometry.rigid import (
     axis_rotation,
     fit_rigid,
@@ -34,6 +35,7 @@ __all__ = [
     "overlap_box",
     "pixel_rays",
     "reproject",
+    "rescale",
     "rigid_residuals",
     "rotation_angle_deg",
     "rotation_xyz",

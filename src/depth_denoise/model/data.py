@@ -9,7 +9,8 @@ from torch.utils.data import DataLoader, Dataset
 
 from depth_denoise.errors import InputError
 from depth_denoise.frames import FrameStore
-from depth_denoise.model.inputs import network_input, rescale
+from depth_denoise.geometry import rescale
+from depth_denoise.model.inputs import network_input
 from depth_denoise.model.params import TrainParams
 
 

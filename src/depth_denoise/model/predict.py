@@ -16,9 +16,9 @@ from scipy import ndimage
 from depth_denoise.errors import InputError
 from depth_denoise.figures import color_limits, overlay
 from depth_denoise.frames.lq import DenoisedStream, LqFrames
-from depth_denoise.geometry import Camera
+from depth_denoise.geometry import Camera, rescale
 from depth_denoise.masking import LqMaskParams, lq_object_mask
-from depth_denoise.model.inputs import network_input, rescale
+from depth_denoise.model.inputs import network_input
 from depth_denoise.model.module import load_model
 from depth_denoise.params import check_choice, parse_params
 
