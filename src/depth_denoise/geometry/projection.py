@@ -175,14 +175,23 @@ def _zbuffer(rays: np.ndarray, depth: np.ndarray, offset: np.ndarray, width: int
 
 
 @njit(cache=True, nogil=True)
-def _neighbour_step(rays: np.ndarray, depth: np.ndarray, offset: np.ndarray, winners: np.ndarray,
-                    others: tuple[int, int], z: float, u: float, v: float,
+def _winner_points(rays: np.ndarray, depth: np.ndarray, offset: np.ndarray, winners: np.ndarray) -> np.ndarray:
+    """(3, H*W) float32: `_point` of each pixel's winner, (u z, v z, z); unset where none won."""
+    points = np.empty((3, winners.size), dtype=np.float32)
+    for pixel in range(winners.size):
+        if winners[pixel] >= 0:
+            points[0, pixel], points[1, pixel], points[2, pixel] = _point(rays, depth, offset, winners[pixel])
+    return points
+
+
+@njit(cache=True, nogil=True)
+def _neighbour_step(points: np.ndarray, winners: np.ndarray, others: tuple[int, int], z: float, u: float, v: float,
                     continuity: float) -> tuple[float, float, float]:
     """(Δu, Δv, Δz) from a winner at (u, v, z) to the winner of the first of the two neighbouring
     pixels `others` (-1: none) on the same surface (Δz within `continuity` of z); NaN when neither."""
     for other in others:
         if other >= 0 and winners[other] >= 0:
-            uz, vz, zo = _point(rays, depth, offset, winners[other])
+            uz, vz, zo = points[0, other], points[1, other], points[2, other]
             if abs(zo - z) < continuity * z:
                 return uz / zo - u, vz / zo - v, zo - z
     return np.nan, np.nan, np.nan
@@ -197,18 +206,19 @@ def _centre_depths(rays: np.ndarray, depth: np.ndarray, offset: np.ndarray, winn
     is; unchanged without either, or when the correction would exceed `continuity`. NaN where no
     point landed."""
     out = np.full(width * height, np.nan, dtype=np.float32)
+    points = _winner_points(rays, depth, offset, winners)
     for pixel in range(width * height):
         if winners[pixel] < 0:
             continue
-        uz, vz, z = _point(rays, depth, offset, winners[pixel])
+        uz, vz, z = points[0, pixel], points[1, pixel], points[2, pixel]
         u, v = uz / z, vz / z
         row, column = pixel // width, pixel % width
         right = pixel + 1 if column + 1 < width else -1
         left = pixel - 1 if column > 0 else -1
         below = pixel + width if row + 1 < height else -1
         above = pixel - width if row > 0 else -1
-        du1, dv1, dz1 = _neighbour_step(rays, depth, offset, winners, (right, left), z, u, v, continuity)
-        du2, dv2, dz2 = _neighbour_step(rays, depth, offset, winners, (below, above), z, u, v, continuity)
+        du1, dv1, dz1 = _neighbour_step(points, winners, (right, left), z, u, v, continuity)
+        du2, dv2, dz2 = _neighbour_step(points, winners, (below, above), z, u, v, continuity)
         offset_u, offset_v = u - column, v - row
         determinant = du1 * dv2 - dv1 * du2
         correction = 0.0
@@ -262,26 +272,6 @@ def overlap_box(
     return u0, v0, u1 - u0, v1 - v0
 
 
-def _nearest_neighbour_depth(depth: np.ndarray) -> np.ndarray:
-    """(H,W): the smallest finite depth among each pixel's 8 neighbours (inf where none); only
-    the bounding box of the finite pixels is searched."""
-    nearest = np.full(depth.shape, np.inf, dtype=depth.dtype)
-    rows, cols = np.nonzero(np.isfinite(depth).any(axis=1)), np.nonzero(np.isfinite(depth).any(axis=0))
-    if not rows[0].size:
-        return nearest
-    top, bottom = max(rows[0][0] - 1, 0), min(rows[0][-1] + 2, depth.shape[0])
-    left, right = max(cols[0][0] - 1, 0), min(cols[0][-1] + 2, depth.shape[1])
-    box = depth[top:bottom, left:right]
-    height, width = box.shape
-    padded = np.pad(np.where(np.isfinite(box), box, np.inf), 1, constant_values=np.inf)
-    out = nearest[top:bottom, left:right]
-    for dy in (-1, 0, 1):
-        for dx in (-1, 0, 1):
-            if dy or dx:
-                np.minimum(out, padded[1 + dy : 1 + dy + height, 1 + dx : 1 + dx + width], out=out)
-    return nearest
-
-
 def warp_within(
     depth: np.ndarray, source: Camera, target: Camera, T: np.ndarray, colors: np.ndarray | None = None,
     tolerance: float = 0.02,
@@ -289,25 +279,62 @@ def warp_within(
     """`warp` the depth image (H,W) mm of `source` by the rigid T (4x4, metres) into `target`
     (the same camera, or `source` a crop of it), without the holes forward splatting leaves where
     the surface comes nearer: an empty pixel beside rendered ones is looked up backwards (its
-    neighbours' depth, through T⁻¹, into the source image) and takes that source pixel when its
-    depth agrees within `tolerance` (relative). Holes of the source itself stay holes."""
+    nearest neighbour's depth, through T⁻¹, into the source image) and takes that source pixel
+    when its depth agrees within `tolerance` (relative). Holes of the source itself stay holes."""
     moved, moved_colors = warp(depth, source, target, T, colors)
-    nearest = _nearest_neighbour_depth(moved)
-    rows, cols = np.nonzero(np.isnan(moved) & np.isfinite(nearest))
-    if rows.size == 0:
-        return moved, moved_colors
-    z = nearest[rows, cols].astype(np.float64) / MM_PER_M
-    guess = target.lift(cols, rows, z)
-    back = transform(guess, np.linalg.inv(T))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        u, v = np.rint(source.project(back))
-    inside = (back[:, 2] > 0) & (u >= 0) & (u < source.width) & (v >= 0) & (v < source.height)
-    u, v = u.astype(np.intp)[inside], v.astype(np.intp)[inside]
-    rows, cols, back = rows[inside], cols[inside], back[inside]
-    found = depth[v, u].astype(np.float64) / MM_PER_M
-    agrees = valid_depth(found) & (np.abs(found - back[:, 2]) < tolerance * back[:, 2])
-    rows, cols, u, v, found = rows[agrees], cols[agrees], u[agrees], v[agrees], found[agrees]
-    moved[rows, cols] = (transform(source.lift(u, v, found), T)[:, 2] * MM_PER_M).astype(np.float32)
-    if moved_colors is not None:
-        moved_colors[rows, cols] = colors[v, u]
+    T = np.ascontiguousarray(T, dtype=np.float64)
+    _fill_holes(moved, np.zeros((*moved.shape, 0), np.uint8) if colors is None else moved_colors,
+                np.ascontiguousarray(depth, dtype=np.float32),
+                np.zeros((*depth.shape, 0), np.uint8) if colors is None else np.ascontiguousarray(colors),
+                _intrinsics(target), _intrinsics(source), T, np.linalg.inv(T), tolerance)
     return moved, moved_colors
+
+
+def _intrinsics(camera: Camera) -> np.ndarray:
+    return np.array([camera.fx, camera.fy, camera.cx, camera.cy])
+
+
+@njit(cache=True, nogil=True)
+def _fill_holes(moved: np.ndarray, moved_colors: np.ndarray, depth: np.ndarray, colors: np.ndarray,
+                target: np.ndarray, source: np.ndarray, T: np.ndarray, T_inv: np.ndarray, tolerance: float) -> None:
+    """`warp_within`'s backward look-up, in place: each empty pixel of `moved` (H,W) mm with a
+    rendered one among its 8 neighbours, lifted at the nearest of their depths, moved by T_inv
+    into the source image `depth` and, where the source pixel there agrees within `tolerance`,
+    given that pixel's point moved by T and its colors. Intrinsics are (fx, fy, cx, cy)."""
+    height, width = moved.shape
+    rendered = moved.copy()  # the look-ups see the forward rendering only
+    top, bottom, left, right = height, -1, width, -1  # the rendered pixels' box: only it and its border can fill
+    for row in range(height):
+        for column in range(width):
+            if not np.isnan(rendered[row, column]):
+                top, bottom = min(top, row), max(bottom, row)
+                left, right = min(left, column), max(right, column)
+    for row in range(max(top - 1, 0), min(bottom + 2, height)):
+        for column in range(max(left - 1, 0), min(right + 2, width)):
+            if not np.isnan(rendered[row, column]):
+                continue
+            nearest = np.inf
+            for dy in range(-1, 2):
+                for dx in range(-1, 2):
+                    r, c = row + dy, column + dx
+                    if (dy or dx) and 0 <= r < height and 0 <= c < width and rendered[r, c] < nearest:
+                        nearest = rendered[r, c]
+            if nearest == np.inf:
+                continue
+            z = np.float64(nearest) / MM_PER_M
+            x, y = (column - target[2]) / target[0] * z, (row - target[3]) / target[1] * z
+            bx = T_inv[0, 0] * x + T_inv[0, 1] * y + T_inv[0, 2] * z + T_inv[0, 3]
+            by = T_inv[1, 0] * x + T_inv[1, 1] * y + T_inv[1, 2] * z + T_inv[1, 3]
+            bz = T_inv[2, 0] * x + T_inv[2, 1] * y + T_inv[2, 2] * z + T_inv[2, 3]
+            if not bz > 0:
+                continue
+            u, v = np.rint(source[0] * bx / bz + source[2]), np.rint(source[1] * by / bz + source[3])
+            if not (0 <= u < depth.shape[1] and 0 <= v < depth.shape[0]):
+                continue
+            u, v = int(u), int(v)
+            found = np.float64(depth[v, u]) / MM_PER_M
+            if not (np.isfinite(found) and found > 0 and abs(found - bz) < tolerance * bz):
+                continue
+            px, py = (u - source[2]) / source[0] * found, (v - source[3]) / source[1] * found
+            moved[row, column] = (T[2, 0] * px + T[2, 1] * py + T[2, 2] * found + T[2, 3]) * MM_PER_M
+            moved_colors[row, column] = colors[v, u]
