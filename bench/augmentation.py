@@ -1,8 +1,10 @@
-"""Benchmark of the augmentation on full-size pairs (1920x1080), one core.
+"""Benchmark of the augmentation of full-size pairs (1920x1080) at the network's scale, one core.
 
-Prints the median milliseconds per augmented pair (both clouds and the mask moved and rendered),
-then runs the augment stage (read, augment, write zarr) on one source with K = 4 and K = 12 in a
-fresh process and prints its throughput and peak memory (it must not grow with K).
+Prints the milliseconds to prepare a source (read once for all its K augmentations) and the median
+per augmented pair (both clouds and the mask moved and rendered), with conf/base's context and
+with the whole frame (the paper's); then runs the augment stage (read, augment, compress, write
+zarr) on one source with K = 4 and K = 12 in a fresh process and prints its throughput and peak
+memory (it must not grow with K).
 """
 
 from __future__ import annotations
@@ -16,10 +18,11 @@ from pathlib import Path
 import numpy as np
 
 from common import one_core, parameters, peak_memory_mb
-from depth_denoise.augmentation import AugmentParams, augment_frame, sample_transform
-from depth_denoise.augmentation.augment import objects_centre
+from depth_denoise.augmentation import AugmentParams, augment_frame, prepare_source, sample_transform
 from depth_denoise.frames import FrameStore, FrameStream, write_frame_store
 from depth_denoise.pipelines.dataset.nodes import augment_frames
+
+SCALE = parameters("train")["image_scale"]  # the augmented store is written at the network's scale
 
 
 def stage(store: Path, k: int) -> None:
@@ -30,7 +33,7 @@ def stage(store: Path, k: int) -> None:
         start = time.perf_counter()
         masked = FrameStore(store)
         split = {"train": masked.frame_ids, "masked_store": masked.store_id}
-        write_frame_store(Path(tmp) / "a.zarr", augment_frames(masked, split, augment, 1))
+        write_frame_store(Path(tmp) / "a.zarr", augment_frames(masked, split, augment, SCALE, False, 1, None))
         seconds = time.perf_counter() - start
     print(seconds, peak_memory_mb())
 
@@ -47,16 +50,22 @@ def main() -> None:
                                                                       MaskParams.from_params(parameters("dataset")["mask"]))})
     one_core()
     params = AugmentParams.from_params(parameters("dataset")["augment"])
-    rng = np.random.default_rng(0)
-    centre = objects_centre(frame, rig.lq)
-    seconds = []
-    for _ in range(10):
-        T = sample_transform(rng, centre, params)
+    camera = rig.lq.scaled(SCALE)
+    for context_px in (params.context_px, None):
         start = time.perf_counter()
-        augment_frame(frame, rig.lq, T, params.context_px)
-        seconds.append(time.perf_counter() - start)
-    print(f"augmentation, LQ {rig.lq.width}x{rig.lq.height}, one core: median {1e3 * np.median(seconds):.0f} ms "
-          f"per augmented pair (min {1e3 * min(seconds):.0f}, 10 draws)")
+        source = prepare_source(frame, rig.lq, SCALE, context_px)
+        prepared = time.perf_counter() - start
+        rng = np.random.default_rng(0)
+        seconds = []
+        for _ in range(10):
+            T = sample_transform(rng, source.centre, params)
+            start = time.perf_counter()
+            augment_frame(source, T)
+            seconds.append(time.perf_counter() - start)
+        what = "whole frame" if context_px is None else f"context {context_px} px"
+        print(f"augmentation of a {rig.lq.width}x{rig.lq.height} pair at {camera.width}x{camera.height} ({what}), "
+              f"one core: source prepared in {1e3 * prepared:.0f} ms, median {1e3 * np.median(seconds):.0f} ms per "
+              f"augmented pair (min {1e3 * min(seconds):.0f}, 10 draws)")
     with tempfile.TemporaryDirectory() as tmp:
         store = Path(tmp) / "masked.zarr"
         write_frame_store(store, FrameStream(["00000"], rig.lq, rig.T_lq_from_hq, iter([frame]), with_mask=True))
@@ -64,8 +73,8 @@ def main() -> None:
             result = subprocess.run([sys.executable, __file__, "--stage", str(store), str(k)], capture_output=True,
                                     text=True, check=True)
             total, peak = map(float, result.stdout.split()[-2:])
-            print(f"  augment stage, 1 source, K = {k:2d} (read, augment, write zarr): {(k + 1) / total:.1f} pairs/s, "
-                  f"peak memory {peak:.0f} MB")
+            print(f"  augment stage, 1 source, K = {k:2d} (read, augment, compress, write zarr): "
+                  f"{(k + 1) / total:.1f} pairs/s, peak memory {peak:.0f} MB")
 
 
 if __name__ == "__main__":

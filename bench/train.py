@@ -6,9 +6,9 @@
 2. Residual vs absolute: both trained the same way on the data that `kedro run` left in data/
    (run it first); each one's validation L1, which chooses (the test split is never looked at).
 3. Seeds: conf/base trained with seeds 0, 1, 2 on that data: the spread training adds.
-4. Loader: the training data loader alone at the paper's scale (full-size simulated frames in a
-   frame store, 960x540 samples), samples/s with 0, 1 and 2 worker processes: what a GPU would
-   be fed (the GPU's own figure needs a GPU).
+4. Loader: the training data loader alone at the paper's scale (full-size simulated frames,
+   960x540 samples), samples/s with 0, 1 and 2 worker processes, from the augmented store and
+   drawn online (train.online_augmentation): what a GPU would be fed (its own figure needs a GPU).
 Usage: python bench/train.py [throughput|compare|seeds|loader|all]
 """
 
@@ -25,12 +25,14 @@ import torch
 from torch.utils.data import DataLoader
 
 from common import parameters
+from depth_denoise.augmentation import Augmenter, AugmentParams, augment_store
 from depth_denoise.frames import Frame, FrameStore, FrameStream, write_frame_store
 from depth_denoise.frames.align import Alignment
-from depth_denoise.model.data import FrameDataset
+from depth_denoise.model.data import AugmentingDataset, FrameDataset
 from depth_denoise.model.module import DenoiseModule
 from depth_denoise.model.params import TrainParams
 from depth_denoise.model.training import train
+from depth_denoise.parallel import Parallel
 from depth_denoise.rig.simulated import SimulatedRig
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -103,7 +105,8 @@ def seeds() -> None:
 
 
 def loader(frames: int = 8, batches: int = 6) -> None:
-    """The data loader alone on full-size frames at image scale 0.5."""
+    """The training data loader alone at the paper's scale (960x540 samples of full-size frames):
+    from the augmented store, written at that scale, and drawn online from the masked store."""
     simulate, rig_params = parameters("simulate"), parameters("rig")
     rig = SimulatedRig.from_params({**simulate, "resolution_scale": 1.0}, rig_params)
     alignment = Alignment(lq=rig.lq, hq=rig.hq, T_lq_from_hq=rig.T_lq_from_hq)
@@ -113,27 +116,45 @@ def loader(frames: int = 8, batches: int = 6) -> None:
         return replace(frame, mask=rig.ground_truth(index)["mask"])
 
     ids = [f"{index:05d}" for index in range(frames)]
-    model = parameters("train")["model"]
+    model, scale = parameters("train")["model"], 0.5
+    augment = AugmentParams.from_params({**parameters("dataset")["augment"], "num_augmentations": 4})
+    shape = rig.lq.scaled(scale).shape
     with tempfile.TemporaryDirectory() as tmp:
-        store_path = Path(tmp) / "frames.zarr"
-        write_frame_store(store_path, FrameStream(ids, rig.lq, rig.T_lq_from_hq, map(masked, range(frames)),
-                                                  with_mask=True))
-        dataset = FrameDataset(FrameStore(store_path), ids, 0.5, model["depth_scale_mm"], model["valid_channel"])
-        for workers in (0, 1, 2):
-            batches_read, start = 0, None
-            data = DataLoader(dataset, batch_size=4, shuffle=True, num_workers=workers, persistent_workers=workers > 0,
-                              generator=torch.Generator().manual_seed(0))
-            while batches_read < batches:
-                for _ in data:
-                    if start is None:
-                        start = time.perf_counter()  # the first batch starts the workers
-                    else:
-                        batches_read += 1
-                    if batches_read == batches:
-                        break
-            rate = batches * 4 / (time.perf_counter() - start)
-            print(f"data loader alone, {rig.lq.width}x{rig.lq.height} frames → 960x540 samples, {workers} worker "
-                  f"process(es): {rate:.1f} samples/s")
+        masked_path, augmented_path = Path(tmp) / "masked.zarr", Path(tmp) / "augmented.zarr"
+        write_frame_store(masked_path, FrameStream(ids, rig.lq, rig.T_lq_from_hq, map(masked, range(frames)),
+                                                   with_mask=True))
+        store = FrameStore(masked_path)
+        split = {"train": ids, "masked_store": store.store_id}
+        write_frame_store(augmented_path, augment_store(store, split, augment, scale, False, Parallel(1)))
+        stored = FrameStore(augmented_path)
+        datasets = {
+            "stored (04_augmented)": FrameDataset(stored, stored.frame_ids, shape, model["depth_scale_mm"],
+                                                  model["valid_channel"]),
+            "online (train.online_augmentation)": AugmentingDataset(Augmenter(store, augment, scale), ids, shape,
+                                                                    model["depth_scale_mm"], model["valid_channel"]),
+        }
+        for name, dataset in datasets.items():
+            for workers in (0, 1, 2):
+                rate = _samples_per_s(dataset, workers, batches)
+                per_worker = f" ({rate / workers:.1f} per worker)" if workers else ""
+                print(f"data loader alone, {name}, {rig.lq.width}x{rig.lq.height} frames → {shape[1]}x{shape[0]} "
+                      f"samples, {workers} worker process(es): {rate:.1f} samples/s{per_worker}")
+
+
+def _samples_per_s(dataset: FrameDataset, workers: int, batches: int) -> float:
+    """Samples per second that a shuffled loader of `workers` processes gives, batches of 4, once started."""
+    batches_read, start = 0, None
+    data = DataLoader(dataset, batch_size=4, shuffle=True, num_workers=workers, persistent_workers=workers > 0,
+                      generator=torch.Generator().manual_seed(0))
+    while batches_read < batches:
+        for _ in data:
+            if start is None:
+                start = time.perf_counter()  # the first batch starts the workers
+            else:
+                batches_read += 1
+            if batches_read == batches:
+                break
+    return batches * 4 / (time.perf_counter() - start)
 
 
 if __name__ == "__main__":

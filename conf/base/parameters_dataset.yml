@@ -80,5 +80,8 @@ dataset:
     max_tries: 10  # ... up to this many times
     context_px: 32  # pixels around the objects that move with them (the network blanks the rest);
                     # null moves the whole frame, as the paper did
+    lq_depth_step_mm: 0.25  # stored depth rounded to this (null: as computed): the D435 measures whole
+                            # millimetres, the HQ camera about 0.2 mm; rounded, a store compresses to
+    hq_depth_step_mm: 0.0625  # about half (powers of two: exact in float32)
     seed: 0
   augmentation_figures: 3  # PNGs of sources beside an augmentation in data/08_reporting/augmentation

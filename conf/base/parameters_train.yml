@@ -4,7 +4,10 @@ train:
   max_epochs: 15
   batch_size: 4
   loader_workers: 2  # worker processes reading the zarr stores
-  image_scale: 0.5  # images are scaled by this before the network (the paper's best: 0.5)
+  image_scale: 0.5  # images are scaled by this before the network (the paper's best: 0.5); the
+                    # augment stage writes its frames at this scale
+  online_augmentation: false  # true: the augment stage stores no frames (only its parameters) and the
+                              # training's loader workers draw the K motions of each pair as it reads them
   input_mask: hq  # the mask channel: hq (the paper: the HQ-derived mask), lq (the LQ-only mask a
                   # D435 alone gives) or none (4 input channels, the whole frame); the loss region
                   # is the HQ-derived mask in every case

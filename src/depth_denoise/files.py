@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+import io
 import os
 import shutil
 import tempfile
+import zipfile
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -41,10 +43,20 @@ def _umask() -> int:
     return mask
 
 
+#: deflate level 6 (np.savez_compressed's): a full-size raw pair in 7.9 MB of 30.6 and about 1 s
+#: (level 1: 9.2 MB, 0.4 s); np.load reads it as it reads np.savez's files
+NPZ_LEVEL = 6
+NPZ_TIME = (1980, 1, 1, 0, 0, 0)  # every member's timestamp: the same arrays give the same bytes
+
+
 def save_npz_atomic(path: Path, arrays: dict[str, np.ndarray]) -> None:
-    """Write arrays to `path` (.npz) atomically (`atomic_file`)."""
-    with atomic_file(path) as file:
-        np.savez(file, **arrays)
+    """Write arrays to `path` (.npz, compressed) atomically (`atomic_file`)."""
+    with atomic_file(path) as file, zipfile.ZipFile(file, "w", zipfile.ZIP_DEFLATED, compresslevel=NPZ_LEVEL) as npz:
+        for key, values in arrays.items():
+            array = io.BytesIO()
+            np.lib.format.write_array(array, np.asanyarray(values), allow_pickle=False)
+            npz.writestr(zipfile.ZipInfo(f"{key}.npy", date_time=NPZ_TIME), array.getbuffer(),
+                         compress_type=zipfile.ZIP_DEFLATED, compresslevel=NPZ_LEVEL)
 
 
 def npz_names(folder: Path) -> list[str]:

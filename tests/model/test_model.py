@@ -99,13 +99,17 @@ def test_the_dataset_refuses_unknown_frames_and_unmasked_stores(tmp_path):
                   hq_rgb=np.zeros((6, 8, 3), np.uint8), hq_depth=np.ones((6, 8), np.float32))
     write_frame_store(tmp_path / "plain.zarr", FrameStream(["a"], camera, np.eye(4), iter([frame])))
     with pytest.raises(ValueError, match="has no masks"):
-        FrameDataset(FrameStore(tmp_path / "plain.zarr"), ["a"], 1.0, 1000.0, False)
+        FrameDataset(FrameStore(tmp_path / "plain.zarr"), ["a"], (6, 8), 1000.0, False)
     masked = Frame(**{**frame.arrays(), "mask": np.ones((6, 8), bool)})
     write_frame_store(tmp_path / "masked.zarr", FrameStream(["a"], camera, np.eye(4), iter([masked]), with_mask=True))
     with pytest.raises(ValueError, match="names frames the store does not hold: b"):
-        FrameDataset(FrameStore(tmp_path / "masked.zarr"), ["a", "b"], 1.0, 1000.0, False)
-    sample = FrameDataset(FrameStore(tmp_path / "masked.zarr"), ["a"], 1.0, 1000.0, True)[0]
+        FrameDataset(FrameStore(tmp_path / "masked.zarr"), ["a", "b"], (6, 8), 1000.0, False)
+    sample = FrameDataset(FrameStore(tmp_path / "masked.zarr"), ["a"], (6, 8), 1000.0, True)[0]
     assert sample["input"].shape == (6, 6, 8) and sample["target"].shape == (1, 6, 8)
+    assert FrameDataset(FrameStore(tmp_path / "masked.zarr"), ["a"], (3, 4), 1000.0, False)[0]["target"].shape \
+        == (1, 3, 4)  # a store above the network's scale is resized to it
+    with pytest.raises(ValueError, match="smaller than the network's 16x12 input .* --from-nodes=augment"):
+        FrameDataset(FrameStore(tmp_path / "masked.zarr"), ["a"], (12, 16), 1000.0, False)
     with pytest.raises(FileNotFoundError, match="no frame store"):
         FrameStore(tmp_path / "absent.zarr")
 

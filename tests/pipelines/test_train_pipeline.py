@@ -67,6 +67,25 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
             f"error_maps/{split['test'][0]}.png"} <= figures
 
 
+def test_online_augmentation_stores_no_frames_and_trains_on_as_many_drawn_in_the_loader(project):
+    from depth_denoise.frames import FrameStore
+
+    train = {"max_epochs": 1, "loader_workers": 1, "batch_size": 2, "model": {"channels": 4},
+             "online_augmentation": True}
+    params = {"simulate": {**TINY, "num_frames": 6, "resolution_scale": 0.25},
+              "dataset": {"workers": 1, "augment": {"num_augmentations": 2}, "split": {"fractions": [0.5, 0.17, 0.33]}},
+              "train": train}
+    for pipeline in ("simulate", "dataset", "train"):
+        run(project, pipeline, params)
+    augmented = FrameStore(project / "data" / "04_augmented" / "frames.zarr")
+    assert len(augmented) == 0 and augmented.made_from["online"]  # only what the loader draws them by
+    summary = json.loads((project / "data" / "06_models" / "model.json").read_text())
+    split = json.loads((project / "data" / "05_model_input" / "split.json").read_text())
+    assert summary["train_samples"] == 3 * len(split["train"]) and summary["test_l1_mm"] > 0
+    with pytest.raises(ValueError, match=r"holds no frames \(online\), but train.online_augmentation is false"):
+        run(project, "train", {**params, "train": {**train, "online_augmentation": False}})
+
+
 def test_two_processes_train_with_ddp_and_evaluate_reads_their_checkpoint(project):
     params = {
         "simulate": {**TINY, "num_frames": 6, "resolution_scale": 0.25},

@@ -6,10 +6,11 @@ from depth_denoise.augmentation.augment import (
     augment_frame,
     augment_store,
     augmented_id,
+    prepare_source,
     sample_transform,
     source_id,
 )
 from depth_denoise.augmentation.split import SplitParams, split_frame_ids
 
 __all__ = ["AugmentParams", "Augmenter", "SplitParams", "augment_frame", "augment_store", "augmented_id",
-           "sample_transform", "source_id", "split_frame_ids"]
+           "prepare_source", "sample_transform", "source_id", "split_frame_ids"]

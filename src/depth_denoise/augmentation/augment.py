@@ -9,8 +9,9 @@ points (a fourth color channel).
 from __future__ import annotations
 
 import logging
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, replace
+from functools import lru_cache
 from typing import Any
 
 import numpy as np
@@ -18,7 +19,16 @@ import numpy as np
 from depth_denoise.errors import InputError
 from depth_denoise.frames.provenance import check_made_from, split_digest
 from depth_denoise.frames.store import Frame, FrameStore, FrameStream, FrameTasks
-from depth_denoise.geometry import Camera, objects_box, rotation_xyz, unproject, valid_depth, warp_within
+from depth_denoise.geometry import (
+    Camera,
+    check_image_scale,
+    objects_box,
+    rescale,
+    rotation_xyz,
+    unproject,
+    valid_depth,
+    warp_within,
+)
 from depth_denoise.parallel import Parallel
 from depth_denoise.params import parse_params
 
@@ -38,6 +48,8 @@ class AugmentParams:
     min_visible_fraction: float  # of the source's object pixels, else the motion is drawn again
     max_tries: int
     context_px: int | None  # pixels around the objects that move with them; None: the whole frame
+    lq_depth_step_mm: float | None  # stored depth rounded to multiples of these (None: as computed)
+    hq_depth_step_mm: float | None
     seed: int
 
     def __post_init__(self) -> None:
@@ -49,6 +61,9 @@ class AugmentParams:
                 raise InputError(f"parameter dataset.augment.{key} must not be negative, got {getattr(self, key)}")
         if self.context_px is not None and self.context_px < 0:
             raise InputError(f"parameter dataset.augment.context_px must be >= 0 or null, got {self.context_px}")
+        for key in ("lq_depth_step_mm", "hq_depth_step_mm"):
+            if getattr(self, key) is not None and not getattr(self, key) > 0:
+                raise InputError(f"parameter dataset.augment.{key} must be positive or null, got {getattr(self, key)}")
         if self.max_tries < 1:
             raise InputError(f"parameter dataset.augment.max_tries must be at least 1, got {self.max_tries}")
 
@@ -82,34 +97,69 @@ def sample_transform(rng: np.random.Generator, centre: np.ndarray, params: Augme
     return T
 
 
-def augment_frame(frame: Frame, camera: Camera, T: np.ndarray, context_px: int | None = None) -> Frame:
-    """The frame moved by the rigid T (4x4, LQ camera frame, metres): both clouds and the mask
-    reprojected into `camera` (`warp_within`: no splatting holes where the objects come nearer).
-    With `context_px`, only the objects and that many pixels around them move (the network sees
-    nothing outside the mask); else the whole frame. Pixels no point covers are empty (NaN
-    depth, 0 rgb). The LQ RGB of pixels without LQ depth travels on the aligned HQ depth there
-    (the LQ depth stays missing), so augmented frames keep their color as test frames do."""
+@dataclass(frozen=True)
+class Source:
+    """A training pair prepared once for all its K augmentations (`prepare_source`)."""
+
+    frame: Frame  # at the network's scale: augmentation 0
+    camera: Camera  # the LQ camera at that scale
+    box: tuple[int, int, int, int]  # (u0, v0, width, height): the pixels that move
+    lq_depth: np.ndarray  # (h,w) float32 mm of the box: LQ depth, the aligned HQ depth where it has none
+    lq_colors: np.ndarray  # (h,w,4) uint8: LQ RGB and the flags (MASK_FLAG, LQ_DEPTH_FLAG, LQ_MASK_FLAG)
+    hq_depth: np.ndarray  # (h,w) float32 mm of the box
+    hq_colors: np.ndarray  # (h,w,4) uint8: HQ RGB and MASK_FLAG
+    centre: np.ndarray  # (3,) metres: the objects' centroid, which the motions turn about
+
+
+def scale_frame(frame: Frame, scale: float) -> Frame:
+    """Every array of `frame` resized by `scale` as the network's input is (`rescale`)."""
+    return Frame(**{key: rescale(values, scale) for key, values in frame.arrays().items()})
+
+
+def prepare_source(frame: Frame, camera: Camera, scale: float = 1.0, context_px: int | None = None) -> Source:
+    """`frame` (of `camera`) at the network's `scale`, with what moves: the objects and
+    `context_px` (full-size) pixels around them, or the whole frame when None. The LQ RGB of
+    pixels without LQ depth travels on the aligned HQ depth there (the LQ depth stays missing),
+    so augmented frames keep their color as test frames do."""
+    frame, camera = scale_frame(frame, scale), camera.scaled(scale)
     box = (0, 0, camera.width, camera.height) if context_px is None or not frame.mask.any() \
-        else objects_box(frame.mask, context_px)
+        else objects_box(frame.mask, round(context_px * scale))
     u0, v0, width, height = box
     crop = (slice(v0, v0 + height), slice(u0, u0 + width))
     lq_valid = valid_depth(frame.lq_depth[crop])
-    carrier = np.where(lq_valid, frame.lq_depth[crop], frame.hq_depth[crop]).astype(np.float32)
     lq_flags = frame.mask[crop] * MASK_FLAG + lq_valid * LQ_DEPTH_FLAG
     if frame.lq_mask is not None:
         lq_flags = lq_flags + frame.lq_mask[crop] * LQ_MASK_FLAG
-    colors = np.empty((height, width, 4), dtype=np.uint8)
-    moved = {}
-    for name, depth, flags in (("lq", carrier, lq_flags), ("hq", frame.hq_depth[crop], frame.mask[crop] * MASK_FLAG)):
-        colors[..., :3] = getattr(frame, f"{name}_rgb")[crop]
-        colors[..., 3] = flags
-        moved[name] = warp_within(np.ascontiguousarray(depth), camera.cropped(box), camera, T, colors)
-    (lq_depth, lq_colors), (hq_depth, hq_colors) = moved["lq"], moved["hq"]
+
+    def colors(rgb: np.ndarray, flags: np.ndarray) -> np.ndarray:
+        return np.ascontiguousarray(np.dstack([rgb[crop], flags.astype(np.uint8)]))
+
+    return Source(frame=frame, camera=camera, box=box,
+                  lq_depth=np.where(lq_valid, frame.lq_depth[crop], frame.hq_depth[crop]).astype(np.float32),
+                  lq_colors=colors(frame.lq_rgb, lq_flags),
+                  hq_depth=np.ascontiguousarray(frame.hq_depth[crop]),
+                  hq_colors=colors(frame.hq_rgb, frame.mask[crop] * MASK_FLAG),
+                  centre=objects_centre(frame, camera))
+
+
+def augment_frame(source: Source, T: np.ndarray) -> Frame:
+    """The source moved by the rigid T (4x4, LQ camera frame, metres): both clouds and the mask
+    reprojected into the source's camera (`warp_within`: no splatting holes where the objects
+    come nearer). Pixels no point covers are empty (NaN depth, 0 rgb)."""
+    crop_camera = source.camera.cropped(source.box)
+    lq_depth, lq_colors = warp_within(source.lq_depth, crop_camera, source.camera, T, source.lq_colors)
+    hq_depth, hq_colors = warp_within(source.hq_depth, crop_camera, source.camera, T, source.hq_colors)
     lq_depth[(lq_colors[..., 3] & LQ_DEPTH_FLAG) == 0] = np.nan  # carried color only: no LQ depth there
     return Frame(lq_rgb=np.ascontiguousarray(lq_colors[..., :3]), lq_depth=lq_depth,
                  hq_rgb=np.ascontiguousarray(hq_colors[..., :3]), hq_depth=hq_depth,
                  mask=((lq_colors[..., 3] | hq_colors[..., 3]) & MASK_FLAG) > 0,
-                 lq_mask=None if frame.lq_mask is None else (lq_colors[..., 3] & LQ_MASK_FLAG) > 0)
+                 lq_mask=None if source.frame.lq_mask is None else (lq_colors[..., 3] & LQ_MASK_FLAG) > 0)
+
+
+def quantize(depth: np.ndarray, step_mm: float | None) -> np.ndarray:
+    """Depth (H,W) mm rounded to multiples of `step_mm` (NaN stays NaN), as is for None: the
+    stored augmentations keep no more digits than the cameras measure, so they compress."""
+    return depth if step_mm is None else (np.round(depth / step_mm) * step_mm).astype(np.float32)
 
 
 def objects_centre(frame: Frame, camera: Camera) -> np.ndarray:
@@ -122,68 +172,85 @@ def objects_centre(frame: Frame, camera: Camera) -> np.ndarray:
     raise InputError("the frame's mask holds no point with depth: it cannot be augmented")
 
 
+@lru_cache(maxsize=2)
+def _source(store: FrameStore, index: int, scale: float, context_px: int | None) -> Source:
+    """Frame `index` of `store` prepared, cached: a process makes all the augmentations of a
+    source it is given from one read (tasks come in source order)."""
+    return prepare_source(store[index], store.lq_camera, scale, context_px)
+
+
 @dataclass(frozen=True)
 class Augmenter:
-    """Augmentation `k` (1..K) of source frame `index` of a masked store (`k = 0`: the source
-    itself); seeded by (seed, index, k), so results do not depend on the order or the workers."""
+    """Augmentation `k` (1..K) of source frame `index` of a masked store at the network's
+    `image_scale` (`k = 0`: the source itself, scaled); seeded by (seed, index, k), so results do
+    not depend on the order or the workers."""
 
     store: FrameStore
     params: AugmentParams
+    image_scale: float = 1.0
 
     def __call__(self, task: tuple[int, int]) -> tuple[Frame, bool]:
         """(frame, True), or (the source, False) when every draw moved the objects out of view."""
-        index, k = task
-        source = self.store[index]
+        frame, moved = self._draw(*task)
+        return replace(frame, lq_depth=quantize(frame.lq_depth, self.params.lq_depth_step_mm),
+                       hq_depth=quantize(frame.hq_depth, self.params.hq_depth_step_mm)), moved
+
+    def _draw(self, index: int, k: int) -> tuple[Frame, bool]:
+        source = _source(self.store, index, self.image_scale, self.params.context_px)
         if k == 0:
-            return source, True
-        camera = self.store.lq_camera
+            return source.frame, True
         rng = np.random.default_rng([self.params.seed, index, k])
-        centre = objects_centre(source, camera)
-        needed = self.params.min_visible_fraction * source.mask.sum()
+        needed = self.params.min_visible_fraction * source.frame.mask.sum()
         for _ in range(self.params.max_tries):
-            T = sample_transform(rng, centre, self.params)
-            augmented = augment_frame(source, camera, T, self.params.context_px)
+            augmented = augment_frame(source, sample_transform(rng, source.centre, self.params))
             if augmented.mask.sum() >= needed:
                 return augmented, True
-        return replace(source), False
+        return source.frame, False
+
+    @classmethod
+    def from_store(cls, augmented: FrameStore, masked: FrameStore) -> Augmenter:
+        """The augmenter that made (or, online, stands for) the `augmented` store from `masked`."""
+        made_from = augmented.made_from
+        check_made_from(made_from.get("masked_store"), masked.store_id, f"{augmented.path} against {masked.path}",
+                        "rerun kedro run --pipeline=dataset --from-nodes=augment")
+        return cls(masked, AugmentParams(**made_from["augment"]), made_from["image_scale"])
+
+    def tasks(self, source_ids: list[str]) -> list[tuple[int, int]]:
+        """(index, k) of each of `source_ids` in the store and each of its K augmentations."""
+        return [(self.store.index(frame_id), k) for frame_id in source_ids
+                for k in range(self.params.num_augmentations + 1)]
 
 
 @dataclass(frozen=True)
 class _AugmentedFrame:
-    """`Augmenter` for a cluster task, which returns the frame alone: it warns itself."""
+    """`Augmenter` for a frame store's task, which returns the frame alone: it warns itself."""
 
     augmenter: Augmenter
 
     def __call__(self, task: tuple[int, int]) -> Frame:
         frame, moved = self.augmenter(task)
         if not moved:
-            _warn_unmoved(augmented_id(self.augmenter.store.frame_ids[task[0]], task[1]), self.augmenter.params)
+            logger.warning("%s: every draw of %d moved the objects out of view; the source is used as is",
+                           augmented_id(self.augmenter.store.frame_ids[task[0]], task[1]),
+                           self.augmenter.params.max_tries)
         return frame
 
 
-def _warn_unmoved(frame_id: str, params: AugmentParams) -> None:
-    logger.warning("%s: every draw of %d moved the objects out of view; the source is used as is", frame_id,
-                   params.max_tries)
-
-
-def augment_store(masked: FrameStore, split: dict[str, Any], params: AugmentParams, parallel: Parallel) -> FrameStream:
-    """Each training pair of `split` and K random rigid motions of it in 3D, in `parallel`'s
-    processes or cluster tasks, streamed in order as `<id>` and `<id>_aug<k>`; validation and
-    test frames never enter it. The split must be of this masked store; the result records both."""
+def augment_store(masked: FrameStore, split: dict[str, Any], params: AugmentParams, image_scale: float,
+                  online: bool, parallel: Parallel) -> FrameStream:
+    """Each training pair of `split` and K random rigid motions of it in 3D at the network's
+    `image_scale` (the camera scaled so), in `parallel`'s processes or cluster tasks, streamed in
+    order as `<id>` and `<id>_aug<k>`; validation and test frames never enter it. `online`: no
+    frames, only what they are made from, for the training's loader to draw them from the masked
+    store (`Augmenter.from_store`). The split must be of this masked store; the result records both."""
+    check_image_scale(image_scale)
     check_made_from(split.get("masked_store"), masked.store_id, f"the split against {masked.path}",
                     "rerun kedro run --pipeline=dataset --from-nodes=split")
-    tasks = [(masked.index(frame_id), k) for frame_id in split["train"] for k in range(params.num_augmentations + 1)]
-    ids = [augmented_id(masked.frame_ids[index], k) for index, k in tasks]
-    augmenter = Augmenter(masked, params)
-    results = parallel.map(augmenter, tasks)
-
-    def frames() -> Iterator[Frame]:
-        for frame_id, (frame, moved) in zip(ids, results, strict=True):
-            if not moved:
-                _warn_unmoved(frame_id, params)
-            yield frame
-
-    made_from = {"masked_store": masked.store_id, "split": split_digest(split), "augment": asdict(params)}
-    return FrameStream(frame_ids=ids, lq_camera=masked.lq_camera, extrinsic=masked.extrinsic, frames=frames(),
+    augmenter = Augmenter(masked, params, image_scale)
+    tasks = [] if online else augmenter.tasks(split["train"])
+    made_from = {"masked_store": masked.store_id, "split": split_digest(split), "augment": asdict(params),
+                 "image_scale": image_scale, "online": online}
+    return FrameStream(frame_ids=[augmented_id(masked.frame_ids[index], k) for index, k in tasks],
+                       lq_camera=masked.lq_camera.scaled(image_scale), extrinsic=masked.extrinsic,
                        with_mask=True, with_lq_mask=masked.has_lq_mask, made_from=made_from,
-                       tasks=FrameTasks.on_cluster(_AugmentedFrame(augmenter), tasks, parallel))
+                       tasks=FrameTasks(_AugmentedFrame(augmenter), tasks, parallel))

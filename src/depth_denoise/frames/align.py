@@ -81,8 +81,8 @@ class Alignment:
 
 
 def align_store(raw_frames: RawFrames, alignment: Alignment, params: AlignParams, parallel: Parallel) -> FrameStream:
-    """Every raw pair aligned, in `parallel`'s processes (or its cluster's tasks, each writing its
-    own frame), streamed in order; the store records the raw listing, the extrinsic and the
+    """Every raw pair aligned, in `parallel`'s processes or cluster tasks (each writing its own
+    frame); the store records the raw listing, the extrinsic and the
     parameters it was made from."""
     frame_ids = raw_frames.frame_ids
     if not frame_ids:
@@ -91,5 +91,4 @@ def align_store(raw_frames: RawFrames, alignment: Alignment, params: AlignParams
     made_from = {"raw_frames": raw_frames.digest(), "extrinsic": alignment.T_lq_from_hq.tolist(),
                  "align": asdict(params)}
     return FrameStream(frame_ids=frame_ids, lq_camera=alignment.output_camera, extrinsic=alignment.T_lq_from_hq,
-                       frames=parallel.map(alignment.align_file, paths), made_from=made_from,
-                       tasks=FrameTasks.on_cluster(alignment.align_file, paths, parallel))
+                       made_from=made_from, tasks=FrameTasks(alignment.align_file, paths, parallel))

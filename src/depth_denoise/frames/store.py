@@ -9,6 +9,7 @@ so a killed run never leaves a store that looks finished.
 
 from __future__ import annotations
 
+import asyncio
 import logging
 import os
 from collections.abc import Callable, Iterable, Iterator
@@ -18,6 +19,7 @@ from typing import Any
 
 import numpy as np
 import zarr
+import zarr.api.asynchronous
 from tqdm.auto import tqdm
 from zarr.codecs import BloscCodec
 
@@ -30,9 +32,13 @@ from depth_denoise.parallel import Parallel
 logger = logging.getLogger(__name__)
 
 DEPTH_KEYS = ("lq_depth", "hq_depth")
-# Blosc LZ4 with byte shuffle: writes a full-size frame about twice as fast as zarr's default
-# Zstd, for files about 15 % larger (bench/align.py's stage figures)
-COMPRESSOR = BloscCodec(cname="lz4", clevel=5, shuffle="shuffle")
+# Blosc Zstd level 2 with byte shuffle: a full-size masked frame in 2.8 MB where LZ4 took 4.4 MB,
+# an augmented 960x540 pair in 0.90 MB and 18 ms (level 3: 0.84 MB, 37 ms; LZ4: 1.8 MB); the
+# workers compress (FrameTasks), and at the paper's scale both bounds bind (bench/paper_scale.py)
+COMPRESSOR = BloscCodec(cname="zstd", clevel=2, shuffle="shuffle")
+# every chunk is written, without first comparing it with the fill value (a quarter of a frame's
+# write time): frames are rarely empty
+WRITE_CONFIG = {"array.write_empty_chunks": True}
 RGB_KEYS = ("lq_rgb", "hq_rgb")
 
 
@@ -59,33 +65,32 @@ class Frame:
 
 @dataclass(frozen=True)
 class FrameTasks:
-    """The per-frame work of a stream, for a Dask cluster: `function(items[i])` makes frame i.
-    `function` and the items must pickle; each task writes its own frame's chunks."""
+    """The per-frame work of a stream: `function(items[i])` makes frame i, in `parallel`'s worker
+    processes or cluster tasks (`function` and the items must pickle), each of which compresses
+    and writes its own frame's chunks: the writing process only collects their reports."""
 
     function: Callable[[Any], Frame]
     items: list[Any]
-    parallel: Parallel  # with its cluster set
-
-    @classmethod
-    def on_cluster(cls, function: Callable[[Any], Frame], items: list[Any], parallel: Parallel) -> FrameTasks | None:
-        """The tasks of `function` over `items` when `parallel` is a cluster; None (the stream's
-        frames are written here) otherwise."""
-        return cls(function, items, parallel) if parallel.cluster else None
+    parallel: Parallel
 
 
 @dataclass
 class FrameStream:
     """Frames to be written in `frame_ids` order, produced lazily (one in memory at a time) by
-    `frames`, or by `tasks` on a Dask cluster when given."""
+    `frames` in this process, or else by `tasks`."""
 
     frame_ids: list[str]
     lq_camera: Camera
     extrinsic: np.ndarray
-    frames: Iterable[Frame]
+    frames: Iterable[Frame] | None = None
     with_mask: bool = False
     with_lq_mask: bool = False
     made_from: dict[str, Any] = field(default_factory=dict)  # input ids and parameters (provenance)
     tasks: FrameTasks | None = None
+
+    def __post_init__(self) -> None:
+        if (self.frames is None) == (self.tasks is None):
+            raise ValueError("a frame stream has either frames or tasks")
 
 
 @dataclass(frozen=True)
@@ -115,23 +120,30 @@ def _check_frame(path: Path, frame_id: str, frame: Frame, shapes: dict[str, tupl
 
 @dataclass(frozen=True)
 class _TaskWriter:
-    """A Dask task: make frame `index` and write its chunks into the store at `path`."""
+    """A task: make frame `index` (named `frame_id`) and write its chunks into the store at `path`."""
 
     function: Callable[[Any], Frame]
     path: Path
-    frame_ids: list[str]
     shapes: dict[str, tuple[int, ...]]
     with_mask: bool
     with_lq_mask: bool
 
-    def __call__(self, task: tuple[int, Any]) -> FrameReport:
-        index, item = task
-        arrays, report = _check_frame(self.path, self.frame_ids[index], self.function(item), self.shapes,
-                                      self.with_mask, self.with_lq_mask)
-        group = zarr.open_group(self.path, mode="r+", zarr_format=3)
-        for key, values in arrays.items():
-            group[key][index] = values
+    def __call__(self, task: tuple[int, str, Any]) -> FrameReport:
+        index, frame_id, item = task
+        arrays, report = _check_frame(self.path, frame_id, self.function(item), self.shapes, self.with_mask,
+                                      self.with_lq_mask)
+        asyncio.run(_write_frame(self.path, index, arrays))
         return report
+
+
+async def _write_frame(path: Path, index: int, arrays: dict[str, np.ndarray]) -> None:
+    """Write frame `index`'s arrays into the store at `path` at once: zarr's async API overlaps
+    their compression and file writes (a third faster than one after the other)."""
+    with zarr.config.set(WRITE_CONFIG):
+        group = await zarr.api.asynchronous.open_group(path, mode="r+", zarr_format=3)
+        stored = await asyncio.gather(*(group.getitem(key) for key in arrays))
+    await asyncio.gather(*(array.setitem(index, values) for array, values in zip(stored, arrays.values(),
+                                                                                   strict=True)))
 
 
 def _create_arrays(group: zarr.Group, count: int, camera: Camera, with_mask: bool,
@@ -155,12 +167,16 @@ def write_frame_store(path: Path, stream: FrameStream) -> None:
     path = Path(path)
     partial = partial_folder(path)
     group = zarr.open_group(partial, mode="w", zarr_format=3)
-    arrays = _create_arrays(group, len(stream.frame_ids), stream.lq_camera, stream.with_mask, stream.with_lq_mask)
+    with zarr.config.set(WRITE_CONFIG):
+        arrays = _create_arrays(group, len(stream.frame_ids), stream.lq_camera, stream.with_mask, stream.with_lq_mask)
     shapes = {key: array.shape[1:] for key, array in arrays.items()}
     ids = stream.frame_ids
     if stream.tasks is not None:
-        writer = _TaskWriter(stream.tasks.function, partial, ids, shapes, stream.with_mask, stream.with_lq_mask)
-        reports = stream.tasks.parallel.map(writer, list(enumerate(stream.tasks.items)))
+        if len(stream.tasks.items) != len(ids):
+            raise InputError(f"{path}: {len(stream.tasks.items)} tasks for {len(ids)} frame ids")
+        writer = _TaskWriter(stream.tasks.function, partial, shapes, stream.with_mask, stream.with_lq_mask)
+        reports = stream.tasks.parallel.map(writer, [(index, ids[index], item)
+                                                     for index, item in enumerate(stream.tasks.items)])
     else:
         reports = _write_here(path, stream, arrays, shapes)
     written, empty = 0, []
@@ -233,6 +249,16 @@ class FrameStore:
 
     def __getstate__(self) -> dict[str, Any]:
         return {**self.__dict__, "_group": None}
+
+    def _key(self) -> tuple[Any, ...]:
+        return self.path.resolve(), self.store_id, self._identity
+
+    def __eq__(self, other: object) -> bool:
+        """The same store on disk (path, id and folder), in this process or unpickled in another."""
+        return isinstance(other, FrameStore) and self._key() == other._key()
+
+    def __hash__(self) -> int:
+        return hash(self._key())
 
     @property
     def group(self) -> zarr.Group:

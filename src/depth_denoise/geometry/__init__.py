@@ -12,7 +12,7 @@ from depth_denoise.geometry.projection import (
     warp,
     warp_within,
 )
-from depth_denoise.geometry.resize import rescale
+from depth_denoise.geometry.resize import check_image_scale, rescale, resize
 from depth_denoise.geometry.rigid import (
     axis_rotation,
     fit_rigid,
@@ -28,6 +28,7 @@ from depth_denoise.geometry.rigid import (
 __all__ = [
     "Camera",
     "axis_rotation",
+    "check_image_scale",
     "fit_rigid",
     "fit_rigid_robust",
     "look_at",
@@ -36,6 +37,7 @@ __all__ = [
     "pixel_rays",
     "reproject",
     "rescale",
+    "resize",
     "rigid_residuals",
     "rotation_angle_deg",
     "rotation_xyz",

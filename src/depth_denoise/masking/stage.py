@@ -27,11 +27,10 @@ class FrameMasker:
 
 def mask_store(aligned: FrameStore, params: MaskParams, lq_params: LqMaskParams, parallel: Parallel) -> FrameStream:
     """Every aligned frame with its object mask (from the HQ frame, refined by the LQ one) and its
-    LQ-only mask, in `parallel`'s processes or cluster tasks, streamed in order (a frame without objects keeps an
-    empty mask: the store flags it in `empty_frames`)."""
+    LQ-only mask, in `parallel`'s processes or cluster tasks, each writing its own frame (a frame
+    without objects keeps an empty mask: the store flags it in `empty_frames`)."""
     masker, indices = FrameMasker(aligned, params, lq_params), list(range(len(aligned)))
     return FrameStream(frame_ids=aligned.frame_ids, lq_camera=aligned.lq_camera, extrinsic=aligned.extrinsic,
-                       frames=parallel.map(masker, indices), with_mask=True, with_lq_mask=True,
-                       tasks=FrameTasks.on_cluster(masker, indices, parallel),
+                       with_mask=True, with_lq_mask=True, tasks=FrameTasks(masker, indices, parallel),
                        made_from={"aligned_store": aligned.store_id, "mask": asdict(params),
                                   "lq_mask": asdict(lq_params)})

@@ -7,18 +7,19 @@ import pytorch_lightning as pl
 import torch
 from torch.utils.data import DataLoader, Dataset
 
+from depth_denoise.augmentation import Augmenter
 from depth_denoise.errors import InputError
-from depth_denoise.frames import FrameStore
-from depth_denoise.geometry import rescale
+from depth_denoise.frames import Frame, FrameStore
+from depth_denoise.geometry import resize
 from depth_denoise.model.inputs import network_input
 from depth_denoise.model.params import TrainParams
 
 
 class FrameDataset(Dataset):
     """Frames `ids` of a store as network samples: input (C,H,W), target and LQ depth (1,H,W) mm
-    (NaN where missing) and mask (1,H,W) bool, all scaled by `image_scale`."""
+    (NaN where missing) and mask (1,H,W) bool, all resized to the network's `shape` (H,W)."""
 
-    def __init__(self, store: FrameStore, ids: list[str], image_scale: float, depth_scale_mm: float,
+    def __init__(self, store: FrameStore, ids: list[str], shape: tuple[int, int], depth_scale_mm: float,
                  valid_channel: bool, input_mask: str = "hq") -> None:
         if not store.has_mask:
             raise InputError(f"{store.path}: the frame store has no masks (train on the masked or augmented store)")
@@ -30,20 +31,28 @@ class FrameDataset(Dataset):
             raise InputError(f"{store.path}: the split names frames the store does not hold: {', '.join(unknown[:5])}")
         if not ids:
             raise InputError(f"{store.path}: no frames to train or validate on")
+        if any(have < want for have, want in zip(store.lq_camera.shape, shape, strict=True)):
+            raise InputError(f"{store.path}: its {store.lq_camera.width}x{store.lq_camera.height} frames are smaller "
+                             f"than the network's {shape[1]}x{shape[0]} input (train.image_scale above the scale "
+                             "the store was augmented at): rerun kedro run --pipeline=dataset --from-nodes=augment")
         self.store = store
         self.indices = [store.index(frame_id) for frame_id in ids]
-        self.image_scale, self.depth_scale_mm, self.valid_channel = image_scale, depth_scale_mm, valid_channel
+        self.shape, self.depth_scale_mm, self.valid_channel = shape, depth_scale_mm, valid_channel
         self.input_mask = input_mask
 
     def __len__(self) -> int:
         return len(self.indices)
 
+    def frame(self, item: int) -> Frame:
+        """Sample `item`'s frame, at the store's scale."""
+        return self.store[self.indices[item]]
+
     def __getitem__(self, item: int) -> dict[str, torch.Tensor]:
-        frame = self.store[self.indices[item]]
-        scale = self.image_scale
-        rgb, mask = rescale(frame.lq_rgb, scale), rescale(frame.mask, scale)
-        lq, hq = rescale(frame.lq_depth, scale), rescale(frame.hq_depth, scale)
-        channel = {"hq": mask, "lq": None if frame.lq_mask is None else rescale(frame.lq_mask, scale),
+        frame = self.frame(item)
+        shape = self.shape
+        rgb, mask = resize(frame.lq_rgb, shape), resize(frame.mask, shape)
+        lq, hq = resize(frame.lq_depth, shape), resize(frame.hq_depth, shape)
+        channel = {"hq": mask, "lq": None if frame.lq_mask is None else resize(frame.lq_mask, shape),
                    "none": None}[self.input_mask]
         return {  # the loss region stays the HQ-derived mask, whatever the network sees
             "input": torch.from_numpy(network_input(rgb, lq, channel, self.depth_scale_mm, self.valid_channel)),
@@ -53,22 +62,44 @@ class FrameDataset(Dataset):
         }
 
 
+class AugmentingDataset(FrameDataset):
+    """The training pairs `ids` of a masked store and K random motions of each, drawn by
+    `augmenter` as they are read (train.online_augmentation): the samples of the stored
+    augmentations, without the store."""
+
+    def __init__(self, augmenter: Augmenter, ids: list[str], shape: tuple[int, int], depth_scale_mm: float,
+                 valid_channel: bool, input_mask: str = "hq") -> None:
+        super().__init__(augmenter.store, ids, shape, depth_scale_mm, valid_channel, input_mask)
+        self.augmenter, self.tasks = augmenter, augmenter.tasks(ids)
+
+    def __len__(self) -> int:
+        return len(self.tasks)
+
+    def frame(self, item: int) -> Frame:
+        return self.augmenter(self.tasks[item])[0]
+
+
 class FrameDataModule(pl.LightningDataModule):
-    """Training frames from the augmented store (all but empty masks), validation and test frames
-    from the masked store by `split` (lists of source frame ids)."""
+    """Training frames from the augmented store (all but empty masks), or drawn from the masked
+    store's training pairs as the augment stage would have (train.online_augmentation);
+    validation and test frames from the masked store by `split` (lists of source frame ids)."""
 
     def __init__(self, augmented: FrameStore, masked: FrameStore, split: dict[str, list[str]],
                  params: TrainParams) -> None:
         super().__init__()
         self.augmented, self.masked, self.split, self.params = augmented, masked, split, params
 
-    def _dataset(self, store: FrameStore, ids: list[str]) -> FrameDataset:
+    def _dataset(self, store: FrameStore | Augmenter, ids: list[str]) -> FrameDataset:
         params = self.params
-        return FrameDataset(store, ids, params.image_scale, params.model.depth_scale_mm, params.model.valid_channel,
-                            params.input_mask)
+        shape = self.masked.lq_camera.scaled(params.image_scale).shape  # the augmented store may be there already
+        kind = AugmentingDataset if isinstance(store, Augmenter) else FrameDataset
+        return kind(store, ids, shape, params.model.depth_scale_mm, params.model.valid_channel, params.input_mask)
 
     def setup(self, stage: str | None = None) -> None:
-        self.train_set = self._dataset(self.augmented, self.augmented.usable_frame_ids)
+        if self.params.online_augmentation:
+            self.train_set = self._dataset(Augmenter.from_store(self.augmented, self.masked), self.split["train"])
+        else:
+            self.train_set = self._dataset(self.augmented, self.augmented.usable_frame_ids)
         self.val_set = self._dataset(self.masked, self.split["val"])
         self.test_set = self._dataset(self.masked, self.split["test"])
 

@@ -7,6 +7,7 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 from depth_denoise.errors import InputError
+from depth_denoise.geometry import check_image_scale
 from depth_denoise.model.inputs import INPUT_MASKS
 from depth_denoise.params import check_choice, parse_params
 
@@ -45,6 +46,7 @@ class TrainParams:
     batch_size: int
     loader_workers: int
     image_scale: float
+    online_augmentation: bool  # the K motions drawn in the loader's workers, not read from 04_augmented
     input_mask: str  # the mask channel: hq (the paper's HQ-derived mask), lq (the LQ-only mask) or none
     model: ModelParams
     devices: int  # processes (GPUs, or CPU processes without one) per node
@@ -63,6 +65,9 @@ class TrainParams:
             value = getattr(self, key)
             if isinstance(value, bool) or not isinstance(value, int) or value < least:
                 raise InputError(f"parameter train.{key} must be an integer >= {least}, got {value!r}")
+        if not isinstance(self.online_augmentation, bool):
+            raise InputError(f"parameter train.online_augmentation must be true or false, got "
+                             f"{self.online_augmentation!r}")
         check_choice(self.input_mask, INPUT_MASKS, "train.input_mask")
         check_choice(self.strategy, STRATEGIES, "train.strategy")
         check_choice(str(self.precision), PRECISIONS, "train.precision")
@@ -77,8 +82,7 @@ class TrainParams:
         if self.launcher == "torchrun" and self.num_nodes > 1:
             raise InputError("parameter train.launcher torchrun starts one node's processes: use srun (SLURM) for "
                              f"train.num_nodes = {self.num_nodes}")
-        if not 0 < self.image_scale <= 1:
-            raise InputError(f"parameter train.image_scale must be in (0, 1], got {self.image_scale!r}")
+        check_image_scale(self.image_scale)
 
     @classmethod
     def from_params(cls, params: Mapping[str, Any]) -> TrainParams:

@@ -51,6 +51,11 @@ def train(augmented: FrameStore, masked: FrameStore, split: dict[str, list[str]]
                     "rerun kedro run --pipeline=dataset --from-nodes=augment")
     check_made_from(split.get("masked_store"), masked.store_id, f"the split against {masked.path}",
                     "rerun kedro run --pipeline=dataset --from-nodes=split")
+    if augmented.made_from.get("online", False) != params.online_augmentation:
+        stored = "holds no frames (online)" if augmented.made_from.get("online") else "holds stored frames"
+        raise InputError(f"{augmented.path} {stored}, but train.online_augmentation is "
+                         f"{str(params.online_augmentation).lower()}: rerun kedro run --pipeline=dataset "
+                         "--from-nodes=augment with the same parameters")
     pl.seed_everything(params.seed, workers=True)
     data = FrameDataModule(augmented, masked, split, params)
     model = DenoiseModule(**params.model.arguments(), mask_channel=params.input_mask != "none")
