@@ -36,6 +36,7 @@ bench: setup
 	$(BIN)/python bench/calibration.py
 	$(BIN)/python bench/masking.py
 	$(BIN)/python bench/augmentation.py
+	$(BIN)/python bench/paper_scale.py 32  # --env paper on 32 full-size frames, extrapolated to 1024
 	$(BIN)/python bench/predict.py
 	$(BIN)/python bench/train.py throughput  # "compare" and "seeds" need the data of a kedro run
 	$(BIN)/python bench/train.py loader
