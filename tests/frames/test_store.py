@@ -93,3 +93,31 @@ def test_a_store_pickles_as_its_path_and_reopens(tmp_path):
     copy = pickle.loads(pickle.dumps(store))
     assert copy._group is None and copy.frame_ids == store.frame_ids  # no zarr handle travels
     np.testing.assert_array_equal(copy[1].mask, store[1].mask)
+
+
+def test_a_store_at_an_fsspec_url_is_written_in_place_and_read_like_a_local_one(tmp_path):
+    """fsspec's in-memory filesystem stands in for an object store (s3://): no rename there."""
+    import fsspec
+
+    from depth_denoise.datasets import FrameStoreDataset
+    from depth_denoise.frames.store import FrameTasks
+    from depth_denoise.parallel import Parallel
+
+    written = frames(3, seed=4, with_mask=True)
+    write_frame_store(tmp_path / "local.zarr", stream(written, with_mask=True))
+    url = "memory://stores/frames.zarr"
+    dataset = FrameStoreDataset(filepath=url)
+    assert not dataset.exists()
+    tasks = FrameTasks(written.__getitem__, [0, 1, 2], Parallel(1))  # each task writes its frame's chunks
+    dataset.save(FrameStream(["f0", "f1", "f2"], CAMERA, np.eye(4), tasks=tasks, with_mask=True))
+    assert dataset.exists() and not fsspec.filesystem("memory").exists("/stores/.frames.zarr.partial")
+    local, remote = FrameStore(tmp_path / "local.zarr"), dataset.load()
+    assert remote.path == url and remote.frame_ids == local.frame_ids and remote.store_id == local.store_id
+    for ours, theirs in zip(local, remote, strict=True):
+        for key, values in ours.arrays().items():
+            np.testing.assert_array_equal(values, theirs.arrays()[key])
+    zarr.open_group("memory://stores/killed.zarr", mode="w", zarr_format=3)  # a run killed before its attrs
+    with pytest.raises(ValueError, match="attrs lack frame_ids.*did not finish: rerun its stage"):
+        FrameStore("memory://stores/killed.zarr")
+    with pytest.raises(FileNotFoundError, match="no frame store here"):
+        FrameStore("memory://stores/absent.zarr")

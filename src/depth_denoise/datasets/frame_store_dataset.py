@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import Any
 
 from kedro.io import AbstractDataset
 
 from depth_denoise.frames import FrameStore, FrameStream, write_frame_store
+from depth_denoise.frames.store import store_exists, store_location
 
 
 class FrameStoreDataset(AbstractDataset[FrameStream, FrameStore]):
@@ -15,7 +15,7 @@ class FrameStoreDataset(AbstractDataset[FrameStream, FrameStore]):
     `FrameStore`."""
 
     def __init__(self, filepath: str, metadata: dict[str, Any] | None = None) -> None:
-        self._filepath = Path(filepath)
+        self._filepath = store_location(filepath)  # a local path or an fsspec URL (s3://...)
         self.metadata = metadata
 
     def load(self) -> FrameStore:
@@ -25,7 +25,7 @@ class FrameStoreDataset(AbstractDataset[FrameStream, FrameStore]):
         write_frame_store(self._filepath, data)
 
     def _exists(self) -> bool:
-        return (self._filepath / "zarr.json").is_file()
+        return store_exists(self._filepath)
 
     def _describe(self) -> dict[str, Any]:
         return {"filepath": str(self._filepath)}

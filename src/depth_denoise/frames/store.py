@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import fsspec
 import numpy as np
 import zarr
 import zarr.api.asynchronous
@@ -123,7 +124,7 @@ class _TaskWriter:
     """A task: make frame `index` (named `frame_id`) and write its chunks into the store at `path`."""
 
     function: Callable[[Any], Frame]
-    path: Path
+    path: Path | str
     shapes: dict[str, tuple[int, ...]]
     with_mask: bool
     with_lq_mask: bool
@@ -136,7 +137,7 @@ class _TaskWriter:
         return report
 
 
-async def _write_frame(path: Path, index: int, arrays: dict[str, np.ndarray]) -> None:
+async def _write_frame(path: Path | str, index: int, arrays: dict[str, np.ndarray]) -> None:
     """Write frame `index`'s arrays into the store at `path` at once: zarr's async API overlaps
     their compression and file writes (a third faster than one after the other)."""
     with zarr.config.set(WRITE_CONFIG):
@@ -162,10 +163,31 @@ def _create_arrays(group: zarr.Group, count: int, camera: Camera, with_mask: boo
     }
 
 
-def write_frame_store(path: Path, stream: FrameStream) -> None:
-    """Write every frame of `stream` to the store at `path`, replacing it only once complete."""
-    path = Path(path)
-    partial = partial_folder(path)
+def is_url(location: Path | str) -> bool:
+    """Whether a store location is an fsspec URL (`s3://bucket/frames.zarr`), not a local path."""
+    return "://" in str(location)
+
+
+def store_location(location: Path | str) -> Path | str:
+    """A local store path as a Path, an fsspec URL as itself."""
+    return str(location) if is_url(location) else Path(location)
+
+
+def store_exists(location: Path | str) -> bool:
+    """Whether a zarr group lies at `location` (a local path or an fsspec URL)."""
+    if not is_url(location):
+        return (Path(location) / "zarr.json").is_file()
+    filesystem, root = fsspec.core.url_to_fs(str(location))
+    return filesystem.exists(f"{root.rstrip('/')}/zarr.json")
+
+
+def write_frame_store(path: Path | str, stream: FrameStream) -> None:
+    """Write every frame of `stream` to the store at `path`, replacing it only once complete. A
+    local store is built in a hidden sibling and renamed into place; an fsspec URL (object
+    stores cannot rename) is written in place, and is complete once its attrs name its frames,
+    which are written last (`FrameStore` refuses it before)."""
+    path = store_location(path)
+    partial = path if is_url(path) else partial_folder(path)
     group = zarr.open_group(partial, mode="w", zarr_format=3)
     with zarr.config.set(WRITE_CONFIG):
         arrays = _create_arrays(group, len(stream.frame_ids), stream.lq_camera, stream.with_mask, stream.with_lq_mask)
@@ -180,7 +202,8 @@ def write_frame_store(path: Path, stream: FrameStream) -> None:
     else:
         reports = _write_here(path, stream, arrays, shapes)
     written, empty = 0, []
-    for index, report in enumerate(tqdm(reports, total=len(ids), desc=path.name, unit="frame")):
+    name = str(path).rstrip("/").rsplit("/", 1)[-1]  # frames.zarr, of a path or a URL
+    for index, report in enumerate(tqdm(reports, total=len(ids), desc=name, unit="frame")):
         for key in report.invalid_keys:
             logger.warning("Frame %s: no valid %s; it is left out of the split", ids[index], key)
         if report.empty_mask:
@@ -197,7 +220,8 @@ def write_frame_store(path: Path, stream: FrameStream) -> None:
         "made_from": stream.made_from,
         "store_id": digest({"frame_ids": list(stream.frame_ids), "made_from": stream.made_from}),
     })
-    replace_folder(partial, path)
+    if not is_url(path):
+        replace_folder(partial, path)
     logger.info("Wrote %d frames to %s", written, path)
 
 
@@ -214,8 +238,11 @@ def _write_here(path: Path, stream: FrameStream, arrays: dict[str, zarr.Array],
         yield report
 
 
-def _identity(path: Path) -> tuple[int, int] | None:
-    """(device, inode) of the store's folder: a store renamed into place is another folder."""
+def _identity(path: Path | str) -> tuple[int, int] | None:
+    """(device, inode) of a local store's folder: a store renamed into place is another folder
+    (None for a URL or a missing folder)."""
+    if is_url(path):
+        return None
     try:
         status = os.stat(path)
     except FileNotFoundError:
@@ -228,15 +255,16 @@ class FrameStore:
     pickles as its path and attrs (the zarr handle is reopened on first use), so worker
     processes and data loaders take the store itself."""
 
-    def __init__(self, path: Path) -> None:
-        self.path = Path(path)
-        if not (self.path / "zarr.json").is_file():
+    def __init__(self, path: Path | str) -> None:
+        self.path = store_location(path)
+        if not store_exists(self.path):
             raise FileNotFoundError(f"{self.path}: no frame store here (has its stage run?)")
         self._group: zarr.Group | None = zarr.open_group(self.path, mode="r")
         attrs = self._group.attrs.asdict()
         missing = [key for key in ("frame_ids", "lq_camera", "extrinsic") if key not in attrs]
         if missing:
-            raise InputError(f"{self.path}: frame store attrs lack {', '.join(missing)}")
+            raise InputError(f"{self.path}: frame store attrs lack {', '.join(missing)} (a run writing it did not "
+                             "finish: rerun its stage)")
         self.attrs = attrs
         self.frame_ids: list[str] = list(attrs["frame_ids"])
         self.lq_camera = Camera.from_dict(attrs["lq_camera"], f"{self.path} lq_camera")
@@ -251,7 +279,7 @@ class FrameStore:
         return {**self.__dict__, "_group": None}
 
     def _key(self) -> tuple[Any, ...]:
-        return self.path.resolve(), self.store_id, self._identity
+        return (self.path if is_url(self.path) else self.path.resolve()), self.store_id, self._identity
 
     def __eq__(self, other: object) -> bool:
         """The same store on disk (path, id and folder), in this process or unpickled in another."""

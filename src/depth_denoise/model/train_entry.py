@@ -20,7 +20,7 @@ from depth_denoise.model.training import train
 def main(request_path: str) -> None:
     request_file = Path(request_path)
     request = json.loads(request_file.read_text())
-    training = train(FrameStore(Path(request["augmented"])), FrameStore(Path(request["masked"])), request["split"],
+    training = train(FrameStore(request["augmented"]), FrameStore(request["masked"]), request["split"],
                      TrainParams.from_params(request["params"]), Path(request["models_dir"]))
     if not torch.distributed.is_initialized() or torch.distributed.get_rank() == 0:
         with atomic_file(request_file.with_name("result.json")) as file:
