@@ -106,7 +106,7 @@ class FrameDataModule(pl.LightningDataModule):
     def _loader(self, dataset: FrameDataset, shuffle: bool) -> DataLoader:
         workers = self.params.loader_workers
         return DataLoader(dataset, batch_size=self.params.batch_size, shuffle=shuffle, num_workers=workers,
-                          persistent_workers=workers > 0)
+                          persistent_workers=workers > 0, pin_memory=torch.cuda.is_available())  # page-locked for a GPU
 
     def train_dataloader(self) -> DataLoader:
         return self._loader(self.train_set, shuffle=True)
