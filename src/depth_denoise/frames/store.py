@@ -102,7 +102,7 @@ class FrameReport:
     empty_mask: bool
 
 
-def _check_frame(path: Path, frame_id: str, frame: Frame, shapes: dict[str, tuple[int, ...]], with_mask: bool,
+def _check_frame(path: Path | str, frame_id: str, frame: Frame, shapes: dict[str, tuple[int, ...]], with_mask: bool,
                  with_lq_mask: bool) -> tuple[dict[str, np.ndarray], FrameReport]:
     """The arrays of `frame` for a store at `path` of per-frame `shapes` and its report; raises
     on a mismatch."""
@@ -120,11 +120,14 @@ def _check_frame(path: Path, frame_id: str, frame: Frame, shapes: dict[str, tupl
 
 
 @dataclass(frozen=True)
-class _TaskWriter:
-    """A task: make frame `index` (named `frame_id`) and write its chunks into the store at `path`."""
+class _FrameWriter:
+    """Makes frame `index` (named `frame_id`) of `function(item)`, checks it for the store at
+    `path` and writes its chunks into `target`, the store being built: in a worker process, a
+    cluster task or this process alike."""
 
     function: Callable[[Any], Frame]
     path: Path | str
+    target: Path | str
     shapes: dict[str, tuple[int, ...]]
     with_mask: bool
     with_lq_mask: bool
@@ -133,8 +136,21 @@ class _TaskWriter:
         index, frame_id, item = task
         arrays, report = _check_frame(self.path, frame_id, self.function(item), self.shapes, self.with_mask,
                                       self.with_lq_mask)
-        asyncio.run(_write_frame(self.path, index, arrays))
+        asyncio.run(_write_frame(self.target, index, arrays))
         return report
+
+
+def _as_is(frame: Frame) -> Frame:
+    """A frame of a stream's `frames`, made already."""
+    return frame
+
+
+def _numbered(path: Path | str, ids: list[str], items: Iterable[Any]) -> Iterator[tuple[int, str, Any]]:
+    """(index, frame id, item) of each item; raises when there are more items than ids."""
+    for index, item in enumerate(items):
+        if index >= len(ids):
+            raise InputError(f"{path}: the stream yields more frames than its {len(ids)} ids")
+        yield index, ids[index], item
 
 
 async def _write_frame(path: Path | str, index: int, arrays: dict[str, np.ndarray]) -> None:
@@ -189,18 +205,17 @@ def write_frame_store(path: Path | str, stream: FrameStream) -> None:
     path = store_location(path)
     partial = path if is_url(path) else partial_folder(path)
     group = zarr.open_group(partial, mode="w", zarr_format=3)
-    with zarr.config.set(WRITE_CONFIG):
-        arrays = _create_arrays(group, len(stream.frame_ids), stream.lq_camera, stream.with_mask, stream.with_lq_mask)
+    arrays = _create_arrays(group, len(stream.frame_ids), stream.lq_camera, stream.with_mask, stream.with_lq_mask)
     shapes = {key: array.shape[1:] for key, array in arrays.items()}
     ids = stream.frame_ids
     if stream.tasks is not None:
         if len(stream.tasks.items) != len(ids):
             raise InputError(f"{path}: {len(stream.tasks.items)} tasks for {len(ids)} frame ids")
-        writer = _TaskWriter(stream.tasks.function, partial, shapes, stream.with_mask, stream.with_lq_mask)
-        reports = stream.tasks.parallel.map(writer, [(index, ids[index], item)
-                                                     for index, item in enumerate(stream.tasks.items)])
+        function, items, run = stream.tasks.function, stream.tasks.items, stream.tasks.parallel.map
     else:
-        reports = _write_here(path, stream, arrays, shapes)
+        function, items, run = _as_is, stream.frames, map
+    writer = _FrameWriter(function, path, partial, shapes, stream.with_mask, stream.with_lq_mask)
+    reports = run(writer, _numbered(path, ids, items))
     written, empty = 0, []
     name = str(path).rstrip("/").rsplit("/", 1)[-1]  # frames.zarr, of a path or a URL
     for index, report in enumerate(tqdm(reports, total=len(ids), desc=name, unit="frame")):
@@ -223,19 +238,6 @@ def write_frame_store(path: Path | str, stream: FrameStream) -> None:
     if not is_url(path):
         replace_folder(partial, path)
     logger.info("Wrote %d frames to %s", written, path)
-
-
-def _write_here(path: Path, stream: FrameStream, arrays: dict[str, zarr.Array],
-                shapes: dict[str, tuple[int, ...]]) -> Iterator[FrameReport]:
-    """Write the stream's frames in this process, reporting each."""
-    for index, frame in enumerate(stream.frames):
-        if index >= len(stream.frame_ids):
-            raise InputError(f"{path}: the stream yields more frames than its {len(stream.frame_ids)} ids")
-        values, report = _check_frame(path, stream.frame_ids[index], frame, shapes, stream.with_mask,
-                                      stream.with_lq_mask)
-        for key, array in values.items():
-            arrays[key][index] = array
-        yield report
 
 
 def _identity(path: Path | str) -> tuple[int, int] | None:
@@ -274,19 +276,17 @@ class FrameStore:
         self.store_id: str | None = attrs.get("store_id")  # None: written before provenance was kept
         self.made_from: dict[str, Any] = dict(attrs.get("made_from", {}))
         self._identity = _identity(self.path)
+        self._key = (self.path if is_url(self.path) else self.path.resolve()), self.store_id, self._identity
 
     def __getstate__(self) -> dict[str, Any]:
         return {**self.__dict__, "_group": None}
 
-    def _key(self) -> tuple[Any, ...]:
-        return (self.path if is_url(self.path) else self.path.resolve()), self.store_id, self._identity
-
     def __eq__(self, other: object) -> bool:
         """The same store on disk (path, id and folder), in this process or unpickled in another."""
-        return isinstance(other, FrameStore) and self._key() == other._key()
+        return isinstance(other, FrameStore) and self._key == other._key
 
     def __hash__(self) -> int:
-        return hash(self._key())
+        return hash(self._key)
 
     @property
     def group(self) -> zarr.Group:
