@@ -33,7 +33,7 @@ def stage(store: Path, k: int) -> None:
         start = time.perf_counter()
         masked = FrameStore(store)
         split = {"train": masked.frame_ids, "masked_store": masked.store_id}
-        write_frame_store(Path(tmp) / "a.zarr", augment_frames(masked, split, augment, SCALE, False, 1, None))
+        write_frame_store(Path(tmp) / "a.zarr", augment_frames(masked, split, augment, parameters("train"), 1, None))
         seconds = time.perf_counter() - start
     print(seconds, peak_memory_mb())
 

@@ -48,7 +48,10 @@ def _did_you_mean(key: str, known: Mapping[str, Any]) -> str:
 
 
 def _convert(hint: Any, value: Any, section: str) -> Any:
-    """`value` shaped by the type `hint`: dataclasses parsed, lists made tuples, recursively."""
+    """`value` shaped by the type `hint`: dataclasses parsed, lists made tuples, recursively; a
+    flag must be true or false (YAML's 1 or "yes" is refused)."""
+    if hint is bool and not isinstance(value, bool):
+        raise InputError(f"parameter {section} must be true or false, got {value!r}")
     origin = typing.get_origin(hint)
     if origin in (Union, types.UnionType):
         if value is None:

@@ -89,19 +89,17 @@ class FrameDataModule(pl.LightningDataModule):
         super().__init__()
         self.augmented, self.masked, self.split, self.params = augmented, masked, split, params
 
-    def _dataset(self, store: FrameStore | Augmenter, ids: list[str]) -> FrameDataset:
+    def setup(self, stage: str | None = None) -> None:
         params = self.params
         shape = self.masked.lq_camera.scaled(params.image_scale).shape  # the augmented store may be there already
-        kind = AugmentingDataset if isinstance(store, Augmenter) else FrameDataset
-        return kind(store, ids, shape, params.model.depth_scale_mm, params.model.valid_channel, params.input_mask)
-
-    def setup(self, stage: str | None = None) -> None:
-        if self.params.online_augmentation:
-            self.train_set = self._dataset(Augmenter.from_store(self.augmented, self.masked), self.split["train"])
+        sample = (shape, params.model.depth_scale_mm, params.model.valid_channel, params.input_mask)
+        if params.online_augmentation:
+            self.train_set = AugmentingDataset(Augmenter.from_store(self.augmented, self.masked), self.split["train"],
+                                               *sample)
         else:
-            self.train_set = self._dataset(self.augmented, self.augmented.usable_frame_ids)
-        self.val_set = self._dataset(self.masked, self.split["val"])
-        self.test_set = self._dataset(self.masked, self.split["test"])
+            self.train_set = FrameDataset(self.augmented, self.augmented.usable_frame_ids, *sample)
+        self.val_set = FrameDataset(self.masked, self.split["val"], *sample)
+        self.test_set = FrameDataset(self.masked, self.split["test"], *sample)
 
     def _loader(self, dataset: FrameDataset, shuffle: bool) -> DataLoader:
         workers = self.params.loader_workers

@@ -65,9 +65,6 @@ class TrainParams:
             value = getattr(self, key)
             if isinstance(value, bool) or not isinstance(value, int) or value < least:
                 raise InputError(f"parameter train.{key} must be an integer >= {least}, got {value!r}")
-        if not isinstance(self.online_augmentation, bool):
-            raise InputError(f"parameter train.online_augmentation must be true or false, got "
-                             f"{self.online_augmentation!r}")
         check_choice(self.input_mask, INPUT_MASKS, "train.input_mask")
         check_choice(self.strategy, STRATEGIES, "train.strategy")
         check_choice(str(self.precision), PRECISIONS, "train.precision")

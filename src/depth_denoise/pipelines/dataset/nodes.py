@@ -18,11 +18,11 @@ from depth_denoise.augmentation import (
 from depth_denoise.augmentation.plots import pair_figure
 from depth_denoise.calibration import CalibrationParams, calibrate
 from depth_denoise.calibration.plots import residual_figure
-from depth_denoise.errors import InputError
 from depth_denoise.frames import FrameStore, FrameStream, RawFrames
 from depth_denoise.frames.align import Alignment, AlignParams, align_store
 from depth_denoise.masking import LqMaskParams, MaskParams, mask_store
 from depth_denoise.masking.plots import mask_figure
+from depth_denoise.model.params import TrainParams
 from depth_denoise.parallel import Parallel
 from depth_denoise.rig.configuration import rig_cameras, rig_extrinsic
 
@@ -86,13 +86,13 @@ def split_frames(masked_frames: FrameStore, split_params: dict[str, Any]) -> dic
 
 
 def augment_frames(masked_frames: FrameStore, split: dict[str, list[str]], augment_params: dict[str, Any],
-                   image_scale: float, online: bool, workers: int | None, cluster: str | None) -> FrameStream:
+                   train_params: dict[str, Any], workers: int | None, cluster: str | None) -> FrameStream:
     """Each training pair and K random rigid motions of it in 3D at the network's scale (streamed
-    to the augmented store; with `online` only their parameters, for the training to draw them)."""
-    if not isinstance(online, bool):
-        raise InputError(f"parameter train.online_augmentation must be true or false, got {online!r}")
-    return augment_store(masked_frames, split, AugmentParams.from_params(augment_params), image_scale, online,
-                         Parallel.from_params(workers, cluster))
+    to the augmented store; with train.online_augmentation only their parameters, for the
+    training to draw them)."""
+    train = TrainParams.from_params(train_params)
+    return augment_store(masked_frames, split, AugmentParams.from_params(augment_params), train.image_scale,
+                         train.online_augmentation, Parallel.from_params(workers, cluster))
 
 
 def augmentation_figures(augmented_frames: FrameStore, count: int) -> dict[str, Figure]:
