@@ -20,3 +20,11 @@ def test_sections_become_typed_values():
     params = TrainParams.from_params(parameters("train")["train"])
     assert params.model.channels == parameters("train")["train"]["model"]["channels"]
     assert params.model.arguments()["loss"] == params.model.loss
+
+
+def test_a_flag_must_be_true_or_false_in_every_section():
+    train = parameters("train")["train"]
+    with pytest.raises(ValueError, match="parameter train.online_augmentation must be true or false, got 1"):
+        TrainParams.from_params({**train, "online_augmentation": 1})
+    with pytest.raises(ValueError, match="parameter train.model.residual must be true or false, got 'yes'"):
+        TrainParams.from_params({**train, "model": {**train["model"], "residual": "yes"}})
