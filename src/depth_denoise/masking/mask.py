@@ -100,12 +100,14 @@ def fill_holes(mask: np.ndarray) -> np.ndarray:
 @njit(cache=True, nogil=True)
 def _inlier_counts(points: np.ndarray, normals: np.ndarray, offsets: np.ndarray, distance: float) -> np.ndarray:
     """(K,) int: points (M,3) within `distance` of each plane (normals (K,3), offsets (K,))."""
+    x, y, z = points[:, 0].copy(), points[:, 1].copy(), points[:, 2].copy()  # contiguous: the loop vectorizes
     counts = np.zeros(len(normals), dtype=np.int64)
     for k in range(len(normals)):
         a, b, c, d = normals[k, 0], normals[k, 1], normals[k, 2], offsets[k]
-        for i in range(len(points)):
-            if abs(points[i, 0] * a + points[i, 1] * b + points[i, 2] * c + d) < distance:
-                counts[k] += 1
+        inliers = 0
+        for i in range(len(x)):
+            inliers += abs(x[i] * a + y[i] * b + z[i] * c + d) < distance
+        counts[k] = inliers
     return counts
 
 
