@@ -54,6 +54,8 @@ dataset:
     lq_dbscan_min_points: 10
     seed: 0
   lq_mask:  # the mask from the LQ frame alone (masking/lq_mask.py): what a robot with only a D435 computes
+    width_px: 480  # a wider frame is area-downscaled to this width first (the values below are tuned at
+                   # 480x270; on 8 full-size 1920x1080 frames: IoU 0.92 vs the true mask, 0.73 at full size)
     voxel_m: 0.003  # clustering grid, as for the HQ mask
     plane_distance_m: 0.006  # RANSAC inlier distance of the support plane
     plane_iterations: 500

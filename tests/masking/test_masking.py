@@ -111,6 +111,26 @@ def test_the_lq_only_mask_finds_the_objects_without_the_hq_frame():
     assert iou(mask, labels > 0) > 0.9  # holes included: the true mask covers them
 
 
+def test_a_frame_wider_than_lq_mask_width_px_is_masked_at_that_width():
+    """The mask is computed on the area-downscaled frame and comes back at the frame's size."""
+    from dataclasses import replace
+
+    from depth_denoise.errors import InputError
+    from depth_denoise.geometry import rescale
+    from depth_denoise.masking import LqMaskParams, lq_object_mask
+
+    frame, labels = render([box((0.08, 0.06, 0.05), (0.05, 0.0, 0.0)), sphere(0.04, (-0.08, 0.02, 0.04))])
+    values = parameters("dataset")["dataset"]["lq_mask"]
+    params = LqMaskParams.from_params({**values, "width_px": 180})
+    mask = lq_object_mask(frame.lq_rgb, frame.lq_depth, CAMERA, params)
+    assert mask.shape == CAMERA.shape and iou(mask, labels > 0) > 0.85
+    small = lq_object_mask(rescale(frame.lq_rgb, 0.75), rescale(frame.lq_depth, 0.75), CAMERA.scaled(0.75),
+                           replace(params, width_px=None))
+    assert np.array_equal(rescale(mask, 0.75), small)  # (at its own size the mask differs)
+    with pytest.raises(InputError, match="dataset.lq_mask.width_px must be a positive integer"):
+        LqMaskParams.from_params({**values, "width_px": 0})
+
+
 def test_fill_holes_fills_what_the_mask_encloses_as_scipy_does():
     rng = np.random.default_rng(0)
     for density in (0.3, 0.5, 0.6, 0.7):

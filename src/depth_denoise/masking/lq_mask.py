@@ -1,5 +1,7 @@
 """The object mask from the LQ frame alone: what a robot with only a D435 can compute.
 
+A frame wider than `width_px` is first area-downscaled to that width (the parameters below, in
+pixels and voxel counts, are tuned there) and the mask brought back to its size.
 1. The support plane by the seeded RANSAC of `mask.support_plane`, on every `plane_stride`-th
    point of the LQ cloud (a plane needs far fewer than a full-size frame's 2 M).
 2. The points between `min_height_m` and `max_height_m` above it, on a voxel grid.
@@ -21,7 +23,8 @@ from typing import Any
 import cv2
 import numpy as np
 
-from depth_denoise.geometry import Camera, unproject, valid_depth
+from depth_denoise.errors import InputError
+from depth_denoise.geometry import Camera, rescale, unproject, valid_depth
 from depth_denoise.masking.mask import dbscan, fill_holes, keep_near_largest, support_plane, voxelize
 from depth_denoise.params import parse_params
 
@@ -30,6 +33,7 @@ from depth_denoise.params import parse_params
 class LqMaskParams:
     """`dataset.lq_mask` (lengths in metres, counts in voxels, each commented in the YAML)."""
 
+    width_px: int | None  # the mask is computed at most this wide (None: at the frame's size)
     voxel_m: float
     plane_distance_m: float
     plane_iterations: int
@@ -50,9 +54,25 @@ class LqMaskParams:
         """From `dataset.lq_mask`; raises naming a missing or unknown parameter."""
         return parse_params(cls, params, "dataset.lq_mask")
 
+    def __post_init__(self) -> None:
+        if self.width_px is not None and (isinstance(self.width_px, bool) or not isinstance(self.width_px, int)
+                                          or self.width_px < 1):
+            raise InputError(f"parameter dataset.lq_mask.width_px must be a positive integer or null, "
+                             f"got {self.width_px!r}")
+
 
 def lq_object_mask(lq_rgb: np.ndarray, lq_depth: np.ndarray, camera: Camera, params: LqMaskParams) -> np.ndarray:
-    """(H,W) bool: the objects in an LQ frame (RGB (H,W,3) uint8, depth (H,W) mm, NaN missing)."""
+    """(H,W) bool: the objects in an LQ frame (RGB (H,W,3) uint8, depth (H,W) mm, NaN missing),
+    computed at most `params.width_px` wide."""
+    if params.width_px is None or camera.width <= params.width_px:
+        return _object_mask(lq_rgb, lq_depth, camera, params)
+    scale = params.width_px / camera.width
+    small = _object_mask(rescale(lq_rgb, scale), rescale(lq_depth, scale), camera.scaled(scale), params)
+    return cv2.resize(small.astype(np.float32), (camera.width, camera.height), interpolation=cv2.INTER_LINEAR) >= 0.5
+
+
+def _object_mask(lq_rgb: np.ndarray, lq_depth: np.ndarray, camera: Camera, params: LqMaskParams) -> np.ndarray:
+    """`lq_object_mask` at the frame's own size."""
     empty = np.zeros(camera.shape, dtype=bool)
     valid = valid_depth(lq_depth)
     points, _ = unproject(lq_depth, camera)
