@@ -1,7 +1,8 @@
 """Latency of the deployed chain on one full-size 1920x1080 LQ frame (no HQ data): the LQ-only
 mask, the network, and the whole chain (mask + network + upsampling), for conf/base's model and
 the paper's (untrained: latency does not depend on the weights), PyTorch and onnxruntime, one
-and two threads. Median of REPEATS runs after one warm-up.
+and two threads. Median of REPEATS runs after one warm-up; the whole chain is timed as
+`depth-denoise predict` runs it (`denoise_lq_frame`).
 """
 
 from __future__ import annotations
@@ -21,10 +22,10 @@ from depth_denoise.masking import LqMaskParams, lq_object_mask
 from depth_denoise.model.export import export, network_size
 from depth_denoise.model.inputs import input_channels
 from depth_denoise.model.module import DenoiseModule
-from depth_denoise.model.predict import Denoiser
+from depth_denoise.model.predict import Denoiser, denoise_lq_frame
 from depth_denoise.rig.simulated import SimulatedRig
 
-REPEATS = 5
+REPEATS = 10
 warnings.filterwarnings("ignore")
 
 
@@ -44,31 +45,35 @@ def main() -> None:
     pair = rig.render(0)
     rgb, depth, camera = pair.lq_rgb, pair.lq_depth, rig.lq
     lq_params = LqMaskParams.from_params(parameters("dataset")["lq_mask"])
-    train = parameters("train")
-    models = {"conf/base": train["model"], "paper": {**train["model"], **parameters("train", "paper")["model"]}}
-    print(f"deployed chain on one {camera.width}x{camera.height} LQ frame, network input "
-          f"{network_size(camera, train['image_scale'])[1]}x{network_size(camera, train['image_scale'])[0]}")
+    base = parameters("train")
+    paper = parameters("train", "paper")
+    trains = {"conf/base": base, "paper": {**base, **paper, "model": {**base["model"], **paper["model"]}}}
+    print(f"deployed chain on one {camera.width}x{camera.height} LQ frame")
     for threads in (1, 2):
         torch.set_num_threads(threads)
         mask_ms = median_ms(lambda: lq_object_mask(rgb, depth, camera, lq_params))
         print(f"  {threads} thread(s): LQ-only mask {mask_ms:.0f} ms")
         mask = lq_object_mask(rgb, depth, camera, lq_params)
-        for name, model in models.items():
-            print(f"    {name:<9} ({model['channels']} ch): " + model_latency(model, threads, rgb, depth, mask, camera,
-                                                                        lq_params, train["image_scale"]))
+        for name, train in trains.items():
+            height, width = network_size(camera, train["image_scale"])
+            print(f"    {name:<9} ({train['model']['channels']} ch, {width}x{height} input): "
+                  + model_latency(train, threads, rgb, depth, mask, camera, lq_params))
 
 
-def model_latency(model: dict, threads: int, rgb: np.ndarray, depth: np.ndarray, mask: np.ndarray, camera,
-                  lq_params: LqMaskParams, scale: float) -> str:
+def model_latency(train: dict, threads: int, rgb: np.ndarray, depth: np.ndarray, mask: np.ndarray, camera,
+                  lq_params: LqMaskParams) -> str:
     """The network's and the whole chain's milliseconds with PyTorch and onnxruntime."""
+    model, scale = train["model"], train["image_scale"]
     with tempfile.TemporaryDirectory() as tmp:
         module = DenoiseModule(**model)
         trainer = pl.Trainer(logger=False, enable_checkpointing=False, enable_progress_bar=False)
         trainer.strategy.connect(module)
         trainer.save_checkpoint(Path(tmp) / "model.ckpt")
         onnx = export(module, camera, scale, Path(tmp) / "denoiser.onnx", "onnx")
-        torch_chain = Denoiser(Path(tmp) / "model.ckpt", scale)
-        onnx_chain = Denoiser(Path(tmp) / "model.ckpt", scale, backend="onnx", exported=onnx)
+        threshold = train["detail_threshold_mm"]
+        torch_chain = Denoiser(Path(tmp) / "model.ckpt", scale, detail_threshold_mm=threshold)
+        onnx_chain = Denoiser(Path(tmp) / "model.ckpt", scale, backend="onnx", exported=onnx,
+                              detail_threshold_mm=threshold)
         options = onnxruntime.SessionOptions()
         options.intra_op_num_threads = threads
         onnx_chain._session = onnxruntime.InferenceSession(str(onnx), options, providers=["CPUExecutionProvider"])
@@ -76,13 +81,14 @@ def model_latency(model: dict, threads: int, rgb: np.ndarray, depth: np.ndarray,
         with torch.no_grad():
             network_torch = median_ms(lambda: torch_chain.module(x))
         network_onnx = median_ms(lambda: onnx_chain._session.run(None, {"input": x.numpy()}))
-        with_mask_torch = median_ms(lambda: torch_chain(rgb, depth, mask))
-        with_mask_onnx = median_ms(lambda: onnx_chain(rgb, depth, mask))
-        mask_ms = median_ms(lambda: lq_object_mask(rgb, depth, camera, lq_params), 2)
+        chain_torch, chain_onnx = (median_ms(lambda c=chain: denoise_lq_frame(rgb, depth, camera, c, lq_params, "lq"))
+                                   for chain in (torch_chain, onnx_chain))
+        output = onnx_chain._forward(x)
+        onnx_chain._forward = lambda _: output  # the chain less its network: the input and the upsampling
+        rest = median_ms(lambda: onnx_chain(rgb, depth, mask))
     return (f"network PyTorch {network_torch:.0f} ms, onnxruntime {network_onnx:.0f} ms; input + upsampling "
-            f"{with_mask_torch - network_torch:.0f} ms; whole chain (mask + network + upsampling) PyTorch "
-            f"{mask_ms + with_mask_torch:.0f} ms, onnxruntime {mask_ms + with_mask_onnx:.0f} ms")
-
+            f"{rest:.0f} ms; whole chain (mask + network + upsampling) PyTorch {chain_torch:.0f} ms, "
+            f"onnxruntime {chain_onnx:.0f} ms")
 
 if __name__ == "__main__":
     main()

@@ -4,10 +4,14 @@ train:
   max_epochs: 15
   batch_size: 4
   loader_workers: 2  # worker processes reading the zarr stores
-  image_scale: 0.5  # images are scaled by this before the network (the paper's best: 0.5); the
-                    # augment stage writes its frames at this scale
+  image_scale: 0.25  # images are scaled by this before the network (the paper's best: 0.5; here 0.25
+                     # deployed better on the validation split and runs 4x faster); the augment stage
+                     # writes its frames at this scale
   online_augmentation: false  # true: the augment stage stores no frames (only its parameters) and the
                               # training's loader workers draw the K motions of each pair as it reads them
+  detail_threshold_mm: 6.0  # a residual model's output keeps the LQ depth's fine band (below the network's
+                           # scale) shrunk by this soft threshold: smaller detail is noise, larger an edge
+                           # (0 keeps it all); chosen on the validation split by bench/baselines.py
   input_mask: hq  # the mask channel: hq (the paper: the HQ-derived mask), lq (the LQ-only mask a
                   # D435 alone gives) or none (4 input channels, the whole frame); the loss region
                   # is the HQ-derived mask in every case

@@ -1,6 +1,7 @@
 # The paper's configuration: 32 channels, scale 0.5, L1, ReLU, skip connections, RMSProp.
 train:
   max_epochs: 50
+  image_scale: 0.5  # the paper's best
   model:
     channels: 32
     residual: false

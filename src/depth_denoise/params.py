@@ -42,6 +42,12 @@ def check_choice(value: Any, choices: tuple[Any, ...], parameter: str) -> None:
         raise InputError(f"parameter {parameter} must be one of {choices}, got {value!r}")
 
 
+def check_non_negative(value: Any, parameter: str) -> None:
+    """Raise naming `parameter` unless `value` is a number >= 0."""
+    if isinstance(value, bool) or not isinstance(value, int | float) or not value >= 0:
+        raise InputError(f"parameter {parameter} must be a number >= 0, got {value!r}")
+
+
 def _did_you_mean(key: str, known: Mapping[str, Any]) -> str:
     close = difflib.get_close_matches(key, list(known), n=1, cutoff=0.6)
     return f" (did you mean {close[0]}?)" if close else f" (known keys: {', '.join(known)})"

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 import pytorch_lightning as pl
 
+from depth_denoise.errors import InputError
 from depth_denoise.model.module import DenoiseModule
 from depth_denoise.model.predict import Denoiser
 
@@ -35,6 +36,24 @@ def test_an_untrained_residual_model_gives_back_the_full_size_lq_depth(tmp_path)
     np.testing.assert_allclose(out[inside], depth[inside], atol=1e-3)
     assert np.isnan(out[~mask]).all()
     assert abs(out[20, 30] - np.nanmean(depth[mask])) < 30.0  # the hole is filled near the objects' depth
+
+
+def test_the_fine_band_is_shrunk_by_the_detail_threshold(tmp_path):
+    """An untrained residual model, whose network returns its input: a threshold above the noise
+    takes the full-size noise out of a flat surface, and keeps more of a depth step than the
+    network's scale alone (an infinite threshold) does."""
+    rgb, _, mask = frame()
+    truth = np.full(mask.shape, 600.0, np.float32)
+    truth[:, 33:] = 700.0  # a step inside the objects, between two of the network's pixels
+    depth = truth + np.random.default_rng(1).normal(0.0, 3.0, truth.shape).astype(np.float32)
+    model = checkpoint(tmp_path, residual=True)
+    shrunk, smooth = (Denoiser(model, 0.5, detail_threshold_mm=t)(rgb, depth, mask) for t in (9.0, 1e6))
+    flat, step = mask.copy(), mask.copy()
+    flat[:, 30:36], step[:, :32], step[:, 35:] = False, False, False
+    assert np.nanmean(np.abs(shrunk - truth)[flat]) < 0.5 * np.mean(np.abs(depth - truth)[flat])
+    assert np.nanmean(np.abs(shrunk - truth)[step]) < 0.5 * np.nanmean(np.abs(smooth - truth)[step])
+    with pytest.raises(InputError, match="train.detail_threshold_mm must be a number >= 0"):
+        Denoiser(model, 0.5, detail_threshold_mm=-1.0)
 
 
 @pytest.mark.parametrize("scale", [0.5, 1.0])

@@ -9,7 +9,7 @@ from typing import Any
 from depth_denoise.errors import InputError
 from depth_denoise.geometry import check_image_scale
 from depth_denoise.model.inputs import INPUT_MASKS
-from depth_denoise.params import check_choice, parse_params
+from depth_denoise.params import check_choice, check_non_negative, parse_params
 
 STRATEGIES = ("auto", "ddp")
 PRECISIONS = ("32", "bf16-mixed", "16-mixed")
@@ -48,6 +48,7 @@ class TrainParams:
     image_scale: float
     online_augmentation: bool  # the K motions drawn in the loader's workers, not read from 04_augmented
     input_mask: str  # the mask channel: hq (the paper's HQ-derived mask), lq (the LQ-only mask) or none
+    detail_threshold_mm: float  # the soft threshold of the LQ depth's fine band at inference (`Denoiser`)
     model: ModelParams
     devices: int  # processes (GPUs, or CPU processes without one) per node
     num_nodes: int
@@ -80,6 +81,7 @@ class TrainParams:
             raise InputError("parameter train.launcher torchrun starts one node's processes: use srun (SLURM) for "
                              f"train.num_nodes = {self.num_nodes}")
         check_image_scale(self.image_scale)
+        check_non_negative(self.detail_threshold_mm, "train.detail_threshold_mm")
 
     @classmethod
     def from_params(cls, params: Mapping[str, Any]) -> TrainParams:

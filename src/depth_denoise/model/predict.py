@@ -20,21 +20,25 @@ from depth_denoise.geometry import Camera, rescale
 from depth_denoise.masking import LqMaskParams, lq_object_mask
 from depth_denoise.model.inputs import network_input
 from depth_denoise.model.module import load_model
-from depth_denoise.params import check_choice, parse_params
+from depth_denoise.params import check_choice, check_non_negative, parse_params
 
 
 class Denoiser:
     """A trained `DenoiseModule` applied to one frame at a time: the images are scaled by
-    `image_scale` (as in training) and the result brought back to the frame's size. A residual
-    model's correction is interpolated and added to the full-size LQ depth (its detail kept); an
-    absolute model's depth is interpolated."""
+    `image_scale` (as in training) and the network's depth interpolated back to the frame's size.
+    A residual model adds the LQ depth's fine band (the LQ depth less its image at the network's
+    scale, interpolated: what that scale cannot see) shrunk towards 0 by `detail_threshold_mm`
+    (soft thresholding, as in wavelet shrinkage: a small fine detail is the D435's noise, a large
+    one an edge); 0 keeps all of it. An absolute model's depth is interpolated alone."""
 
     def __init__(self, checkpoint: Path, image_scale: float, backend: str = "torch",
-                 exported: Path | None = None) -> None:
+                 exported: Path | None = None, detail_threshold_mm: float = 0.0) -> None:
         """`backend` torch runs the checkpoint's module; onnx runs `exported` (the same network
         exported by `depth-denoise export --format onnx`) with onnxruntime."""
         self.module = load_model(checkpoint).eval()
         self.image_scale = image_scale
+        check_non_negative(detail_threshold_mm, "train.detail_threshold_mm")
+        self.detail_threshold_mm = float(detail_threshold_mm)
         check_choice(backend, ("torch", "onnx"), "backend")
         self._session = None
         if backend == "onnx":
@@ -60,7 +64,7 @@ class Denoiser:
         checkpoint = (Path(models_dir) / str(summary.get("checkpoint", ""))).resolve()
         if checkpoint.parent != Path(models_dir).resolve():
             raise InputError(f"{source}: checkpoint {summary.get('checkpoint')!r} is not a file of {models_dir}")
-        return cls(checkpoint, summary["image_scale"])
+        return cls(checkpoint, summary["image_scale"], detail_threshold_mm=summary.get("detail_threshold_mm", 0.0))
 
     @property
     def needs_mask(self) -> bool:
@@ -91,13 +95,19 @@ class Denoiser:
         full = _upsample(depth[nearest], size)
         if hparams.residual:
             base = self.module.residual_base(x)[0, 0].float().cpu().numpy() * hparams.depth_scale_mm
-            full = np.where(np.isfinite(lq_depth), lq_depth + _upsample((depth - base)[nearest], size), full)
+            detail = _shrink(lq_depth - _upsample(base[nearest], size), self.detail_threshold_mm)
+            full = np.where(np.isfinite(lq_depth), full + detail, full)
         return np.where(mask, full, np.nan).astype(np.float32)
 
 
 def _upsample(image: np.ndarray, size: tuple[int, int]) -> np.ndarray:
     """(h,w) → (H,W) = size[::-1], bilinear."""
     return cv2.resize(image.astype(np.float32), size, interpolation=cv2.INTER_LINEAR)
+
+
+def _shrink(values: np.ndarray, threshold: float) -> np.ndarray:
+    """Soft thresholding: each value moved `threshold` towards 0, and 0 within it (NaN stays)."""
+    return np.copysign(np.maximum(np.abs(values) - np.float32(threshold), 0), values)
 
 
 @dataclass(frozen=True)

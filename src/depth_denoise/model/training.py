@@ -84,6 +84,7 @@ def train(augmented: FrameStore, masked: FrameStore, split: dict[str, list[str]]
         "split": split_digest(split),
         "augmented_store": augmented.store_id,
         "image_scale": params.image_scale,
+        "detail_threshold_mm": params.detail_threshold_mm,
         "best_val_loss": float(checkpoint.best_model_score),
         "epochs": trainer.current_epoch,
         "train_samples": len(data.train_set),
