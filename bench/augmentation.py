@@ -1,4 +1,5 @@
-"""Benchmark of the augmentation of full-size pairs (1920x1080) at the network's scale, one core.
+"""Benchmark of the augmentation of full-size pairs (1920x1080) at the paper's network scale (0.5:
+960x540), one core.
 
 Prints the milliseconds to prepare a source (read once for all its K augmentations) and the median
 per augmented pair (both clouds and the mask moved and rendered), with conf/base's context and
@@ -22,7 +23,7 @@ from depth_denoise.augmentation import AugmentParams, augment_frame, prepare_sou
 from depth_denoise.frames import FrameStore, FrameStream, write_frame_store
 from depth_denoise.pipelines.dataset.nodes import augment_frames
 
-SCALE = parameters("train")["image_scale"]  # the augmented store is written at the network's scale
+SCALE = parameters("train", "paper")["image_scale"]  # the augmented store is written at the network's scale
 
 
 def stage(store: Path, k: int) -> None:
@@ -33,7 +34,8 @@ def stage(store: Path, k: int) -> None:
         start = time.perf_counter()
         masked = FrameStore(store)
         split = {"train": masked.frame_ids, "masked_store": masked.store_id}
-        write_frame_store(Path(tmp) / "a.zarr", augment_frames(masked, split, augment, parameters("train"), 1, None))
+        train = {**parameters("train"), "image_scale": SCALE}
+        write_frame_store(Path(tmp) / "a.zarr", augment_frames(masked, split, augment, train, 1, None))
         seconds = time.perf_counter() - start
     print(seconds, peak_memory_mb())
 
