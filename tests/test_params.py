@@ -28,3 +28,10 @@ def test_a_flag_must_be_true_or_false_in_every_section():
         TrainParams.from_params({**train, "online_augmentation": 1})
     with pytest.raises(ValueError, match="parameter train.model.residual must be true or false, got 'yes'"):
         TrainParams.from_params({**train, "model": {**train["model"], "residual": "yes"}})
+
+
+@pytest.mark.parametrize("value", [-1.0, "6", None])
+def test_the_detail_threshold_must_be_a_number_of_at_least_0_mm(value):
+    train = parameters("train")["train"]
+    with pytest.raises(ValueError, match=f"parameter train.detail_threshold_mm must be a number >= 0, got {value!r}"):
+        TrainParams.from_params({**train, "detail_threshold_mm": value})

@@ -56,6 +56,13 @@ def test_the_fine_band_is_shrunk_by_the_detail_threshold(tmp_path):
         Denoiser(model, 0.5, detail_threshold_mm=-1.0)
 
 
+def test_the_denoiser_of_a_summary_runs_its_detail_threshold(tmp_path):
+    model = checkpoint(tmp_path, residual=True)
+    summary = {"checkpoint": model.name, "image_scale": 0.5}
+    assert Denoiser.from_summary({**summary, "detail_threshold_mm": 2.5}, tmp_path).detail_threshold_mm == 2.5
+    assert Denoiser.from_summary(summary, tmp_path).detail_threshold_mm == 0.0  # an older model.json: the band kept
+
+
 @pytest.mark.parametrize("scale", [0.5, 1.0])
 def test_an_absolute_model_predicts_every_object_pixel(tmp_path, scale):
     rgb, depth, mask = frame()

@@ -20,13 +20,15 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
     params = {
         "simulate": {**TINY, "num_frames": 10, "num_unseen_frames": 2, "resolution_scale": 0.25},
         "dataset": {"workers": 1, "augment": {"num_augmentations": 1}, "split": {"fractions": [0.7, 0.1, 0.2]}},
-        "train": {"max_epochs": 2, "loader_workers": 0, "batch_size": 2, "model": {"channels": 4}},
+        "train": {"max_epochs": 2, "loader_workers": 0, "batch_size": 2, "model": {"channels": 4},
+                  "detail_threshold_mm": 3.5},
     }
     run(project, "__default__", params)
     models = project / "data" / "06_models"
     summary = json.loads((models / "model.json").read_text())
     assert summary["checkpoint"] == "best.ckpt" and summary["epochs"] == 2 and summary["train_samples"] == 14
     assert summary["test_l1_mm"] > 0 and summary["samples_per_s"] > 0
+    assert summary["detail_threshold_mm"] == 3.5  # the chain that evaluate, predict and the CLI run
     assert load_model(models / "best.ckpt").hparams.channels == 4
     reporting = project / "data" / "08_reporting"
     assert (models / "logs").is_dir() and (reporting / "loss_curve.png").stat().st_size > 0
