@@ -1,9 +1,9 @@
 """Tuning and timing of the evaluation's baselines on the data `kedro run` left in data/.
 
 The parameters are searched on every masked frame the evaluation does not report on (neither the
-test split nor the unseen objects' frames; a filter learns
-nothing, so training and validation frames are fair to tune on): for each grid point, the median
-over frames of the masked L1 against the aligned HQ depth, beside the input's. The best go into
+test split nor the unseen objects' frames; a filter learns nothing, so training and validation
+frames are fair to tune on): for each grid point, the median over frames of the masked L1
+against the aligned HQ depth, beside the input's. The best go into
 conf/base/parameters_evaluate.yml. When data/06_models holds a trained model, its fine-band
 threshold (`train.detail_threshold_mm`) is searched the same way on the validation frames only
 (the model trained on the others), the chain run as deployed: with the LQ-only mask, the LQ depth

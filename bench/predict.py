@@ -90,5 +90,6 @@ def model_latency(train: dict, threads: int, rgb: np.ndarray, depth: np.ndarray,
             f"{rest:.0f} ms; whole chain (mask + network + upsampling) PyTorch {chain_torch:.0f} ms, "
             f"onnxruntime {chain_onnx:.0f} ms")
 
+
 if __name__ == "__main__":
     main()

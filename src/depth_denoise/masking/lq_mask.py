@@ -1,7 +1,8 @@
 """The object mask from the LQ frame alone: what a robot with only a D435 can compute.
 
 A frame wider than `width_px` is first area-downscaled to that width (the parameters below, in
-pixels and voxel counts, are tuned there) and the mask brought back to its size.
+pixels and voxel counts, are tuned there) and the mask brought back to its size. Then:
+
 1. The support plane by the seeded RANSAC of `mask.support_plane`, on every `plane_stride`-th
    point of the LQ cloud (a plane needs far fewer than a full-size frame's 2 M).
 2. The points between `min_height_m` and `max_height_m` above it, on a voxel grid.
