@@ -25,7 +25,7 @@ import torch
 from common import one_core, parameters
 from depth_denoise.evaluation import RealSenseChain, bilateral, frame_metrics
 from depth_denoise.frames import FrameStore
-from depth_denoise.model.predict import Denoiser
+from depth_denoise.model.predict import Denoiser, deployed_depth
 
 ROOT = Path(__file__).resolve().parents[1]
 BILATERAL = {"diameter_px": [5, 9, 15, 25, 41], "sigma_depth_mm": [2.5, 5.0, 10.0, 20.0, 40.0],
@@ -40,12 +40,6 @@ def median_l1(frames: list, estimate) -> float:
     return float(np.median([frame_metrics(estimate(f), f.lq_depth, f.hq_depth, f.mask)["l1"] for f in frames]))
 
 
-def deployed(denoiser: Denoiser, frame) -> np.ndarray:
-    """The model's depth with the LQ-only mask, the LQ depth where that mask leaves a pixel out."""
-    depth = denoiser(frame.lq_rgb, frame.lq_depth, frame.lq_mask)
-    return np.where(np.isfinite(depth), depth, frame.lq_depth)
-
-
 def search_detail_threshold(store: FrameStore, split: dict, summary: dict) -> None:
     """The deployed chain's median L1 on the validation frames for each fine-band threshold."""
     frames = [store.frame(i) for i in split["val"]]
@@ -53,7 +47,8 @@ def search_detail_threshold(store: FrameStore, split: dict, summary: dict) -> No
           f"(input {median_l1(frames, lambda f: f.lq_depth):.3f} mm):")
     for threshold in DETAIL_THRESHOLDS_MM:
         denoiser = Denoiser.from_summary({**summary, "detail_threshold_mm": threshold}, ROOT / "data/06_models")
-        print(f"  {threshold:5.1f} mm: {median_l1(frames, lambda f, d=denoiser: deployed(d, f)):.3f} mm")
+        l1 = median_l1(frames, lambda f, d=denoiser: deployed_depth(d, f.lq_rgb, f.lq_depth, f.lq_mask))
+        print(f"  {threshold:5.1f} mm: {l1:.3f} mm")
 
 
 def grid(space: dict) -> list[dict]:

@@ -15,6 +15,7 @@ from functools import partial
 from typing import Any, TypeVar
 
 from depth_denoise.errors import InputError
+from depth_denoise.params import check_positive_or_null
 
 PR_SET_PDEATHSIG = 1  # prctl option (linux/prctl.h)
 In = TypeVar("In")
@@ -23,11 +24,8 @@ Out = TypeVar("Out")
 
 def resolve_workers(workers: int | None, parameter: str = "dataset.workers") -> int:
     """`workers` itself, or every core when None; raises naming `parameter` on anything else."""
-    if workers is None:
-        return os.cpu_count() or 1
-    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise InputError(f"parameter {parameter} must be a positive integer or null (all cores), got {workers!r}")
-    return workers
+    check_positive_or_null(workers, parameter, " (all cores)")
+    return (os.cpu_count() or 1) if workers is None else workers
 
 
 def die_with_parent() -> None:

@@ -48,6 +48,12 @@ def check_non_negative(value: Any, parameter: str) -> None:
         raise InputError(f"parameter {parameter} must be a number >= 0, got {value!r}")
 
 
+def check_positive_or_null(value: Any, parameter: str, null: str = "") -> None:
+    """Raise naming `parameter` unless `value` is None or an integer >= 1 (`null` says what None means)."""
+    if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 1):
+        raise InputError(f"parameter {parameter} must be a positive integer or null{null}, got {value!r}")
+
+
 def _did_you_mean(key: str, known: Mapping[str, Any]) -> str:
     close = difflib.get_close_matches(key, list(known), n=1, cutoff=0.6)
     return f" (did you mean {close[0]}?)" if close else f" (known keys: {', '.join(known)})"

@@ -24,6 +24,7 @@ from depth_denoise.evaluation.metrics import (
 from depth_denoise.files import NpzStream
 from depth_denoise.frames import FrameStore, NpzFolder
 from depth_denoise.geometry import Camera
+from depth_denoise.model.predict import deployed_depth
 from depth_denoise.params import parse_params
 
 logger = logging.getLogger(__name__)
@@ -69,8 +70,7 @@ def predict_frames(store: FrameStore, frame_ids: list[str], denoiser: Callable[.
                 frame = store.frame(frame_id)
                 estimates = {PREDICTION: denoiser(frame.lq_rgb, frame.lq_depth, frame.mask)}
                 if frame.lq_mask is not None:
-                    deployed = denoiser(frame.lq_rgb, frame.lq_depth, frame.lq_mask)
-                    estimates[DEPLOYED] = np.where(np.isfinite(deployed), deployed, frame.lq_depth)
+                    estimates[DEPLOYED] = deployed_depth(denoiser, frame.lq_rgb, frame.lq_depth, frame.lq_mask)
                 yield estimates | {name: method(frame.lq_depth) for name, method in methods.items()}
         finally:
             for method in methods.values():  # a method holding a device (the RealSense chain) closes it

@@ -24,10 +24,9 @@ from typing import Any
 import cv2
 import numpy as np
 
-from depth_denoise.errors import InputError
 from depth_denoise.geometry import Camera, rescale, unproject, valid_depth
 from depth_denoise.masking.mask import dbscan, fill_holes, keep_near_largest, support_plane, voxelize
-from depth_denoise.params import parse_params
+from depth_denoise.params import check_positive_or_null, parse_params
 
 
 @dataclass(frozen=True)
@@ -56,10 +55,7 @@ class LqMaskParams:
         return parse_params(cls, params, "dataset.lq_mask")
 
     def __post_init__(self) -> None:
-        if self.width_px is not None and (isinstance(self.width_px, bool) or not isinstance(self.width_px, int)
-                                          or self.width_px < 1):
-            raise InputError(f"parameter dataset.lq_mask.width_px must be a positive integer or null, "
-                             f"got {self.width_px!r}")
+        check_positive_or_null(self.width_px, "dataset.lq_mask.width_px")
 
 
 def lq_object_mask(lq_rgb: np.ndarray, lq_depth: np.ndarray, camera: Camera, params: LqMaskParams) -> np.ndarray:

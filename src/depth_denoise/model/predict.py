@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -126,6 +126,14 @@ class PredictParams:
         return parse_params(cls, params, "predict")
 
 
+def deployed_depth(denoiser: Callable[..., np.ndarray], rgb: np.ndarray, depth: np.ndarray,
+                   mask: np.ndarray) -> np.ndarray:
+    """(H,W) float32 mm: `denoiser`'s depth where it gives one (inside `mask`), the LQ `depth`
+    unchanged elsewhere: what the chain on a D435 alone returns."""
+    denoised = denoiser(rgb, depth, mask)
+    return np.where(np.isfinite(denoised), denoised, depth).astype(np.float32)
+
+
 def denoise_lq_frame(rgb: np.ndarray, depth: np.ndarray, camera: Camera, denoiser: Denoiser,
                      lq_params: LqMaskParams, mask_mode: str) -> tuple[np.ndarray, np.ndarray]:
     """One LQ-only frame (RGB (H,W,3) uint8, depth (H,W) mm, NaN missing) denoised without any HQ
@@ -138,8 +146,7 @@ def denoise_lq_frame(rgb: np.ndarray, depth: np.ndarray, camera: Camera, denoise
         mask = np.ones(depth.shape, dtype=bool)
     else:
         mask = lq_object_mask(rgb, depth, camera, lq_params)
-    denoised = denoiser(rgb, depth, mask)
-    return np.where(np.isfinite(denoised), denoised, depth).astype(np.float32), mask
+    return deployed_depth(denoiser, rgb, depth, mask), mask
 
 
 def denoise_lq_frames(frames: LqFrames, camera: Camera, denoiser: Denoiser, lq_params: LqMaskParams,
