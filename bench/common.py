@@ -5,15 +5,15 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-import yaml
+from depth_denoise.config import load_parameters
 
 CONF = Path(__file__).resolve().parents[1] / "conf"
 
 
-def parameters(name: str, env: str = "base") -> dict:
-    """The `name` section of conf/<env>/parameters_<name>.yml ({} when the file is absent)."""
-    path = CONF / env / f"parameters_{name}.yml"
-    return yaml.safe_load(path.read_text())[name] if path.exists() else {}
+def parameters(name: str, env: str | None = None) -> dict:
+    """The parameter section `name` as `kedro run --env env` reads it (conf/local over conf/base
+    by default)."""
+    return load_parameters(CONF, env)[name]
 
 
 def one_core() -> None:

@@ -53,7 +53,7 @@ def train_sources(frames: int) -> int:
 def main(frames: int) -> None:
     if frames < 32:
         raise SystemExit("bench/paper_scale.py: measure at least 32 frames")
-    unseen = parameters("simulate", "paper").get("num_unseen_frames", parameters("simulate")["num_unseen_frames"])
+    unseen = parameters("simulate", "paper")["num_unseen_frames"]
     k = parameters("dataset", "paper")["augment"]["num_augmentations"]
     frame_ratio = (PAPER_FRAMES + unseen) / frames
     pair_ratio = train_sources(PAPER_FRAMES) / train_sources(frames)

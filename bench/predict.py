@@ -45,9 +45,7 @@ def main() -> None:
     pair = rig.render(0)
     rgb, depth, camera = pair.lq_rgb, pair.lq_depth, rig.lq
     lq_params = LqMaskParams.from_params(parameters("dataset")["lq_mask"])
-    base = parameters("train")
-    paper = parameters("train", "paper")
-    trains = {"conf/base": base, "paper": {**base, **paper, "model": {**base["model"], **paper["model"]}}}
+    trains = {"conf/base": parameters("train"), "paper": parameters("train", "paper")}
     print(f"deployed chain on one {camera.width}x{camera.height} LQ frame")
     for threads in (1, 2):
         torch.set_num_threads(threads)

@@ -22,6 +22,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import torch
+from omegaconf import OmegaConf
 from torch.utils.data import DataLoader
 
 from common import parameters
@@ -40,16 +41,11 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 
-def merged(base: dict, override: dict) -> dict:
-    return {k: merged(base[k], override[k]) if isinstance(base.get(k), dict) and k in override
-            else override.get(k, base[k]) for k in base} | {k: v for k, v in override.items() if k not in base}
-
-
 def throughput() -> None:
     base = parameters("train")
     device = "cuda" if torch.cuda.is_available() else "cpu"
     name = torch.cuda.get_device_name() if device == "cuda" else f"CPU, {torch.get_num_threads()} threads"
-    paper = merged(base, parameters("train", "paper"))["model"]
+    paper = parameters("train", "paper")["model"]
     for label, model_params in (("conf/base", base["model"]), ("paper", paper)):
         model = DenoiseModule(**model_params).to(device)
         optimizer = model.configure_optimizers()["optimizer"]
@@ -80,9 +76,9 @@ def trained(changes: dict) -> dict:
     """The summary of conf/base's training with `changes`, on the data of the last `kedro run`."""
     split = json.loads((ROOT / "data" / "05_model_input" / "split.json").read_text())
     with tempfile.TemporaryDirectory() as tmp:
+        params = TrainParams.from_params(OmegaConf.to_container(OmegaConf.merge(parameters("train"), changes)))
         return train(FrameStore(ROOT / "data" / "04_augmented" / "frames.zarr"),
-                     FrameStore(ROOT / "data" / "03_masked" / "frames.zarr"), split,
-                     TrainParams.from_params(merged(parameters("train"), changes)), Path(tmp)).summary
+                     FrameStore(ROOT / "data" / "03_masked" / "frames.zarr"), split, params, Path(tmp)).summary
 
 
 def compare() -> None:

@@ -17,13 +17,13 @@ os.environ["KEDRO_DISABLE_TELEMETRY"] = "true"
 @pytest.fixture
 def rig_params() -> dict:
     """conf/base rig parameters (full-size D435 and Zivid One+, the original extrinsic)."""
-    return parameters("rig")["rig"]
+    return parameters("rig")
 
 
 @pytest.fixture
 def simulate_params() -> dict:
     """conf/base simulate parameters, scaled down to tiny images for speed."""
-    params = parameters("simulate")["simulate"]
+    params = parameters("simulate")
     params.update(num_frames=3, num_unseen_frames=0, resolution_scale=0.1, workers=1)
     return params
 
@@ -31,7 +31,7 @@ def simulate_params() -> dict:
 @pytest.fixture
 def board_params() -> dict:
     """conf/base ChArUco board geometry."""
-    return parameters("dataset")["dataset"]["calibration"]["board"]
+    return parameters("dataset")["calibration"]["board"]
 
 
 @pytest.fixture

@@ -7,10 +7,10 @@ from pathlib import Path
 
 import numpy as np
 import open3d as o3d
-import yaml
 from kedro.framework.session import KedroSession
 from kedro.framework.startup import bootstrap_project
 
+from depth_denoise.config import load_parameters
 from depth_denoise.frames import Frame
 from depth_denoise.geometry import Camera, look_at
 
@@ -28,8 +28,8 @@ NOISE_FREE = {
 
 
 def parameters(name: str) -> dict:
-    """conf/base/parameters_<name>.yml as a dict."""
-    return yaml.safe_load((PROJECT / "conf" / "base" / f"parameters_{name}.yml").read_text())
+    """The project's parameter section `name`, read as `kedro run` reads it."""
+    return load_parameters(PROJECT / "conf")[name]
 
 
 def run(project: Path, pipeline: str, params: dict | None = None, nodes: list[str] | None = None,

@@ -93,15 +93,15 @@ def test_train_and_evaluate_refuse_inputs_made_from_another_split(tmp_path):
     new = {"train": ["c"], "val": ["b"], "test": ["a"], "masked_store": masked.store_id}
     write_frame_store(tmp_path / "augmented.zarr", FrameStream(["a"], CAMERA, np.eye(4), iter([frame(mask=True)]),
                                                                with_mask=True, made_from={"split": split_digest(old)}))
-    params = TrainParams.from_params(parameters("train")["train"])
+    params = TrainParams.from_params(parameters("train"))
     with pytest.raises(InputError, match=f"made from {split_digest(old)}, but the current one is {split_digest(new)}"):
         train(FrameStore(tmp_path / "augmented.zarr"), masked, new, params, tmp_path / "models")
     model = {"checkpoint": "best.ckpt", "image_scale": 0.5, "split": split_digest(old)}
     with pytest.raises(InputError, match="model.json against the split.*rerun kedro run --pipeline=train"):
-        predict(masked, new, model, tmp_path, parameters("evaluate")["evaluate"])
+        predict(masked, new, model, tmp_path, parameters("evaluate"))
     with pytest.raises(InputError, match="is not a file of"):
         predict(masked, old, {**model, "checkpoint": "../../elsewhere.ckpt"}, tmp_path,
-                parameters("evaluate")["evaluate"])
+                parameters("evaluate"))
 
 
 # --- 3. implausible input ---------------------------------------------------------------------
@@ -137,7 +137,7 @@ def test_a_frame_without_lq_depth_is_flagged_and_left_out(tmp_path, caplog):
     write_frame_store(tmp_path / "aligned.zarr", FrameStream(["good", "blank"], CAMERA, np.eye(4), iter(
         [frame(), Frame(**{**frame().arrays(), "lq_depth": np.full(CAMERA.shape, np.nan, np.float32)})])))
     with caplog.at_level("WARNING"):
-        dataset = parameters("dataset")["dataset"]
+        dataset = parameters("dataset")
         masks = mask_store(FrameStore(tmp_path / "aligned.zarr"), MaskParams.from_params(dataset["mask"]),
                            LqMaskParams.from_params(dataset["lq_mask"]), Parallel(1))
         write_frame_store(tmp_path / "masked.zarr", masks)
@@ -193,7 +193,7 @@ def test_import_refuses_existing_ids_and_writes_nothing_when_one_file_is_bad(tmp
 
 def test_zero_frames_is_refused(rig_params):
     with pytest.raises(InputError, match="simulate.num_frames must be an integer >= 1, got 0"):
-        SimulatedRig.from_params({**parameters("simulate")["simulate"], "num_frames": 0}, rig_params)
+        SimulatedRig.from_params({**parameters("simulate"), "num_frames": 0}, rig_params)
 
 
 # --- 6. parameters ----------------------------------------------------------------------------
@@ -204,7 +204,7 @@ def test_zero_frames_is_refused(rig_params):
 ])
 def test_bad_training_parameters_are_named(change, message):
     with pytest.raises(InputError, match=message):
-        TrainParams.from_params({**parameters("train")["train"], **change})
+        TrainParams.from_params({**parameters("train"), **change})
 
 
 # --- 7. short errors --------------------------------------------------------------------------
@@ -220,10 +220,10 @@ def test_a_user_error_prints_as_one_line_with_the_node(project):
 # --- 8. the rest ------------------------------------------------------------------------------
 
 def test_a_resolution_that_cannot_fit_in_memory_is_refused_up_front(rig_params):
-    rig = SimulatedRig.from_params({**parameters("simulate")["simulate"], "resolution_scale": 5.0}, rig_params)
+    rig = SimulatedRig.from_params({**parameters("simulate"), "resolution_scale": 5.0}, rig_params)
     with pytest.raises(InputError, match=r"simulate.resolution_scale = 5.0 with 2 worker\(s\) needs about .* GB"):
         rig.check_memory(2)
-    SimulatedRig.from_params({**parameters("simulate")["simulate"], **TINY}, rig_params).check_memory(2)
+    SimulatedRig.from_params({**parameters("simulate"), **TINY}, rig_params).check_memory(2)
 
 
 def test_workers_end_when_their_parent_is_killed(tmp_path):

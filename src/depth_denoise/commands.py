@@ -8,11 +8,13 @@ import logging
 import time
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import yaml
 from tqdm.auto import tqdm
 
+from depth_denoise.config import load_parameters
 from depth_denoise.errors import USER_ERRORS, InputError
 from depth_denoise.evaluation import headline
 from depth_denoise.frames import RawFrames, load_original_pair
@@ -101,11 +103,13 @@ def _denoiser_and_camera(checkpoint: Path | None, models: Path) -> tuple[Denoise
     return Denoiser.from_summary(summary, models), camera
 
 
-def predict(inputs: list[Path], out: Path, checkpoint: Path | None, mask: str, models: Path) -> None:
+def predict(inputs: list[Path], out: Path, checkpoint: Path | None, mask: str, models: Path,
+            params: dict[str, Any]) -> None:
     """Denoise LQ-only frames (files, folders of them, or RealSense recordings) into `out` as
-    `<id>.npz` and `<id>.png`, one frame in memory at a time."""
+    `<id>.npz` and `<id>.png`, one frame in memory at a time; `params` are the project's
+    parameters (`config.load_parameters`)."""
     denoiser, rig_camera = _denoiser_and_camera(checkpoint, models)
-    lq_params = LqMaskParams.from_params(_parameters("dataset")["lq_mask"])
+    lq_params = LqMaskParams.from_params(params["dataset"]["lq_mask"])
     for source in inputs:
         if not source.exists():
             raise InputError(f"{source} does not exist")
@@ -124,7 +128,7 @@ def predict(inputs: list[Path], out: Path, checkpoint: Path | None, mask: str, m
                 continue
             folder = LqFrames(source if source.is_dir() else source.parent)
             ids = folder.frame_ids if source.is_dir() else [_frame_id(source)]
-            yield from denoise_lq_frames(folder, rig_camera or _parameters_camera(), denoiser, lq_params, mask,
+            yield from denoise_lq_frames(folder, rig_camera or _parameters_camera(params), denoiser, lq_params, mask,
                                          ids).frames
 
     write_denoised(out, DenoisedStream(frames()))
@@ -138,11 +142,11 @@ def _frame_id(path: Path) -> str:
 
 
 def live(playback: Path | None, serial: str | None, checkpoint: Path | None, mask: str, models: Path,
-         save: Path | None, frames: int | None) -> float:
+         save: Path | None, frames: int | None, params: dict[str, Any]) -> float:
     """Denoise a connected D435's stream (or a recording's) frame by frame, printing the frame
     rate; with `save`, each frame's result goes there. Returns the mean frames per second."""
     denoiser, _ = _denoiser_and_camera(checkpoint, models)
-    lq_params = LqMaskParams.from_params(_parameters("dataset")["lq_mask"])
+    lq_params = LqMaskParams.from_params(params["dataset"]["lq_mask"])
     camera = RealSenseCamera(serial=serial, playback=playback)
     camera.open()
     count, start = 0, time.perf_counter()
@@ -162,33 +166,23 @@ def live(playback: Path | None, serial: str | None, checkpoint: Path | None, mas
     return count / max(time.perf_counter() - start, 1e-9)
 
 
-def export_model(kind: str, out: Path | None, checkpoint: Path | None, models: Path) -> Path:
+def export_model(kind: str, out: Path | None, checkpoint: Path | None, models: Path, params: dict[str, Any]) -> Path:
     """`model/export.py`'s export of the trained model for the LQ camera's frames, by default to
     data/06_models/denoiser.onnx or denoiser.pt."""
     denoiser, camera = _denoiser_and_camera(checkpoint, models)
     target = out or models / FORMATS.get(kind, "denoiser")
-    return export(denoiser.module, camera or _parameters_camera(), denoiser.image_scale, target, kind)
+    return export(denoiser.module, camera or _parameters_camera(params), denoiser.image_scale, target, kind)
 
 
-def _parameters(name: str) -> dict:
-    """conf/base's parameters_<name>.yml section `name`, with conf/local's keys over it."""
-    merged: dict = {}
-    for env in ("base", "local"):
-        path = Path("conf") / env / f"parameters_{name}.yml"
-        if path.is_file():
-            merged.update(yaml.safe_load(path.read_text()).get(name, {}))
-    if not merged:
-        raise InputError(f"conf/base/parameters_{name}.yml not found: run depth-denoise in the project's folder")
-    return merged
-
-
-def _parameters_camera() -> Camera:
-    return Camera.from_dict(_parameters("rig")["lq"], "rig.lq")
+def _parameters_camera(params: dict[str, Any]) -> Camera:
+    return Camera.from_dict(params["rig"]["lq"], "rig.lq")
 
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of `depth-denoise`."""
     parser = argparse.ArgumentParser(prog="depth-denoise", description=__doc__)
+    parser.add_argument("--env", default=None,
+                        help="the configuration environment, as kedro run --env (default: conf/local over conf/base)")
     commands = parser.add_subparsers(dest="command", required=True)
     importer = commands.add_parser("import", help="import the original project's captures (rs_*/zv_* keys, BGR)")
     importer.add_argument("sources", nargs="+", type=Path, help=".npz files or folders of them")
@@ -232,11 +226,12 @@ def main(argv: list[str] | None = None) -> int:
             out = args.out or Path("data/01_raw") / ("calibration" if args.calibration else "frames")
             capture(args.frames, out, args.calibration, args.zivid_settings, args.serial)
         elif args.command == "predict":
-            predict(args.inputs, args.out, args.checkpoint, args.mask, args.models)
+            predict(args.inputs, args.out, args.checkpoint, args.mask, args.models, load_parameters(env=args.env))
         elif args.command == "export":
-            print(export_model(args.kind, args.out, args.checkpoint, args.models))
+            print(export_model(args.kind, args.out, args.checkpoint, args.models, load_parameters(env=args.env)))
         elif args.command == "live":
-            live(args.playback, args.serial, args.checkpoint, args.mask, args.models, args.save, args.frames)
+            live(args.playback, args.serial, args.checkpoint, args.mask, args.models, args.save, args.frames,
+                 load_parameters(env=args.env))
         else:
             print(report(args.reporting))
     except KeyboardInterrupt:

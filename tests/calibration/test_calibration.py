@@ -14,9 +14,9 @@ from tests.helpers import parameters
 @pytest.fixture(scope="module")
 def rendered():
     """Ten calibration captures of the simulated rig at conf/base resolution, rendered once."""
-    simulate = {**parameters("simulate")["simulate"], "resolution_scale": 0.25}
-    dataset = parameters("dataset")["dataset"]
-    rig = SimulatedRig.from_params(simulate, parameters("rig")["rig"], dataset["calibration"]["board"])
+    simulate = {**parameters("simulate"), "resolution_scale": 0.25}
+    dataset = parameters("dataset")
+    rig = SimulatedRig.from_params(simulate, parameters("rig"), dataset["calibration"]["board"])
     captures = [(frame_id, rig.render_calibration(k)) for k, frame_id in enumerate(rig.calibration_ids)]
     return rig, captures, dataset["calibration"]
 

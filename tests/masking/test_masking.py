@@ -11,7 +11,7 @@ from tests.helpers import CAMERA, box, parameters, render, sphere
 
 @pytest.fixture
 def params() -> MaskParams:
-    return MaskParams.from_params(parameters("dataset")["dataset"]["mask"])
+    return MaskParams.from_params(parameters("dataset")["mask"])
 
 
 def iou(a: np.ndarray, b: np.ndarray) -> float:
@@ -75,7 +75,7 @@ def test_region_growing_splits_at_a_sharp_crease_and_keeps_a_smooth_curve():
 
 
 def test_bad_mask_parameters_are_named():
-    mask = parameters("dataset")["dataset"]["mask"]
+    mask = parameters("dataset")["mask"]
     with pytest.raises(ValueError, match="dataset.mask.voxel_m must be positive"):
         MaskParams.from_params({**mask, "voxel_m": 0})
     with pytest.raises(ValueError, match="dataset.mask.region_angle_deg is missing"):
@@ -106,7 +106,7 @@ def test_the_lq_only_mask_finds_the_objects_without_the_hq_frame():
     frame, labels = render([box((0.08, 0.06, 0.05), (0.05, 0.0, 0.0)), sphere(0.04, (-0.08, 0.02, 0.04))])
     noisy = frame.lq_depth + np.random.default_rng(0).normal(0, 1.0, frame.lq_depth.shape).astype(np.float32)
     noisy[np.random.default_rng(1).random(noisy.shape) < 0.05] = np.nan  # D435-like holes on the objects
-    mask = lq_object_mask(frame.lq_rgb, noisy, CAMERA, LqMaskParams.from_params(parameters("dataset")["dataset"]
+    mask = lq_object_mask(frame.lq_rgb, noisy, CAMERA, LqMaskParams.from_params(parameters("dataset")
                                                                                  ["lq_mask"]))
     assert iou(mask, labels > 0) > 0.9  # holes included: the true mask covers them
 
@@ -120,7 +120,7 @@ def test_a_frame_wider_than_lq_mask_width_px_is_masked_at_that_width():
     from depth_denoise.masking import LqMaskParams, lq_object_mask
 
     frame, labels = render([box((0.08, 0.06, 0.05), (0.05, 0.0, 0.0)), sphere(0.04, (-0.08, 0.02, 0.04))])
-    values = parameters("dataset")["dataset"]["lq_mask"]
+    values = parameters("dataset")["lq_mask"]
     params = LqMaskParams.from_params({**values, "width_px": 180})
     mask = lq_object_mask(frame.lq_rgb, frame.lq_depth, CAMERA, params)
     assert mask.shape == CAMERA.shape and iou(mask, labels > 0) > 0.85

@@ -133,7 +133,7 @@ def test_one_batch_of_training_and_validation_runs_through_lightning(tmp_path):
     ids = ["a", "b", "c"]
     write_frame_store(tmp_path / "masked.zarr", FrameStream(ids, camera, np.eye(4), iter(frames), with_mask=True))
     store = FrameStore(tmp_path / "masked.zarr")
-    train = parameters("train")["train"]
+    train = parameters("train")
     params = TrainParams.from_params({**train, "batch_size": 2, "loader_workers": 0, "image_scale": 1.0,
                                       "model": {**train["model"], "channels": 4}})
     data = FrameDataModule(store, store, {"train": ids, "val": ["a"], "test": ["b"]}, params)

@@ -12,10 +12,10 @@ def test_a_frame_without_objects_is_flagged_not_fatal(tmp_path, caplog):
     without, _ = render([])
     stream = FrameStream(["a", "b"], CAMERA, np.eye(4), iter([with_object, without]))
     write_frame_store(tmp_path / "aligned.zarr", stream)
-    mask = parameters("dataset")["dataset"]["mask"]
+    mask = parameters("dataset")["mask"]
     with caplog.at_level(logging.WARNING):
         write_frame_store(tmp_path / "masked.zarr", mask_frames(FrameStore(tmp_path / "aligned.zarr"), mask,
-                                                                parameters("dataset")["dataset"]["lq_mask"], 2, None))
+                                                                parameters("dataset")["lq_mask"], 2, None))
     masked = FrameStore(tmp_path / "masked.zarr")
     assert masked.has_mask and masked.attrs["empty_frames"] == ["b"]
     assert masked[0].mask.any() and not masked[1].mask.any()

@@ -1,0 +1,43 @@
+"""One configuration reader: conf/local and --env reach the `depth-denoise` command as they reach
+`kedro run` (Kedro's OmegaConfigLoader with the project's soft merge)."""
+
+
+import cv2
+import numpy as np
+import pytest
+
+from depth_denoise.commands import main
+from depth_denoise.config import load_parameters
+from depth_denoise.errors import InputError
+from tests.rig.test_capture import _trained_project
+
+
+def test_conf_local_overrides_single_keys_and_env_replaces_local(project):
+    (project / "conf" / "local" / "parameters.yml").write_text("dataset: {lq_mask: {width_px: 320}}\n")
+    (project / "conf" / "small").mkdir()
+    (project / "conf" / "small" / "parameters.yml").write_text("rig: {lq: {width: 40, height: 30}}\n")
+    local = load_parameters(project / "conf")
+    assert local["dataset"]["lq_mask"]["width_px"] == 320 and local["dataset"]["lq_mask"]["voxel_m"] == 0.003
+    small = load_parameters(project / "conf", env="small")
+    assert small["rig"]["lq"]["width"] == 40 and small["rig"]["lq"]["fx"] == 1377.64  # soft merge
+    assert small["dataset"]["lq_mask"]["width_px"] == 480  # conf/local is not read with another env
+    with pytest.raises(InputError, match="--env nowhere: no folder"):
+        load_parameters(project / "conf", env="nowhere")
+
+
+def test_a_conf_local_override_and_env_reach_depth_denoise_predict(project, tmp_path, monkeypatch, capsys):
+    _trained_project(project)
+    (project / "conf" / "local" / "parameters.yml").write_text("dataset: {lq_mask: {width_px: 320}}\n")
+    (project / "conf" / "small").mkdir()
+    (project / "conf" / "small" / "parameters.yml").write_text(
+        "rig: {lq: {width: 40, height: 30, fx: 30.0, fy: 30.0, cx: 19.5, cy: 14.5}}\n")
+    pairs = tmp_path / "pairs"
+    pairs.mkdir()
+    cv2.imwrite(str(pairs / "x_color.png"), np.zeros((30, 40, 3), np.uint8))
+    cv2.imwrite(str(pairs / "x_depth.png"), np.full((30, 40), 800, np.uint16))
+    monkeypatch.chdir(project)
+    with pytest.raises(SystemExit) as refused:  # conf/local's merged keys, then the frame's size
+        main(["predict", str(pairs), "--out", str(tmp_path / "out")])
+    assert refused.value.code == 2 and "x: the frame is 40x30 but the LQ camera" in capsys.readouterr().err
+    assert main(["--env", "small", "predict", str(pairs), "--out", str(tmp_path / "out")]) == 0
+    assert np.load(tmp_path / "out" / "x.npz")["depth"].shape == (30, 40)
