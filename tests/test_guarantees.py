@@ -13,12 +13,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
+from kedro.pipeline import node
 
-from depth_denoise.errors import InputError
+from depth_denoise.errors import InputError, StageInputError
 from depth_denoise.files import NpzStream, atomic_file, write_npz_folder
 from depth_denoise.frames import Frame, FrameStore, FrameStream, RawPair, load_raw_pair, save_raw_pair
 from depth_denoise.frames.raw import check_depth_range
 from depth_denoise.geometry import Camera
+from depth_denoise.hooks import ErrorHooks, with_rerun
 from depth_denoise.locks import DataLock, remove_stale_partials
 from depth_denoise.masking import LqMaskParams, MaskParams, mask_store
 from depth_denoise.model.module import load_model
@@ -97,8 +99,10 @@ def test_train_and_evaluate_refuse_inputs_made_from_another_split(tmp_path):
     with pytest.raises(InputError, match=f"made from {split_digest(old)}, but the current one is {split_digest(new)}"):
         train(FrameStore(tmp_path / "augmented.zarr"), masked, new, params, tmp_path / "models")
     model = {"checkpoint": "best.ckpt", "image_scale": 0.5, "split": split_digest(old)}
-    with pytest.raises(InputError, match="model.json against the split.*rerun kedro run --pipeline=train"):
+    with pytest.raises(StageInputError, match="model.json against the split: made from") as stale:
         predict(masked, new, model, tmp_path, parameters("evaluate"))
+    ErrorHooks().on_node_error(stale.value, node(lambda: None, None, "out", name="predict"))  # Kedro adds
+    assert str(stale.value).endswith(f"the current one is {split_digest(new)}: rerun kedro run --pipeline=train")
     with pytest.raises(InputError, match="is not a file of"):
         predict(masked, old, {**model, "checkpoint": "../../elsewhere.ckpt"}, tmp_path,
                 parameters("evaluate"))
@@ -293,5 +297,6 @@ def test_a_checkpoint_torch_refuses_is_a_clear_error(tmp_path):
     torch.save({"state_dict": {}, "payload": Unsafe()}, tmp_path / "unsafe.ckpt")
     with pytest.raises(InputError, match="unsafe.ckpt: torch refuses to load it"):
         load_model(tmp_path / "unsafe.ckpt")
-    with pytest.raises(InputError, match="absent.ckpt: no checkpoint here: `kedro run --pipeline=train`"):
+    with pytest.raises(InputError, match="absent.ckpt: no checkpoint here") as absent:
         load_model(tmp_path / "absent.ckpt")
+    assert with_rerun(absent.value).endswith("no checkpoint here: rerun kedro run --pipeline=train")

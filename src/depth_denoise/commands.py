@@ -20,6 +20,7 @@ from depth_denoise.evaluation import headline
 from depth_denoise.frames import RawFrames, load_original_pair
 from depth_denoise.frames.lq import DenoisedStream, LqFrames, save_denoised, write_denoised
 from depth_denoise.geometry import Camera
+from depth_denoise.hooks import with_rerun
 from depth_denoise.locks import DataLock
 from depth_denoise.masking import LqMaskParams
 from depth_denoise.model.export import FORMATS, export
@@ -237,7 +238,7 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         parser.exit(130, "depth-denoise: stopped; the pairs captured so far are kept\n")
     except (*USER_ERRORS, CaptureError) as error:
-        parser.exit(2, f"depth-denoise: error: {error}\n")
+        parser.exit(2, f"depth-denoise: error: {with_rerun(error)}\n")
     finally:
         lock.release()
     return 0

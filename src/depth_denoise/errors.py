@@ -12,5 +12,15 @@ class InputError(ValueError):
     """Bad input, a bad parameter or a failed gate: the message says which and what is wrong."""
 
 
+class StageInputError(InputError):
+    """An input that a pipeline stage makes is missing or was made from something else; `stage`
+    names that stage (`split`, `augment`, `train`, `dataset`), so that the Kedro edge can say
+    which to rerun while the library names only the stores and files."""
+
+    def __init__(self, message: str, stage: str) -> None:
+        super().__init__(message)
+        self.stage = stage
+
+
 #: what the commands print as one line
 USER_ERRORS = (InputError, FileNotFoundError)

@@ -1,6 +1,6 @@
 """Kedro hooks of the project: one run at a time writes `data/` (a `DataLock` held for the run,
-stale partial stores cleaned first), and the failing node is remembered for `cli.run`'s one-line
-error."""
+stale partial stores cleaned first), the failing node is remembered for `cli.run`'s one-line
+error, and an error about a stage's input gets the command that remakes it."""
 
 from __future__ import annotations
 
@@ -10,9 +10,18 @@ from typing import Any
 
 from kedro.framework.hooks import hook_impl
 
+from depth_denoise.errors import StageInputError
 from depth_denoise.locks import DataLock, remove_stale_partials
 
 _failed: list[str] = []
+
+#: the command that remakes the input of a `StageInputError`, by its stage
+RERUN = {
+    "dataset": "kedro run --pipeline=dataset",
+    "split": "kedro run --pipeline=dataset --from-nodes=split",
+    "augment": "kedro run --pipeline=dataset --from-nodes=augment",
+    "train": "kedro run --pipeline=train",
+}
 
 
 def failed_node() -> str | None:
@@ -21,11 +30,18 @@ def failed_node() -> str | None:
 
 
 class ErrorHooks:
-    """Records the failing node's name."""
+    """Records the failing node's name and adds the command that remakes a stage's input."""
 
     @hook_impl
     def on_node_error(self, error: Exception, node: Any) -> None:
         _failed.append(node.name)
+        if isinstance(error, StageInputError):
+            error.args = (with_rerun(error),)
+
+
+def with_rerun(error: Exception) -> str:
+    """The error's message, with the command that remakes the input of a `StageInputError`."""
+    return f"{error}: rerun {RERUN[error.stage]}" if isinstance(error, StageInputError) else str(error)
 
 
 class DataLockHooks:

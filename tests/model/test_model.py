@@ -108,8 +108,9 @@ def test_the_dataset_refuses_unknown_frames_and_unmasked_stores(tmp_path):
     assert sample["input"].shape == (6, 6, 8) and sample["target"].shape == (1, 6, 8)
     assert FrameDataset(FrameStore(tmp_path / "masked.zarr"), ["a"], (3, 4), 1000.0, False)[0]["target"].shape \
         == (1, 3, 4)  # a store above the network's scale is resized to it
-    with pytest.raises(ValueError, match="smaller than the network's 16x12 input .* --from-nodes=augment"):
+    with pytest.raises(ValueError, match="smaller than the network's 16x12 input .*augmented at") as small:
         FrameDataset(FrameStore(tmp_path / "masked.zarr"), ["a"], (12, 16), 1000.0, False)
+    assert small.value.stage == "augment"
     with pytest.raises(FileNotFoundError, match="no frame store"):
         FrameStore(tmp_path / "absent.zarr")
 

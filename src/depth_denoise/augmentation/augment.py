@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from depth_denoise.errors import InputError
-from depth_denoise.frames.provenance import check_made_from, split_digest
+from depth_denoise.frames.provenance import check_made_from, check_split_of, split_digest
 from depth_denoise.frames.store import Frame, FrameStore, FrameStream, FrameTasks
 from depth_denoise.geometry import (
     Camera,
@@ -212,7 +212,7 @@ class Augmenter:
         """The augmenter that made (or, online, stands for) the `augmented` store from `masked`."""
         made_from = augmented.made_from
         check_made_from(made_from.get("masked_store"), masked.store_id, f"{augmented.path} against {masked.path}",
-                        "rerun kedro run --pipeline=dataset --from-nodes=augment")
+                        "augment")
         return cls(masked, AugmentParams(**made_from["augment"]), made_from["image_scale"])
 
     def tasks(self, source_ids: list[str]) -> list[tuple[int, int]]:
@@ -244,8 +244,7 @@ def augment_store(masked: FrameStore, split: dict[str, Any], params: AugmentPara
     frames, only what they are made from, for the training's loader to draw them from the masked
     store (`Augmenter.from_store`). The split must be of this masked store; the result records both."""
     check_image_scale(image_scale)
-    check_made_from(split.get("masked_store"), masked.store_id, f"the split against {masked.path}",
-                    "rerun kedro run --pipeline=dataset --from-nodes=split")
+    check_split_of(split, masked)
     augmenter = Augmenter(masked, params, image_scale)
     tasks = [] if online else augmenter.tasks(split["train"])
     made_from = {"masked_store": masked.store_id, "split": split_digest(split), "augment": asdict(params),

@@ -9,9 +9,12 @@ from __future__ import annotations
 
 import hashlib
 import json
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from depth_denoise.errors import InputError
+from depth_denoise.errors import StageInputError
+
+if TYPE_CHECKING:
+    from depth_denoise.frames.store import FrameStore
 
 SPLIT_LISTS = ("train", "val", "test", "test_unseen")
 
@@ -26,10 +29,20 @@ def split_digest(split: dict[str, Any]) -> str:
     return digest({name: split[name] for name in SPLIT_LISTS if name in split})
 
 
-def check_made_from(actual: str | None, expected: str, what: str, remedy: str) -> None:
-    """Raise unless the recorded input id `actual` is `expected`; `what` names the two, `remedy`
-    says which stage to rerun."""
+def check_made_from(actual: str | None, expected: str, what: str, stage: str) -> None:
+    """Raise unless the recorded input id `actual` is `expected`; `what` names the two, `stage`
+    is the stage that remakes the input."""
     if actual is None:
-        raise InputError(f"{what}: no provenance recorded (made by an older version): {remedy}")
+        raise StageInputError(f"{what}: no provenance recorded (made by an older version)", stage)
     if actual != expected:
-        raise InputError(f"{what}: made from {actual}, but the current one is {expected}: {remedy}")
+        raise StageInputError(f"{what}: made from {actual}, but the current one is {expected}", stage)
+
+
+def check_split_of(split: dict[str, Any], masked: FrameStore) -> None:
+    """Raise unless `split` was made from the masked store `masked`."""
+    check_made_from(split.get("masked_store"), masked.store_id, f"the split against {masked.path}", "split")
+
+
+def check_made_from_split(made_from: dict[str, Any], split: dict[str, Any], what: str, stage: str) -> None:
+    """Raise unless `made_from` (a store's or a model's record) names `split`; `what` names it."""
+    check_made_from(made_from.get("split"), split_digest(split), f"{what} against the split", stage)

@@ -8,7 +8,7 @@ import torch
 from torch.utils.data import DataLoader, Dataset
 
 from depth_denoise.augmentation import Augmenter
-from depth_denoise.errors import InputError
+from depth_denoise.errors import InputError, StageInputError
 from depth_denoise.frames import Frame, FrameStore
 from depth_denoise.geometry import resize
 from depth_denoise.model.inputs import network_input
@@ -24,17 +24,16 @@ class FrameDataset(Dataset):
         if not store.has_mask:
             raise InputError(f"{store.path}: the frame store has no masks (train on the masked or augmented store)")
         if input_mask == "lq" and not store.has_lq_mask:
-            raise InputError(f"{store.path}: no LQ-only masks for train.input_mask lq: rerun kedro run "
-                             "--pipeline=dataset")
+            raise StageInputError(f"{store.path}: no LQ-only masks for train.input_mask lq", "dataset")
         unknown = sorted(set(ids) - set(store.frame_ids))
         if unknown:
             raise InputError(f"{store.path}: the split names frames the store does not hold: {', '.join(unknown[:5])}")
         if not ids:
             raise InputError(f"{store.path}: no frames to train or validate on")
         if any(have < want for have, want in zip(store.lq_camera.shape, shape, strict=True)):
-            raise InputError(f"{store.path}: its {store.lq_camera.width}x{store.lq_camera.height} frames are smaller "
-                             f"than the network's {shape[1]}x{shape[0]} input (train.image_scale above the scale "
-                             "the store was augmented at): rerun kedro run --pipeline=dataset --from-nodes=augment")
+            raise StageInputError(f"{store.path}: its {store.lq_camera.width}x{store.lq_camera.height} frames are "
+                                  f"smaller than the network's {shape[1]}x{shape[0]} input (train.image_scale above "
+                                  "the scale the store was augmented at)", "augment")
         self.store = store
         self.indices = [store.index(frame_id) for frame_id in ids]
         self.shape, self.depth_scale_mm, self.valid_channel = shape, depth_scale_mm, valid_channel

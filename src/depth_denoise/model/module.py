@@ -11,7 +11,7 @@ import pytorch_lightning as pl
 import torch
 import torch.nn.functional as F
 
-from depth_denoise.errors import InputError
+from depth_denoise.errors import InputError, StageInputError
 from depth_denoise.model.inputs import DEPTH_CHANNEL, MASK_CHANNEL, input_channels
 from depth_denoise.model.losses import masked_loss
 from depth_denoise.model.unet import UNet
@@ -94,7 +94,7 @@ class DenoiseModule(pl.LightningModule):
 def load_model(path: Path) -> DenoiseModule:
     """A trained module from a checkpoint, or a clear error when it is not one of ours."""
     if not Path(path).is_file():
-        raise InputError(f"{path}: no checkpoint here: `kedro run --pipeline=train` makes data/06_models/best.ckpt")
+        raise StageInputError(f"{path}: no checkpoint here", "train")
     try:
         return DenoiseModule.load_from_checkpoint(path, map_location="cpu")
     except pickle.UnpicklingError:

@@ -18,10 +18,10 @@ import torch
 from pytorch_lightning.callbacks import ModelCheckpoint
 from pytorch_lightning.loggers import CSVLogger
 
-from depth_denoise.errors import InputError
+from depth_denoise.errors import InputError, StageInputError
 from depth_denoise.files import atomic_file
 from depth_denoise.frames import FrameStore
-from depth_denoise.frames.provenance import check_made_from, split_digest
+from depth_denoise.frames.provenance import check_made_from_split, check_split_of, split_digest
 from depth_denoise.model.data import FrameDataModule
 from depth_denoise.model.module import DenoiseModule
 from depth_denoise.model.params import TrainParams
@@ -46,16 +46,13 @@ def train(augmented: FrameStore, masked: FrameStore, split: dict[str, list[str]]
     process does not fit: it starts them (`launch`) and waits."""
     if params.processes > 1 and LAUNCHED not in os.environ:
         return launch(augmented, masked, split, params, models_dir)
-    check_made_from(augmented.made_from.get("split"), split_digest(split),
-                    f"{augmented.path} against the split in data/05_model_input/split.json",
-                    "rerun kedro run --pipeline=dataset --from-nodes=augment")
-    check_made_from(split.get("masked_store"), masked.store_id, f"the split against {masked.path}",
-                    "rerun kedro run --pipeline=dataset --from-nodes=split")
+    check_made_from_split(augmented.made_from, split, str(augmented.path), "augment")
+    check_split_of(split, masked)
     if augmented.made_from.get("online", False) != params.online_augmentation:
         stored = "holds no frames (online)" if augmented.made_from.get("online") else "holds stored frames"
-        raise InputError(f"{augmented.path} {stored}, but train.online_augmentation is "
-                         f"{str(params.online_augmentation).lower()}: rerun kedro run --pipeline=dataset "
-                         "--from-nodes=augment with the same parameters")
+        online = str(params.online_augmentation).lower()
+        raise StageInputError(f"{augmented.path} {stored}, but train.online_augmentation is {online} (augment with "
+                              "the same parameters)", "augment")
     pl.seed_everything(params.seed, workers=True)
     data = FrameDataModule(augmented, masked, split, params)
     model = DenoiseModule(**params.model.arguments(), mask_channel=params.input_mask != "none")

@@ -23,7 +23,7 @@ from depth_denoise.evaluation.score import (
 )
 from depth_denoise.files import NpzStream
 from depth_denoise.frames import FrameStore, NpzFolder
-from depth_denoise.frames.provenance import check_made_from, split_digest
+from depth_denoise.frames.provenance import check_made_from_split, check_split_of
 from depth_denoise.geometry import Camera
 from depth_denoise.model.predict import Denoiser
 
@@ -35,10 +35,8 @@ def predict(masked_frames: FrameStore, split: dict[str, list[str]], model: dict[
     """The model's and each baseline's depth for every test and unseen-object frame
     (data/07_model_output)."""
     params = EvaluateParams.from_params(evaluate_params)
-    check_made_from(model.get("split"), split_digest(split), f"{models_dir / 'model.json'} against the split in "
-                    "data/05_model_input/split.json", "rerun kedro run --pipeline=train")
-    check_made_from(split.get("masked_store"), masked_frames.store_id, f"the split against {masked_frames.path}",
-                    "rerun kedro run --pipeline=dataset --from-nodes=split")
+    check_made_from_split(model, split, str(models_dir / "model.json"), "train")
+    check_split_of(split, masked_frames)
     denoiser = Denoiser.from_summary(model, models_dir)
     return predict_frames(masked_frames, _evaluated(split), denoiser,
                           baselines(masked_frames.lq_camera, params.baselines))
