@@ -23,9 +23,9 @@ import numpy as np
 import torch
 
 from common import one_core, parameters
+from depth_denoise.deploy import Denoiser, deployed_depth
 from depth_denoise.evaluation import RealSenseChain, bilateral, frame_metrics
 from depth_denoise.frames import FrameStore
-from depth_denoise.model.predict import Denoiser, deployed_depth
 
 ROOT = Path(__file__).resolve().parents[1]
 BILATERAL = {"diameter_px": [5, 9, 15, 25, 41], "sigma_depth_mm": [2.5, 5.0, 10.0, 20.0, 40.0],

@@ -18,11 +18,11 @@ import pytorch_lightning as pl
 import torch
 
 from common import parameters
+from depth_denoise.deploy import Denoiser, denoise_lq_frame
+from depth_denoise.deploy.export import export, network_size
 from depth_denoise.masking import LqMaskParams, lq_object_mask
-from depth_denoise.model.export import export, network_size
 from depth_denoise.model.inputs import input_channels
 from depth_denoise.model.module import DenoiseModule
-from depth_denoise.model.predict import Denoiser, denoise_lq_frame
 from depth_denoise.rig.simulated import SimulatedRig
 
 REPEATS = 10

@@ -86,7 +86,7 @@ def test_train_and_evaluate_refuse_inputs_made_from_another_split(tmp_path):
     from depth_denoise.frames import write_frame_store
     from depth_denoise.frames.provenance import split_digest
     from depth_denoise.model.training import train
-    from depth_denoise.pipelines.evaluate.nodes import predict
+    from depth_denoise.pipelines.evaluate.nodes import run_methods
 
     write_frame_store(tmp_path / "masked.zarr", FrameStream(["a", "b", "c"], CAMERA, np.eye(4),
                                                             iter([frame(mask=True)] * 3), with_mask=True))
@@ -100,11 +100,11 @@ def test_train_and_evaluate_refuse_inputs_made_from_another_split(tmp_path):
         train(FrameStore(tmp_path / "augmented.zarr"), masked, new, params, tmp_path / "models")
     model = {"checkpoint": "best.ckpt", "image_scale": 0.5, "split": split_digest(old)}
     with pytest.raises(StageInputError, match="model.json against the split: made from") as stale:
-        predict(masked, new, model, tmp_path, parameters("evaluate"))
-    ErrorHooks().on_node_error(stale.value, node(lambda: None, None, "out", name="predict"))  # Kedro adds
+        run_methods(masked, new, model, tmp_path, parameters("evaluate"))
+    ErrorHooks().on_node_error(stale.value, node(lambda: None, None, "out", name="run_methods"))  # Kedro adds
     assert str(stale.value).endswith(f"the current one is {split_digest(new)}: rerun kedro run --pipeline=train")
     with pytest.raises(InputError, match="is not a file of"):
-        predict(masked, old, {**model, "checkpoint": "../../elsewhere.ckpt"}, tmp_path,
+        run_methods(masked, old, {**model, "checkpoint": "../../elsewhere.ckpt"}, tmp_path,
                 parameters("evaluate"))
 
 
@@ -176,7 +176,7 @@ def test_the_simulator_never_replaces_frames_it_did_not_write(tmp_path):
 
 
 def test_import_refuses_existing_ids_and_writes_nothing_when_one_file_is_bad(tmp_path):
-    from depth_denoise.commands import import_original
+    from depth_denoise.frames.importing import import_original
 
     rgb = np.zeros((*CAMERA.shape, 3), np.uint8)
     good = {"rs_rgb": rgb, "rs_depth": np.full(CAMERA.shape, 800, np.uint16), "zv_rgb": rgb,
@@ -279,7 +279,7 @@ def test_files_keep_the_umask_mode(tmp_path):
 
 
 def test_report_on_a_wrong_metrics_file_names_it(tmp_path):
-    from depth_denoise.commands import report
+    from depth_denoise.evaluation.report import report_text as report
 
     (tmp_path / "metrics.json").write_text("{not json")
     with pytest.raises(InputError, match=f"{tmp_path / 'metrics.json'}: not valid JSON"):

@@ -6,7 +6,8 @@ import subprocess
 import sys
 from pathlib import Path
 
-STAGES = ["simulate_frames", "calibrate", "align", "mask", "split", "augment", "train", "predict", "measure", "report"]
+STAGES = ["simulate_frames", "calibrate", "align", "mask", "split", "augment", "train", "run_methods", "measure",
+          "report"]
 
 
 def test_the_exported_graph_has_every_pipeline_layers_and_stages_in_order(project):

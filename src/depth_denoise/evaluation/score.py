@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 from tqdm.auto import tqdm
 
+from depth_denoise.deploy.chain import deployed_depth
 from depth_denoise.errors import InputError
 from depth_denoise.evaluation.metrics import (
     METRICS,
@@ -24,7 +25,6 @@ from depth_denoise.evaluation.metrics import (
 from depth_denoise.files import NpzStream
 from depth_denoise.frames import FrameStore, NpzFolder
 from depth_denoise.geometry import Camera
-from depth_denoise.model.predict import deployed_depth
 from depth_denoise.params import parse_params
 
 logger = logging.getLogger(__name__)
@@ -57,7 +57,7 @@ class EvaluateParams:
         return parse_params(cls, params, "evaluate")
 
 
-def predict_frames(store: FrameStore, frame_ids: list[str], denoiser: Callable[..., np.ndarray],
+def run_methods_on_frames(store: FrameStore, frame_ids: list[str], denoiser: Callable[..., np.ndarray],
                    methods: dict[str, Callable[[np.ndarray], np.ndarray]]) -> NpzStream:
     """Per frame, lazily: `prediction` (the model's depth with the HQ-derived mask, as in the
     paper), `deployed` (the chain a D435 alone runs: the model with the LQ-only mask, or none,

@@ -12,6 +12,7 @@ import numpy as np
 import yaml
 from tqdm.auto import tqdm
 
+from depth_denoise.errors import InputError
 from depth_denoise.files import atomic_file, npz_names
 from depth_denoise.frames import RawFrames, RawPair
 from depth_denoise.geometry import Camera
@@ -107,3 +108,21 @@ def _colored(depth: np.ndarray) -> np.ndarray:
     colored = cv2.applyColorMap(scaled, cv2.COLORMAP_VIRIDIS)
     colored[~valid] = 0
     return colored
+
+
+def capture_session(count: int, out: Path, calibration: bool, zivid_settings: Path | None,
+                    serial: str | None) -> list[str]:
+    """Capture `count` pairs with the RealSense (LQ) and the Zivid (HQ) into `out`, one per Enter."""
+    from depth_denoise.rig.realsense import RealSenseCamera  # the camera modules import CaptureError from here
+    from depth_denoise.rig.zivid import ZividCamera
+
+    if count < 1:
+        raise InputError(f"--frames must be at least 1, got {count}")
+    lq, hq = RealSenseCamera(serial=serial), ZividCamera(zivid_settings)
+    try:
+        lq.open()
+        hq.open()
+        return capture_pairs(lq, hq, out, count, calibration)
+    finally:
+        hq.close()
+        lq.close()

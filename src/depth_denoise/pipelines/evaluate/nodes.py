@@ -9,6 +9,7 @@ from typing import Any
 import pandas as pd
 from matplotlib.figure import Figure
 
+from depth_denoise.deploy import Denoiser
 from depth_denoise.evaluation import baselines, box_figure, error_figure, headline, sample_figure
 from depth_denoise.evaluation.score import (
     GROUND_TRUTH,
@@ -18,19 +19,18 @@ from depth_denoise.evaluation.score import (
     EvaluateParams,
     ground_truth_views,
     measure,
-    predict_frames,
     report,
+    run_methods_on_frames,
 )
 from depth_denoise.files import NpzStream
 from depth_denoise.frames import FrameStore, NpzFolder
 from depth_denoise.frames.provenance import check_made_from_split, check_split_of
 from depth_denoise.geometry import Camera
-from depth_denoise.model.predict import Denoiser
 
 logger = logging.getLogger(__name__)
 
 
-def predict(masked_frames: FrameStore, split: dict[str, list[str]], model: dict[str, Any], models_dir: Path,
+def run_methods(masked_frames: FrameStore, split: dict[str, list[str]], model: dict[str, Any], models_dir: Path,
             evaluate_params: dict[str, Any]) -> NpzStream:
     """The model's and each baseline's depth for every test and unseen-object frame
     (data/07_model_output)."""
@@ -38,7 +38,7 @@ def predict(masked_frames: FrameStore, split: dict[str, list[str]], model: dict[
     check_made_from_split(model, split, str(models_dir / "model.json"), "train")
     check_split_of(split, masked_frames)
     denoiser = Denoiser.from_summary(model, models_dir)
-    return predict_frames(masked_frames, _evaluated(split), denoiser,
+    return run_methods_on_frames(masked_frames, _evaluated(split), denoiser,
                           baselines(masked_frames.lq_camera, params.baselines))
 
 

@@ -2,14 +2,14 @@
 
 from kedro.pipeline import Node, Pipeline
 
-from depth_denoise.pipelines.evaluate.nodes import box_plots, frame_figures, measure_frames, predict, report_metrics
+from depth_denoise.pipelines.evaluate.nodes import box_plots, frame_figures, measure_frames, report_metrics, run_methods
 
 
 def create_pipeline(**kwargs) -> Pipeline:  # noqa: ANN003 - Kedro's signature
     return Pipeline(
         [
-            Node(predict, inputs=["masked_frames", "split", "model", "models_dir", "params:evaluate"],
-                 outputs="predictions", name="predict"),
+            Node(run_methods, inputs=["masked_frames", "split", "model", "models_dir", "params:evaluate"],
+                 outputs="predictions", name="run_methods"),
             Node(measure_frames, inputs=["masked_frames", "split", "predictions", "ground_truth", "recorded_rig"],
                  outputs="frame_metrics", name="measure"),
             Node(report_metrics, inputs=["frame_metrics", "model", "params:evaluate"], outputs="metrics",

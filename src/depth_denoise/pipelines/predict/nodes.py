@@ -7,10 +7,10 @@ from typing import Any
 
 from matplotlib.figure import Figure
 
+from depth_denoise.deploy import Denoiser, PredictParams, denoise_lq_frames, preview_figure
 from depth_denoise.frames import NpzFolder
 from depth_denoise.frames.lq import DenoisedStream, LqFrames
 from depth_denoise.masking import LqMaskParams
-from depth_denoise.model.predict import Denoiser, PredictParams, denoise_lq_frames, preview_figure
 from depth_denoise.rig.configuration import rig_cameras
 
 

@@ -1,26 +1,20 @@
-"""Inference: a trained model denoising LQ frames at the camera's resolution (e.g. on a robot)."""
+"""The trained network at the camera's resolution: one LQ frame in, denoised depth out."""
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator, Mapping
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import cv2
 import numpy as np
 import torch
-from matplotlib.figure import Figure
 from scipy import ndimage
 
 from depth_denoise.errors import InputError
-from depth_denoise.figures import color_limits, overlay
-from depth_denoise.frames.lq import DenoisedStream, LqFrames
-from depth_denoise.geometry import Camera, rescale
-from depth_denoise.masking import LqMaskParams, lq_object_mask
+from depth_denoise.geometry import rescale
 from depth_denoise.model.inputs import network_input
 from depth_denoise.model.module import load_model
-from depth_denoise.params import check_choice, check_non_negative, parse_params
+from depth_denoise.params import check_choice, check_non_negative
 
 
 class Denoiser:
@@ -108,82 +102,3 @@ def _upsample(image: np.ndarray, size: tuple[int, int]) -> np.ndarray:
 def _shrink(values: np.ndarray, threshold: float) -> np.ndarray:
     """Soft thresholding: each value moved `threshold` towards 0, and 0 within it (NaN stays)."""
     return np.copysign(np.maximum(np.abs(values) - np.float32(threshold), 0), values)
-
-
-@dataclass(frozen=True)
-class PredictParams:
-    """`predict`: where the network's mask comes from on a D435 alone, and how many previews."""
-
-    mask: str  # lq: the LQ-only mask (a model trained with a mask channel); none: a model without one
-    previews: int  # side-by-side PNGs of the first frames
-
-    def __post_init__(self) -> None:
-        check_choice(self.mask, ("lq", "none"), "predict.mask")
-
-    @classmethod
-    def from_params(cls, params: Mapping[str, Any]) -> PredictParams:
-        """From `predict`; raises naming a missing, unknown or bad parameter."""
-        return parse_params(cls, params, "predict")
-
-
-def deployed_depth(denoiser: Callable[..., np.ndarray], rgb: np.ndarray, depth: np.ndarray,
-                   mask: np.ndarray) -> np.ndarray:
-    """(H,W) float32 mm: `denoiser`'s depth where it gives one (inside `mask`), the LQ `depth`
-    unchanged elsewhere: what the chain on a D435 alone returns."""
-    denoised = denoiser(rgb, depth, mask)
-    return np.where(np.isfinite(denoised), denoised, depth).astype(np.float32)
-
-
-def denoise_lq_frame(rgb: np.ndarray, depth: np.ndarray, camera: Camera, denoiser: Denoiser,
-                     lq_params: LqMaskParams, mask_mode: str) -> tuple[np.ndarray, np.ndarray]:
-    """One LQ-only frame (RGB (H,W,3) uint8, depth (H,W) mm, NaN missing) denoised without any HQ
-    data: (depth (H,W) float32 mm, NaN invalid, the LQ depth where the mask leaves a pixel out;
-    the mask the network denoised, (H,W) bool)."""
-    if mask_mode == "none" and denoiser.needs_mask:
-        raise InputError("predict.mask none needs a model trained with train.input_mask none (this one has a mask "
-                         "channel): use predict.mask lq")
-    if not denoiser.needs_mask:
-        mask = np.ones(depth.shape, dtype=bool)
-    else:
-        mask = lq_object_mask(rgb, depth, camera, lq_params)
-    return deployed_depth(denoiser, rgb, depth, mask), mask
-
-
-def denoise_lq_frames(frames: LqFrames, camera: Camera, denoiser: Denoiser, lq_params: LqMaskParams,
-                      mask_mode: str, frame_ids: list[str] | None = None) -> DenoisedStream:
-    """Every frame of `frames` (or those of `frame_ids`) denoised by `denoise_lq_frame`, lazily;
-    a frame whose size is not the camera's is refused naming it."""
-
-    def results() -> Iterator[tuple[str, np.ndarray, np.ndarray]]:
-        for frame_id in frame_ids:
-            rgb, depth = frames.load(frame_id)
-            if depth.shape != camera.shape:
-                raise InputError(f"{frames.folder / frame_id}: the frame is {depth.shape[1]}x{depth.shape[0]} but the "
-                                 f"LQ camera (data/01_raw/rig.yml or rig.lq) is {camera.width}x{camera.height}")
-            yield frame_id, *denoise_lq_frame(rgb, depth, camera, denoiser, lq_params, mask_mode)
-
-    frame_ids = frames.frame_ids if frame_ids is None else frame_ids
-    if not frame_ids:
-        raise InputError(f"{frames.folder}: no LQ frames (<id>.npz or <id>_color.png + <id>_depth.png)")
-    return DenoisedStream(results(), len(frame_ids))
-
-
-def preview_figure(rgb: np.ndarray, lq_depth: np.ndarray, denoised: np.ndarray, mask: np.ndarray,
-                   frame_id: str) -> Figure:
-    """LQ RGB with the network's mask, the LQ depth, the denoised depth (one color scale, mm) and
-    their difference."""
-    figure = Figure(figsize=(16, 4.2), layout="constrained")
-    axes = figure.subplots(1, 4)
-    axes[0].imshow(overlay(rgb, mask))
-    axes[0].set_title(f"{frame_id}: LQ RGB and mask")
-    low, high = color_limits([lq_depth[mask], denoised[mask]])
-    for ax, image, title in ((axes[1], lq_depth, "LQ depth (mm)"), (axes[2], denoised, "denoised (mm)")):
-        shown = ax.imshow(image, cmap="viridis", vmin=low, vmax=high)
-        ax.set_title(title)
-    figure.colorbar(shown, ax=list(axes[1:3]), fraction=0.02)
-    change = axes[3].imshow(denoised - lq_depth, cmap="coolwarm", vmin=-20, vmax=20)
-    axes[3].set_title("denoised − LQ (mm)")
-    figure.colorbar(change, ax=axes[3], fraction=0.04)
-    for ax in axes:
-        ax.set_axis_off()
-    return figure

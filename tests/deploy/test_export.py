@@ -4,10 +4,10 @@ import numpy as np
 import pytorch_lightning as pl
 import torch
 
+from depth_denoise.deploy import Denoiser
+from depth_denoise.deploy.export import export
 from depth_denoise.geometry import Camera
-from depth_denoise.model.export import export
 from depth_denoise.model.module import DenoiseModule
-from depth_denoise.model.predict import Denoiser
 
 CAMERA = Camera(width=96, height=64, fx=80.0, fy=80.0, cx=48.0, cy=32.0)
 

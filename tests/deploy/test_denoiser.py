@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 import pytorch_lightning as pl
 
+from depth_denoise.deploy import Denoiser
 from depth_denoise.errors import InputError
 from depth_denoise.model.module import DenoiseModule
-from depth_denoise.model.predict import Denoiser
 
 
 def checkpoint(tmp_path, **hparams):
