@@ -204,7 +204,7 @@ def test_zero_frames_is_refused(rig_params):
 
 @pytest.mark.parametrize(("change", "message"), [
     ({"batch_size": 0}, "train.batch_size must be an integer >= 1, got 0"),
-    ({"image_scale": 2.0}, r"train.image_scale must be in \(0, 1\]"),
+    ({"image_scale": 2.0}, "train.image_scale must be a number > 0 and <= 1, got 2.0"),
 ])
 def test_bad_training_parameters_are_named(change, message):
     with pytest.raises(InputError, match=message):

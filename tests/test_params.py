@@ -2,6 +2,8 @@
 
 import pytest
 
+from depth_denoise.calibration import CalibrationParams
+from depth_denoise.masking import MaskParams
 from depth_denoise.model.params import TrainParams
 from tests.helpers import parameters
 
@@ -35,3 +37,33 @@ def test_the_detail_threshold_must_be_a_number_of_at_least_0_mm(value):
     train = parameters("train")
     with pytest.raises(ValueError, match=f"parameter train.detail_threshold_mm must be a number >= 0, got {value!r}"):
         TrainParams.from_params({**train, "detail_threshold_mm": value})
+
+
+@pytest.mark.parametrize("value", [float("nan"), -1, 0, "abc", True])
+def test_the_learning_rate_must_be_a_finite_number_above_0(value):
+    train = parameters("train")
+    with pytest.raises(ValueError, match=r"parameter train.model.learning_rate must be a number > 0, got"):
+        TrainParams.from_params({**train, "model": {**train["model"], "learning_rate": value}})
+
+
+def test_hints_are_enforced_by_the_shared_parser_with_the_section_path():
+    train = parameters("train")
+    with pytest.raises(ValueError, match=r"parameter train.model.channels must be an integer >= 1, got 2.5"):
+        TrainParams.from_params({**train, "model": {**train["model"], "channels": 2.5}})
+    with pytest.raises(ValueError, match=r"parameter train.model.optimizer must be one of \('rmsprop', 'adam'\)"):
+        TrainParams.from_params({**train, "model": {**train["model"], "optimizer": "sgd"}})
+    with pytest.raises(ValueError, match=r"parameter train.model.loss must be one of \('l1', 'l2', 'huber'\)"):
+        TrainParams.from_params({**train, "model": {**train["model"], "loss": "l3"}})
+    mask = parameters("dataset")["mask"]
+    with pytest.raises(ValueError, match=r"parameter dataset.mask.voxel_m must be a number > 0, got 'abc'"):
+        MaskParams.from_params({**mask, "voxel_m": "abc"})
+    calibration = parameters("dataset")["calibration"]
+    with pytest.raises(ValueError, match=r"parameter dataset.calibration.max_rmse_mm must be a number, got 'abc'"):
+        CalibrationParams.from_params({**calibration, "max_rmse_mm": "abc"})
+
+
+def test_values_are_checked_not_converted():
+    train = parameters("train")
+    params = TrainParams.from_params({**train, "model": {**train["model"], "learning_rate": 1}, "precision": 32})
+    assert params.model.learning_rate == 1 and isinstance(params.model.learning_rate, int)
+    assert params.precision == 32

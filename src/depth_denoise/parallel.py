@@ -15,7 +15,7 @@ from functools import partial
 from typing import Any, TypeVar
 
 from depth_denoise.errors import InputError
-from depth_denoise.params import check_positive_or_null
+from depth_denoise.params import check_number
 
 PR_SET_PDEATHSIG = 1  # prctl option (linux/prctl.h)
 In = TypeVar("In")
@@ -24,7 +24,7 @@ Out = TypeVar("Out")
 
 def resolve_workers(workers: int | None, parameter: str = "dataset.workers") -> int:
     """`workers` itself, or every core when None; raises naming `parameter` on anything else."""
-    check_positive_or_null(workers, parameter, " (all cores)")
+    check_number(workers, parameter, integer=True, minimum=1, nullable=True)
     return (os.cpu_count() or 1) if workers is None else workers
 
 

@@ -1,22 +1,46 @@
-"""Parameter sections as frozen dataclasses, built once at the node boundary.
+"""Parameter sections as frozen dataclasses, parsed once at the node boundary.
 
-`parse_params(MaskParams, params, "dataset.mask")` refuses an unknown key naming the closest
-known one ("did you mean ...?"), names a missing one, parses a field typed as a dataclass from
-its sub-section, and turns YAML lists into tuples where a field is typed as a tuple.
+A section subclasses `Section` and names itself (`SECTION = "dataset.mask"`); its
+`from_params(values)` refuses an unknown key naming the closest known one ("did you mean ...?"),
+names a missing one, parses a field typed as a dataclass from its sub-section, turns YAML lists
+into tuples where a field is typed as a tuple, and enforces the type hints: `int` (an integer,
+not a flag), `float` (a finite number), `bool` (true or false), `Literal[...]` (one of the
+choices), with the ranges of `number(...)` fields. Values are checked, never converted, so
+a parsed section records exactly what the configuration said.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import difflib
+import math
 import types
 import typing
 from collections.abc import Mapping
-from typing import Any, TypeVar, Union
+from typing import Any, ClassVar, Literal, TypeVar, Union
 
 from depth_denoise.errors import InputError
 
 P = TypeVar("P")
+S = TypeVar("S", bound="Section")
+
+
+class Section:
+    """Base of a parameter section: `SECTION` is its dotted name in the configuration."""
+
+    SECTION: ClassVar[str]
+
+    @classmethod
+    def from_params(cls: type[S], values: Mapping[str, Any]) -> S:
+        """The section from its mapping; raises naming a missing, unknown or bad parameter."""
+        return parse_params(cls, values, cls.SECTION)
+
+
+def number(default: Any = dataclasses.MISSING, *, minimum: float | None = None, above: float | None = None,
+           maximum: float | None = None) -> Any:
+    """A dataclass field whose number must be >= `minimum`, > `above` and <= `maximum` (None:
+    unbounded); `default` as for `dataclasses.field`."""
+    return dataclasses.field(default=default, metadata={"minimum": minimum, "above": above, "maximum": maximum})
 
 
 def parse_params(cls: type[P], values: Any, section: str) -> P:
@@ -26,14 +50,21 @@ def parse_params(cls: type[P], values: Any, section: str) -> P:
     fields = {field.name: field for field in dataclasses.fields(cls) if field.init}
     for key in values:
         if key not in fields:
-            raise InputError(f"parameter {section}.{key} is not known{_did_you_mean(key, fields)}")
+            raise InputError(f"parameter {section}.{key} is not known{did_you_mean(key, fields)}")
     missing = [name for name, field in fields.items() if name not in values
                and field.default is dataclasses.MISSING and field.default_factory is dataclasses.MISSING]
     if missing:
         raise InputError(f"parameter {section}.{missing[0]} is missing"
                          + (f" (and {', '.join(missing[1:])})" if missing[1:] else ""))
     hints = typing.get_type_hints(cls)
-    return cls(**{key: _convert(hints[key], value, f"{section}.{key}") for key, value in values.items()})
+    return cls(**{key: _convert(hints[key], value, f"{section}.{key}", fields[key].metadata)
+                  for key, value in values.items()})
+
+
+def did_you_mean(key: str, known: Mapping[str, Any] | list[str]) -> str:
+    """" (did you mean X?)" for the closest of `known`, or the list of them."""
+    close = difflib.get_close_matches(key, list(known), n=1, cutoff=0.6)
+    return f" (did you mean {close[0]}?)" if close else f" (known keys: {', '.join(known)})"
 
 
 def check_choice(value: Any, choices: tuple[Any, ...], parameter: str) -> None:
@@ -42,34 +73,44 @@ def check_choice(value: Any, choices: tuple[Any, ...], parameter: str) -> None:
         raise InputError(f"parameter {parameter} must be one of {choices}, got {value!r}")
 
 
-def check_non_negative(value: Any, parameter: str) -> None:
-    """Raise naming `parameter` unless `value` is a number >= 0."""
-    if isinstance(value, bool) or not isinstance(value, int | float) or not value >= 0:
-        raise InputError(f"parameter {parameter} must be a number >= 0, got {value!r}")
+def check_number(value: Any, parameter: str, integer: bool = False, minimum: float | None = None,
+                 above: float | None = None, maximum: float | None = None, nullable: bool = False) -> None:
+    """Raise naming `parameter` unless `value` is a finite number (an integer if `integer`, never a
+    flag) within the bounds, or None where `nullable`."""
+    if nullable and value is None:
+        return
+    bounds = [f">= {minimum:g}" if minimum is not None else "", f"> {above:g}" if above is not None else "",
+              f"<= {maximum:g}" if maximum is not None else ""]
+    kind = "an integer" if integer else "a number"
+    ok = not isinstance(value, bool) and isinstance(value, int if integer else (int, float)) and math.isfinite(value) \
+        and (minimum is None or value >= minimum) and (above is None or value > above) \
+        and (maximum is None or value <= maximum)
+    if not ok:
+        wanted = " and ".join(bound for bound in bounds if bound)
+        raise InputError(f"parameter {parameter} must be {kind}{' ' + wanted if wanted else ''}"
+                         f"{' or null' if nullable else ''}, got {value!r}")
 
 
-def check_positive_or_null(value: Any, parameter: str, null: str = "") -> None:
-    """Raise naming `parameter` unless `value` is None or an integer >= 1 (`null` says what None means)."""
-    if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 1):
-        raise InputError(f"parameter {parameter} must be a positive integer or null{null}, got {value!r}")
-
-
-def _did_you_mean(key: str, known: Mapping[str, Any]) -> str:
-    close = difflib.get_close_matches(key, list(known), n=1, cutoff=0.6)
-    return f" (did you mean {close[0]}?)" if close else f" (known keys: {', '.join(known)})"
-
-
-def _convert(hint: Any, value: Any, section: str) -> Any:
-    """`value` shaped by the type `hint`: dataclasses parsed, lists made tuples, recursively; a
-    flag must be true or false (YAML's 1 or "yes" is refused)."""
-    if hint is bool and not isinstance(value, bool):
-        raise InputError(f"parameter {section} must be true or false, got {value!r}")
+def _convert(hint: Any, value: Any, section: str, limits: Mapping[str, Any], nullable: bool = False) -> Any:
+    """`value` checked against the type `hint` (and the field's `limits`) and shaped by it:
+    dataclasses parsed, lists made tuples, recursively."""
     origin = typing.get_origin(hint)
+    if hint is bool:
+        if not isinstance(value, bool):
+            raise InputError(f"parameter {section} must be true or false, got {value!r}")
+        return value
+    if hint in (int, float):
+        check_number(value, section, hint is int, limits.get("minimum"), limits.get("above"), limits.get("maximum"),
+                     nullable)
+        return value
+    if origin is Literal:
+        check_choice(value, typing.get_args(hint), section)
+        return value
     if origin in (Union, types.UnionType):
         if value is None:
             return None
         shaped = [arg for arg in typing.get_args(hint) if arg is not type(None)]
-        return _convert(shaped[0], value, section) if len(shaped) == 1 else value
+        return _convert(shaped[0], value, section, limits, nullable=True) if len(shaped) == 1 else value
     if dataclasses.is_dataclass(hint) and isinstance(value, Mapping):
         from_dict = getattr(hint, "from_dict", None)  # a type that checks itself (Camera)
         return from_dict(value, section) if from_dict else parse_params(hint, value, section)
@@ -78,8 +119,8 @@ def _convert(hint: Any, value: Any, section: str) -> Any:
         items = args[:1] * len(value) if len(args) == 2 and args[1] is Ellipsis else args
         if len(items) != len(value):
             raise InputError(f"parameter {section} must have {len(items)} entries, got {list(value)}")
-        return tuple(_convert(item, entry, section) for item, entry in zip(items, value, strict=True))
+        return tuple(_convert(item, entry, section, limits) for item, entry in zip(items, value, strict=True))
     if origin in (dict, Mapping, typing.get_origin(Mapping[str, Any])) and isinstance(value, Mapping):
         _, item = typing.get_args(hint) or (Any, Any)
-        return {key: _convert(item, entry, f"{section}.{key}") for key, entry in value.items()}
+        return {key: _convert(item, entry, f"{section}.{key}", limits) for key, entry in value.items()}
     return value

@@ -118,10 +118,10 @@ def test_split_is_seeded_disjoint_and_checked():
 
 @pytest.mark.parametrize(("change", "message"), [
     ({"num_augmentations": -1}, "num_augmentations must be an integer >= 0"),
-    ({"max_rotation_deg": -5.0}, "max_rotation_deg must not be negative"),
-    ({"max_translation_m": -0.1}, "max_translation_m must not be negative"),
-    ({"context_px": -1}, "context_px must be >= 0 or null"),
-    ({"lq_depth_step_mm": 0}, "lq_depth_step_mm must be positive or null"),
+    ({"max_rotation_deg": -5.0}, "max_rotation_deg must be a number >= 0"),
+    ({"max_translation_m": -0.1}, "max_translation_m must be a number >= 0"),
+    ({"context_px": -1}, "context_px must be an integer >= 0 or null"),
+    ({"lq_depth_step_mm": 0}, "lq_depth_step_mm must be a number > 0 or null"),
 ])
 def test_bad_augmentation_parameters_are_named(change, message):
     params = {"num_augmentations": 2, "max_rotation_deg": 5.0, "max_translation_m": 0.1, "min_visible_fraction": 0.5,

@@ -76,7 +76,7 @@ def test_region_growing_splits_at_a_sharp_crease_and_keeps_a_smooth_curve():
 
 def test_bad_mask_parameters_are_named():
     mask = parameters("dataset")["mask"]
-    with pytest.raises(ValueError, match="dataset.mask.voxel_m must be positive"):
+    with pytest.raises(ValueError, match="dataset.mask.voxel_m must be a number > 0"):
         MaskParams.from_params({**mask, "voxel_m": 0})
     with pytest.raises(ValueError, match="dataset.mask.region_angle_deg is missing"):
         MaskParams.from_params({k: v for k, v in mask.items() if k != "region_angle_deg"})
@@ -127,7 +127,7 @@ def test_a_frame_wider_than_lq_mask_width_px_is_masked_at_that_width():
     small = lq_object_mask(rescale(frame.lq_rgb, 0.75), rescale(frame.lq_depth, 0.75), CAMERA.scaled(0.75),
                            replace(params, width_px=None))
     assert np.array_equal(rescale(mask, 0.75), small)  # (at its own size the mask differs)
-    with pytest.raises(InputError, match="dataset.lq_mask.width_px must be a positive integer"):
+    with pytest.raises(InputError, match="dataset.lq_mask.width_px must be an integer >= 1 or null"):
         LqMaskParams.from_params({**values, "width_px": 0})
 
 

@@ -151,7 +151,7 @@ def test_no_raw_frames_is_a_clear_error(project):
      "parameter rig.extrinsic rotation is not orthonormal"),
     ({"rig": {"lq": {"fx": float("nan")}}}, "rig.lq: camera fx must be a finite number"),
     ({"dataset": {"align": {"output": "cropped"}}}, "dataset.align.output must be one of"),
-    ({"dataset": {"workers": 0}}, "dataset.workers must be a positive integer"),
+    ({"dataset": {"workers": 0}}, "dataset.workers must be an integer >= 1 or null, got 0"),
 ])
 def test_bad_parameters_name_the_parameter(project, params, message):
     run(project, "simulate", {"simulate": TINY})

@@ -72,5 +72,5 @@ def test_material_ranges_must_cover_every_material(simulate_params):
     noise = {**simulate_params["additive"], "object_materials": {"025_mug": "glass"}}
     with pytest.raises(ValueError, match=r"material_bias_mm needs .* \(missing: \['glass'\]\)"):
         AdditiveStereoModel.from_params(noise)
-    with pytest.raises(ValueError, match="simulate.additive.baseline_m must be positive"):
+    with pytest.raises(ValueError, match="simulate.additive.baseline_m must be a number > 0"):
         AdditiveStereoModel.from_params({**simulate_params["additive"], "baseline_m": 0})

@@ -91,10 +91,10 @@ def test_look_at_points_the_optical_axis_at_the_target():
 @pytest.mark.parametrize(("change", "message"), [
     ({"objects": ["003_cracker_box", "999_unicorn"], "objects_per_scene": [1, 2]},
      "unknown YCB object '999_unicorn'.*valid: 002_master_chef_can"),
-    ({"resolution_scale": 0}, "simulate.resolution_scale must be positive"),
+    ({"resolution_scale": 0}, "simulate.resolution_scale must be a number > 0, got 0"),
     ({"num_frames": -1}, "simulate.num_frames must be an integer >= 1"),
     ({"objects_per_scene": [0, 2]}, "simulate.objects_per_scene"),
-    ({"placement_radius_m": 0}, "simulate.placement_radius_m must be positive"),
+    ({"placement_radius_m": 0}, "simulate.placement_radius_m must be a number > 0"),
     ({"lq_model": "time_of_flight"}, r"simulate.lq_model must be one of \('active_stereo', 'additive'\)"),
     ({"true_extrinsic": np.diag([1.0, 1.0, -1.0, 1.0]).tolist()},
      "simulate.true_extrinsic rotation has determinant -1"),

@@ -9,7 +9,6 @@ points (a fourth color channel).
 from __future__ import annotations
 
 import logging
-from collections.abc import Mapping
 from dataclasses import asdict, dataclass, replace
 from functools import lru_cache
 from typing import Any
@@ -30,7 +29,7 @@ from depth_denoise.geometry import (
     warp_within,
 )
 from depth_denoise.parallel import Parallel
-from depth_denoise.params import parse_params
+from depth_denoise.params import Section, number
 
 logger = logging.getLogger(__name__)
 
@@ -39,38 +38,24 @@ MASK_FLAG, LQ_DEPTH_FLAG, LQ_MASK_FLAG = 1, 2, 4  # bits of the 4th color channe
 
 
 @dataclass(frozen=True)
-class AugmentParams:
+class AugmentParams(Section):
     """`dataset.augment`: K augmentations per training pair, their bounds, and the resampling rule."""
 
-    num_augmentations: int
-    max_rotation_deg: float  # about each axis, uniform in ±
-    max_translation_m: float  # along each axis, uniform in ±
-    min_visible_fraction: float  # of the source's object pixels, else the motion is drawn again
-    max_tries: int
-    context_px: int | None  # pixels around the objects that move with them; None: the whole frame
-    lq_depth_step_mm: float | None  # stored depth rounded to multiples of these (None: as computed)
-    hq_depth_step_mm: float | None
+    SECTION = "dataset.augment"
+
+    num_augmentations: int = number(minimum=0)
+    max_rotation_deg: float = number(minimum=0)  # about each axis, uniform in ±
+    max_translation_m: float = number(minimum=0)  # along each axis, uniform in ±
+    # of the source's object pixels, else the motion is drawn again
+    min_visible_fraction: float = number(minimum=0)
+    max_tries: int = number(minimum=1)
+    # pixels around the objects that move with them; None: the whole frame
+    context_px: int | None = number(minimum=0)
+    # stored depth rounded to multiples of these (None: as computed)
+    lq_depth_step_mm: float | None = number(above=0)
+    hq_depth_step_mm: float | None = number(above=0)
     seed: int
 
-    def __post_init__(self) -> None:
-        k = self.num_augmentations
-        if isinstance(k, bool) or not isinstance(k, int) or k < 0:
-            raise InputError(f"parameter dataset.augment.num_augmentations must be an integer >= 0, got {k!r}")
-        for key in ("max_rotation_deg", "max_translation_m", "min_visible_fraction"):
-            if getattr(self, key) < 0:
-                raise InputError(f"parameter dataset.augment.{key} must not be negative, got {getattr(self, key)}")
-        if self.context_px is not None and self.context_px < 0:
-            raise InputError(f"parameter dataset.augment.context_px must be >= 0 or null, got {self.context_px}")
-        for key in ("lq_depth_step_mm", "hq_depth_step_mm"):
-            if getattr(self, key) is not None and not getattr(self, key) > 0:
-                raise InputError(f"parameter dataset.augment.{key} must be positive or null, got {getattr(self, key)}")
-        if self.max_tries < 1:
-            raise InputError(f"parameter dataset.augment.max_tries must be at least 1, got {self.max_tries}")
-
-    @classmethod
-    def from_params(cls, params: Mapping[str, Any]) -> AugmentParams:
-        """From `dataset.augment`; raises naming a missing, unknown or bad parameter."""
-        return parse_params(cls, params, "dataset.augment")
 
 
 def augmented_id(source_id: str, k: int) -> str:

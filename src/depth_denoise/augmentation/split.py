@@ -3,30 +3,27 @@
 from __future__ import annotations
 
 import logging
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
 from depth_denoise.errors import InputError
 from depth_denoise.frames.raw import UNSEEN_PREFIX
-from depth_denoise.params import parse_params
+from depth_denoise.params import Section
 
 logger = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
-class SplitParams:
+class SplitParams(Section):
     """`dataset.split`: the train / val / test fractions of the source frames and the seed."""
+
+    SECTION = "dataset.split"
 
     fractions: tuple[float, ...]
     seed: int
 
-    @classmethod
-    def from_params(cls, params: Mapping[str, Any]) -> SplitParams:
-        """From `dataset.split`; raises naming a missing or unknown parameter."""
-        return parse_params(cls, params, "dataset.split")
 
 
 def split_frame_ids(frame_ids: Sequence[str], fractions: Sequence[float], seed: int) -> dict[str, list[str]]:

@@ -2,21 +2,21 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
 
 import cv2
 import numpy as np
 
 from depth_denoise.errors import InputError
-from depth_denoise.params import parse_params
+from depth_denoise.params import Section
 
 
 @dataclass(frozen=True)
-class BoardParams:
+class BoardParams(Section):
     """`dataset.calibration.board`: the ChArUco board (squares, square and marker size in m, the
     aruco dictionary's name)."""
+
+    SECTION = "dataset.calibration.board"
 
     squares_x: int
     squares_y: int
@@ -31,10 +31,6 @@ class BoardParams:
         if not 0 < self.marker_m < self.square_m:
             raise InputError("parameter dataset.calibration.board needs 0 < marker_m < square_m")
 
-    @classmethod
-    def from_params(cls, params: Mapping[str, Any]) -> BoardParams:
-        """From `dataset.calibration.board`; raises naming a missing, unknown or bad parameter."""
-        return parse_params(cls, params, "dataset.calibration.board")
 
     @property
     def size_m(self) -> tuple[float, float]:

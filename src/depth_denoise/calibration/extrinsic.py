@@ -16,9 +16,9 @@ kept only when it lowers the corner correspondences' RMSE, which ICP itself does
 from __future__ import annotations
 
 import logging
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Literal
 
 import cv2
 import numpy as np
@@ -29,11 +29,10 @@ from depth_denoise.errors import InputError
 from depth_denoise.frames import RawPair
 from depth_denoise.geometry import Camera, fit_rigid_robust, rigid_residuals, unproject
 from depth_denoise.geometry.projection import MM_PER_M
-from depth_denoise.params import check_choice, parse_params
+from depth_denoise.params import Section
 
 logger = logging.getLogger(__name__)
 
-METHODS = ("board_pose", "depth_points")
 
 
 @dataclass(frozen=True)
@@ -47,10 +46,12 @@ class IcpParams:
 
 
 @dataclass(frozen=True)
-class CalibrationParams:
+class CalibrationParams(Section):
     """`dataset.calibration`: the method, the corners' depth checks, RANSAC, ICP and the board."""
 
-    method: str
+    SECTION = "dataset.calibration"
+
+    method: Literal["board_pose", "depth_points"]
     max_rmse_mm: float  # the gate: align refuses an extrinsic whose corner RMSE is above this
     min_corners: int
     depth_window_px: int
@@ -61,13 +62,6 @@ class CalibrationParams:
     icp: IcpParams
     board: BoardParams
 
-    def __post_init__(self) -> None:
-        check_choice(self.method, METHODS, "dataset.calibration.method")
-
-    @classmethod
-    def from_params(cls, params: Mapping[str, Any]) -> CalibrationParams:
-        """From `dataset.calibration`; raises naming a missing, unknown or bad parameter."""
-        return parse_params(cls, params, "dataset.calibration")
 
 
 @dataclass(frozen=True)

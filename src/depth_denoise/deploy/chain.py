@@ -3,9 +3,9 @@ elsewhere; frame by frame."""
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
-from typing import Any
+from typing import Literal
 
 import numpy as np
 
@@ -14,23 +14,18 @@ from depth_denoise.errors import InputError
 from depth_denoise.frames.lq import DenoisedStream, LqFrames
 from depth_denoise.geometry import Camera
 from depth_denoise.masking import LqMaskParams, lq_object_mask
-from depth_denoise.params import check_choice, parse_params
+from depth_denoise.params import Section, number
 
 
 @dataclass(frozen=True)
-class PredictParams:
+class PredictParams(Section):
     """`predict`: where the network's mask comes from on a D435 alone, and how many previews."""
 
-    mask: str  # lq: the LQ-only mask (a model trained with a mask channel); none: a model without one
-    previews: int  # side-by-side PNGs of the first frames
+    SECTION = "predict"
 
-    def __post_init__(self) -> None:
-        check_choice(self.mask, ("lq", "none"), "predict.mask")
+    mask: Literal["lq", "none"]  # lq: the LQ-only mask (a model trained with a mask channel); none: without one
+    previews: int = number(minimum=0)  # side-by-side PNGs of the first frames
 
-    @classmethod
-    def from_params(cls, params: Mapping[str, Any]) -> PredictParams:
-        """From `predict`; raises naming a missing, unknown or bad parameter."""
-        return parse_params(cls, params, "predict")
 
 
 def deployed_depth(denoiser: Callable[..., np.ndarray], rgb: np.ndarray, depth: np.ndarray,

@@ -14,7 +14,7 @@ from depth_denoise.errors import InputError
 from depth_denoise.geometry import rescale
 from depth_denoise.model.inputs import network_input
 from depth_denoise.model.module import load_model
-from depth_denoise.params import check_choice, check_non_negative
+from depth_denoise.params import check_choice, check_number
 
 
 class Denoiser:
@@ -31,7 +31,7 @@ class Denoiser:
         exported by `depth-denoise export --format onnx`) with onnxruntime."""
         self.module = load_model(checkpoint).eval()
         self.image_scale = image_scale
-        check_non_negative(detail_threshold_mm, "train.detail_threshold_mm")
+        check_number(detail_threshold_mm, "train.detail_threshold_mm", minimum=0)
         self.detail_threshold_mm = float(detail_threshold_mm)
         check_choice(backend, ("torch", "onnx"), "backend")
         self._session = None

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import logging
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any
 
@@ -25,7 +25,7 @@ from depth_denoise.evaluation.metrics import (
 from depth_denoise.files import NpzStream
 from depth_denoise.frames import FrameStore, NpzFolder
 from depth_denoise.geometry import Camera
-from depth_denoise.params import parse_params
+from depth_denoise.params import Section
 
 logger = logging.getLogger(__name__)
 
@@ -43,18 +43,16 @@ class BootstrapParams:
 
 
 @dataclass(frozen=True)
-class EvaluateParams:
+class EvaluateParams(Section):
     """`evaluate`: the figures, and the baselines by name with their own parameters."""
+
+    SECTION = "evaluate"
 
     error_maps: int  # error-map PNGs of the first test frames
     crop_margin_px: int  # figures show the objects' bounding box grown by this
     bootstrap: BootstrapParams
     baselines: dict[str, dict[str, Any]]
 
-    @classmethod
-    def from_params(cls, params: Mapping[str, Any]) -> EvaluateParams:
-        """From `evaluate`; raises naming a missing or unknown parameter."""
-        return parse_params(cls, params, "evaluate")
 
 
 def run_methods_on_frames(store: FrameStore, frame_ids: list[str], denoiser: Callable[..., np.ndarray],

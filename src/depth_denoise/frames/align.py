@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any
+from typing import Literal
 
 import numpy as np
 
@@ -14,27 +13,20 @@ from depth_denoise.frames.raw import RawFrames, RawPair, check_depth_range, load
 from depth_denoise.frames.store import Frame, FrameStream, FrameTasks
 from depth_denoise.geometry import Camera, overlap_box, warp
 from depth_denoise.parallel import Parallel
-from depth_denoise.params import check_choice, parse_params
-
-OUTPUT_MODES = ("full", "overlap")
+from depth_denoise.params import Section
 
 
 @dataclass(frozen=True)
-class AlignParams:
+class AlignParams(Section):
     """`dataset.align`: the output's extent (`full` LQ image, or the `overlap` both cameras see
     at every depth in `overlap_depth_range_m`)."""
 
-    output: str
+    SECTION = "dataset.align"
+
+    output: Literal["full", "overlap"]
     overlap_depth_range_m: tuple[float, float]
     depth_range_m: tuple[float, float]  # a raw frame's median depth must lie in this range
 
-    def __post_init__(self) -> None:
-        check_choice(self.output, OUTPUT_MODES, "dataset.align.output")
-
-    @classmethod
-    def from_params(cls, params: Mapping[str, Any]) -> AlignParams:
-        """From `dataset.align`; raises naming a missing, unknown or bad parameter."""
-        return parse_params(cls, params, "dataset.align")
 
 
 @dataclass(frozen=True)

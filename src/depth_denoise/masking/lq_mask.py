@@ -17,23 +17,23 @@ pixels and voxel counts, are tuned there) and the mask brought back to its size.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
 
 import cv2
 import numpy as np
 
 from depth_denoise.geometry import Camera, rescale, unproject, valid_depth
 from depth_denoise.masking.mask import dbscan, fill_holes, keep_near_largest, support_plane, voxelize
-from depth_denoise.params import check_positive_or_null, parse_params
+from depth_denoise.params import Section, number
 
 
 @dataclass(frozen=True)
-class LqMaskParams:
+class LqMaskParams(Section):
     """`dataset.lq_mask` (lengths in metres, counts in voxels, each commented in the YAML)."""
 
-    width_px: int | None  # the mask is computed at most this wide (None: at the frame's size)
+    SECTION = "dataset.lq_mask"
+
+    width_px: int | None = number(minimum=1)  # the mask is computed at most this wide (None: at the frame's size)
     voxel_m: float
     plane_distance_m: float
     plane_iterations: int
@@ -49,13 +49,6 @@ class LqMaskParams:
     color_margin: float
     seed: int
 
-    @classmethod
-    def from_params(cls, params: Mapping[str, Any]) -> LqMaskParams:
-        """From `dataset.lq_mask`; raises naming a missing or unknown parameter."""
-        return parse_params(cls, params, "dataset.lq_mask")
-
-    def __post_init__(self) -> None:
-        check_positive_or_null(self.width_px, "dataset.lq_mask.width_px")
 
 
 def lq_object_mask(lq_rgb: np.ndarray, lq_depth: np.ndarray, camera: Camera, params: LqMaskParams) -> np.ndarray:

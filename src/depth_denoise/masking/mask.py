@@ -17,9 +17,7 @@ are physical (voxels of surface), not pixels: the thresholds hold at any resolut
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
 
 import cv2
 import numpy as np
@@ -31,15 +29,17 @@ from depth_denoise.errors import InputError
 from depth_denoise.frames.store import Frame
 from depth_denoise.geometry import Camera, unproject, valid_depth
 from depth_denoise.masking.region_growing import region_growing
-from depth_denoise.params import parse_params
+from depth_denoise.params import Section, number
 
 
 @dataclass(frozen=True)
-class MaskParams:
+class MaskParams(Section):
     """`dataset.mask` parameters (lengths in metres, counts in voxels)."""
 
-    voxel_m: float
-    plane_distance_m: float
+    SECTION = "dataset.mask"
+
+    voxel_m: float = number(above=0)
+    plane_distance_m: float = number(above=0)
     plane_iterations: int
     min_height_m: float
     max_height_m: float
@@ -49,28 +49,21 @@ class MaskParams:
     background_distance_m: float
     normal_neighbours: int
     region_neighbours: int
-    region_angle_deg: float
+    region_angle_deg: float = number(above=0)
     region_min_points: int
     support_distance_m: float
-    dbscan_eps_m: float
+    dbscan_eps_m: float = number(above=0)
     dbscan_min_points: int
     keep_within_m: float
     min_cluster_points: int
-    lq_dbscan_eps_m: float
+    lq_dbscan_eps_m: float = number(above=0)
     lq_dbscan_min_points: int
     seed: int
 
     def __post_init__(self) -> None:
-        for name in ("voxel_m", "plane_distance_m", "dbscan_eps_m", "lq_dbscan_eps_m", "region_angle_deg"):
-            if not getattr(self, name) > 0:
-                raise InputError(f"parameter dataset.mask.{name} must be positive, got {getattr(self, name)}")
         if not self.min_height_m < self.max_height_m:
             raise InputError("parameters dataset.mask.min_height_m must be below dataset.mask.max_height_m")
 
-    @classmethod
-    def from_params(cls, params: Mapping[str, Any]) -> MaskParams:
-        """From `dataset.mask`; raises naming a missing, unknown or bad parameter."""
-        return parse_params(cls, params, "dataset.mask")
 
 
 def _cloud(points: np.ndarray) -> o3d.geometry.PointCloud:

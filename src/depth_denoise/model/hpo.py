@@ -7,10 +7,9 @@ import os
 import socket
 import tempfile
 import zlib
-from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 import optuna
@@ -18,11 +17,10 @@ import optuna
 from depth_denoise.frames import FrameStore
 from depth_denoise.model.params import TrainParams
 from depth_denoise.model.training import train
-from depth_denoise.params import check_choice, parse_params
+from depth_denoise.params import Section, number
 
 logger = logging.getLogger(__name__)
 
-SAMPLERS = ("random", "tpe")
 
 
 @dataclass(frozen=True)
@@ -37,25 +35,20 @@ class SearchSpace:
 
 
 @dataclass(frozen=True)
-class HpoParams:
+class HpoParams(Section):
     """`hpo`: trials per run, epochs per trial, the sampler, and the study's name and storage."""
 
-    trials: int
-    max_epochs: int
-    sampler: str
+    SECTION = "hpo"
+
+    trials: int = number(minimum=1)
+    max_epochs: int = number(minimum=1)
+    sampler: Literal["random", "tpe"]
     seed: int
     study_name: str
     storage: str | None  # None: data/06_models/hpo.db; "journal:PATH": an Optuna journal file (a
                          # shared filesystem); else an RDB URL (postgresql+psycopg://...)
     space: SearchSpace
 
-    def __post_init__(self) -> None:
-        check_choice(self.sampler, SAMPLERS, "hpo.sampler")
-
-    @classmethod
-    def from_params(cls, params: Mapping[str, Any]) -> HpoParams:
-        """From `hpo`; raises naming a missing, unknown or bad parameter."""
-        return parse_params(cls, params, "hpo")
 
 
 def suggest(trial: optuna.Trial, space: SearchSpace) -> dict[str, Any]:

@@ -9,7 +9,6 @@ from depth_denoise.geometry import valid_depth
 #: the network input's channels (`network_input`): RGB 0-2, LQ depth, then the mask (unless the
 #: model has none) and optionally the valid-depth mask
 DEPTH_CHANNEL, MASK_CHANNEL = 3, 4
-INPUT_MASKS = ("hq", "lq", "none")  # what the mask channel holds: train.input_mask
 
 
 def input_channels(valid_channel: bool, mask_channel: bool = True) -> int:

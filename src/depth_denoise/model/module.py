@@ -28,9 +28,6 @@ class DenoiseModule(pl.LightningModule):
                  learning_rate: float = 1e-3, lr_patience: int = 5, depth_scale_mm: float = 1000.0,
                  mask_channel: bool = True) -> None:
         super().__init__()
-        if optimizer not in OPTIMIZERS:
-            raise InputError(f"parameter train.optimizer must be one of {OPTIMIZERS}, got {optimizer!r}")
-        masked_loss(torch.zeros(1), torch.zeros(1), torch.ones(1, dtype=torch.bool), loss)  # checks the name
         self.save_hyperparameters()
         self.net = UNet(in_channels=input_channels(valid_channel, mask_channel), channels=channels, bilinear=bilinear,
                         input_skips=input_skips)
@@ -85,8 +82,10 @@ class DenoiseModule(pl.LightningModule):
         if hparams.optimizer == "rmsprop":
             optimizer = torch.optim.RMSprop(self.parameters(), lr=hparams.learning_rate, momentum=0.9,
                                             weight_decay=1e-8)
-        else:
+        elif hparams.optimizer == "adam":
             optimizer = torch.optim.Adam(self.parameters(), lr=hparams.learning_rate)
+        else:
+            raise InputError(f"optimizer must be one of {OPTIMIZERS}, got {hparams.optimizer!r}")
         scheduler = torch.optim.lr_scheduler.ReduceLROnPlateau(optimizer, patience=hparams.lr_patience)
         return {"optimizer": optimizer, "lr_scheduler": {"scheduler": scheduler, "monitor": "val/loss"}}
 

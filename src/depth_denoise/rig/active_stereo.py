@@ -27,14 +27,13 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Any
 
 import cv2
 import numpy as np
 
 from depth_denoise.errors import InputError
 from depth_denoise.geometry import Camera, translation
-from depth_denoise.params import check_choice, parse_params
+from depth_denoise.params import Section, check_choice, number
 from depth_denoise.rig.scene import NOTHING, RayHits, Scene, surface_albedo
 from depth_denoise.rig.sensors import resample_to_color
 
@@ -107,26 +106,28 @@ class Matcher:
 
 
 @dataclass(frozen=True)
-class ActiveStereoModel:
+class ActiveStereoModel(Section):
     """The LQ camera (RealSense D435) as an active-stereo pair; see the module docstring."""
+
+    SECTION = "simulate.active_stereo"
 
     imager: Camera  # each IR imager, native resolution (rectified pair)
     imager_offset_m: tuple[float, float, float]  # left imager origin in the color camera's frame
-    baseline_m: float  # right imager at +x of the left
+    baseline_m: float = number(above=0)  # right imager at +x of the left
     projector: Projector
-    dot_irradiance: float  # a spot's peak on a white surface 1 m away, in full scales of the ADC ...
+    dot_irradiance: float = number(above=0)  # a spot's peak on a white surface 1 m away, in full scales of the ADC ...
     ambient: float  # ... and the ambient IR, in the same units
     speckle_contrast: float  # σ / mean of the laser speckle on the dots, independent per imager
     exposure_percentile: float  # auto exposure puts this percentile of the left image ...
     exposure_target: float  # ... at this fraction of full scale
-    max_gain: float  # the most auto exposure may amplify (longest exposure × gain)
-    full_well_e: float  # electrons at full scale (shot noise)
+    max_gain: float = number(above=0)  # the most auto exposure may amplify (longest exposure × gain)
+    full_well_e: float = number(above=0)  # electrons at full scale (shot noise)
     read_noise_e: float  # read noise, electrons
     adc_bits: int
     materials: Mapping[str, IrMaterial]
     object_materials: Mapping[str, str]  # YCB name → material; others "default"
     matcher: Matcher
-    depth_unit_mm: float  # z16 unit
+    depth_unit_mm: float = number(above=0)  # z16 unit
 
     def __post_init__(self) -> None:
         unknown = set(self.object_materials.values()) - set(self.materials)
@@ -134,14 +135,7 @@ class ActiveStereoModel:
             raise InputError("parameter simulate.active_stereo.materials needs 'default', 'table', 'wall', 'board' "
                              f"and every material of object_materials (missing: "
                              f"{sorted(unknown | ({'default', 'table', 'wall', 'board'} - set(self.materials)))})")
-        for key in ("baseline_m", "dot_irradiance", "full_well_e", "depth_unit_mm", "max_gain"):
-            if not getattr(self, key) > 0:
-                raise InputError(f"parameter simulate.active_stereo.{key} must be positive, got {getattr(self, key)}")
 
-    @classmethod
-    def from_params(cls, params: Mapping[str, Any]) -> ActiveStereoModel:
-        """From `simulate.active_stereo`; raises naming a missing, unknown or bad parameter."""
-        return parse_params(cls, params, "simulate.active_stereo")
 
     def rms_mm(self, z_m: float) -> float:
         """Intel's depth RMS model at `z_m` metres for this pair (`intel_rms_mm`)."""

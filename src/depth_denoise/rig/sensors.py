@@ -42,14 +42,13 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
 
 import cv2
 import numpy as np
 
 from depth_denoise.errors import InputError
 from depth_denoise.geometry import Camera, translation
-from depth_denoise.params import parse_params
+from depth_denoise.params import Section, number
 from depth_denoise.rig.scene import FIRST_OBJECT, RayHits, Scene
 
 
@@ -81,46 +80,38 @@ def _grazing(cos_incidence: np.ndarray, start_deg: float, end_deg: float, rng: n
 
 
 @dataclass(frozen=True)
-class AdditiveStereoModel:
+class AdditiveStereoModel(Section):
     """The additive LQ model; see the module docstring for each term's source."""
+
+    SECTION = "simulate.additive"
 
     depth_imager: Camera  # native resolution
     depth_imager_offset_m: tuple[float, float, float]  # depth imager origin in the color frame
-    baseline_m: float  # second imager at +x of the depth imager
+    baseline_m: float = number(above=0)  # second imager at +x of the depth imager
     projector_offset_m: tuple[float, float, float]  # projector origin in the depth imager frame
-    subpixel: float  # σ of the disparity match, native px
+    subpixel: float = number(minimum=0)  # σ of the disparity match, native px
     window_px: int  # block-matching window, native px
-    angle_gain: float  # noise × (1 + gain θ²/(π/2 - θ)²)
-    waviness_px: float  # σ of the smooth disparity field, native px
+    angle_gain: float = number(minimum=0)  # noise × (1 + gain θ²/(π/2 - θ)²)
+    waviness_px: float = number(minimum=0)  # σ of the smooth disparity field, native px
     waviness_scale_px: float  # its correlation length, native px
     material_bias_mm: Mapping[str, tuple[float, float]]  # per material, a range to draw from
     object_materials: Mapping[str, str]  # YCB name → material; others are "default"
     multipath_mm: float  # bias on object surface at the table, fading linearly ...
-    multipath_height_m: float  # ... to 0 at this height above the table
+    multipath_height_m: float = number(above=0)  # ... to 0 at this height above the table
     edge_threshold_px: float  # a disparity jump in the window above this is a discontinuity
     edge_fattening: float  # 0: window mean at discontinuities (flying pixels), 1: foreground
     grazing_deg: tuple[float, float]  # dropout ramps from 0 to 1 between these angles
-    dropout: float  # share of pixels lost at random
-    projector_shadow_dropout: float  # chance a pixel outside the projector's reach is lost
-    disparity_step_px: float  # the matcher's subpixel step
-    depth_unit_mm: float  # z16 depth unit
+    dropout: float = number(minimum=0)  # share of pixels lost at random
+    projector_shadow_dropout: float = number(minimum=0)  # chance a pixel outside the projector's reach is lost
+    disparity_step_px: float = number(above=0)  # the matcher's subpixel step
+    depth_unit_mm: float = number(above=0)  # z16 depth unit
 
     def __post_init__(self) -> None:
         unknown = set(self.object_materials.values()) - set(self.material_bias_mm)
         if unknown or "default" not in self.material_bias_mm:
             raise InputError("parameter simulate.additive.material_bias_mm needs a 'default' range and one per "
                              f"material of object_materials (missing: {sorted(unknown) or ['default']})")
-        for key in ("baseline_m", "disparity_step_px", "depth_unit_mm", "multipath_height_m"):
-            if not getattr(self, key) > 0:
-                raise InputError(f"parameter simulate.additive.{key} must be positive, got {getattr(self, key)}")
-        for key in ("subpixel", "waviness_px", "dropout", "projector_shadow_dropout", "angle_gain"):
-            if getattr(self, key) < 0:
-                raise InputError(f"parameter simulate.additive.{key} must not be negative, got {getattr(self, key)}")
 
-    @classmethod
-    def from_params(cls, params: Mapping[str, Any]) -> AdditiveStereoModel:
-        """From `simulate.additive`; raises naming a missing, unknown or bad parameter."""
-        return parse_params(cls, params, "simulate.additive")
 
     def rms_mm(self, z_m: float) -> float:
         """Predicted depth RMS (mm) on a fronto-parallel plane at `z_m` metres, after the plane
@@ -209,22 +200,17 @@ def resample_to_color(measured: np.ndarray, true_depth: np.ndarray, imager: Came
 
 
 @dataclass(frozen=True)
-class StructuredLightModel:
+class StructuredLightModel(Section):
     """The HQ structured-light model (Zivid One+)."""
 
-    sigma_mm: float  # Gaussian depth noise
+    SECTION = "simulate.hq_noise"
+
+    sigma_mm: float = number(minimum=0)  # Gaussian depth noise
     projector_offset_m: tuple[float, float, float]  # projector origin in the HQ camera frame
     grazing_deg: tuple[float, float]
     dropout: float
 
-    def __post_init__(self) -> None:
-        if self.sigma_mm < 0:
-            raise InputError(f"parameter simulate.hq_noise.sigma_mm must not be negative, got {self.sigma_mm}")
 
-    @classmethod
-    def from_params(cls, params: Mapping[str, Any]) -> StructuredLightModel:
-        """From `simulate.hq_noise`; raises naming a missing, unknown or bad parameter."""
-        return parse_params(cls, params, "simulate.hq_noise")
 
     def render(self, scene: Scene, hits: RayHits, T_world_from_camera: np.ndarray,
                rng: np.random.Generator) -> np.ndarray:

@@ -14,7 +14,7 @@ from collections.abc import Mapping
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import cv2
 import numpy as np
@@ -24,7 +24,7 @@ from depth_denoise.errors import InputError
 from depth_denoise.frames import RawPair
 from depth_denoise.frames.raw import UNSEEN_PREFIX
 from depth_denoise.geometry import Camera, axis_rotation, look_at, validate_extrinsic
-from depth_denoise.params import check_choice, parse_params
+from depth_denoise.params import Section, number
 from depth_denoise.rig.active_stereo import ActiveStereoModel
 from depth_denoise.rig.scene import FIRST_OBJECT, Board, Placement, RayHits, Scene, shade, ycb_mesh
 from depth_denoise.rig.sensors import AdditiveStereoModel, StructuredLightModel
@@ -32,7 +32,6 @@ from depth_denoise.rig.sensors import AdditiveStereoModel, StructuredLightModel
 BYTES_PER_PIXEL = 250  # peak memory of one frame's rendering per image pixel (1.32 GB / 5.3 Mpx at full size)
 STREAM_SCENE, STREAM_NOISE, STREAM_CALIBRATION, STREAM_WALL = 0, 1, 2, 3  # random streams of a frame
 STREAM_UNSEEN_SCENE, STREAM_UNSEEN_NOISE = 4, 5  # and of an unseen-object frame
-LQ_MODELS = ("active_stereo", "additive")
 
 
 @dataclass(frozen=True)
@@ -69,19 +68,21 @@ class BoardPoseParams:
 
 
 @dataclass(frozen=True)
-class SimulateParams:
+class SimulateParams(Section):
     """`simulate` (conf/base/parameters_simulate.yml, each key commented there)."""
 
-    num_frames: int
-    num_calibration_frames: int
+    SECTION = "simulate"
+
+    num_frames: int = number(minimum=1)
+    num_calibration_frames: int = number(minimum=0)
     seed: int
-    resolution_scale: float
+    resolution_scale: float = number(above=0)
     workers: int | None
     true_extrinsic: list[list[float]] | None
     objects: tuple[str, ...]
     objects_per_scene: tuple[int, int]
     on_side_probability: float
-    placement_radius_m: float
+    placement_radius_m: float = number(above=0)
     placement_tries: int
     position_tries: int
     view_margin: float
@@ -89,48 +90,30 @@ class SimulateParams:
     tilt_deg: tuple[float, float]
     azimuth_deg: float
     wall_distance_m: tuple[float, float]
-    texture_frequency: float
+    texture_frequency: float = number(above=0)
     calibration: BoardPoseParams
-    lq_model: str  # active_stereo | additive
+    lq_model: Literal["active_stereo", "additive"]
     active_stereo: ActiveStereoModel
     additive: AdditiveStereoModel
     hq_noise: StructuredLightModel
     unseen_objects: tuple[str, ...] = ()  # held out: only in the num_unseen_frames scenes of their own
-    num_unseen_frames: int = 0
+    num_unseen_frames: int = number(0, minimum=0)
     overwrite: bool = False  # replace data/01_raw folders that hold captured or imported frames
     cluster: str | None = None  # render on a Dask cluster: "local" or a scheduler address
 
     def __post_init__(self) -> None:
-        check_choice(self.lq_model, LQ_MODELS, "simulate.lq_model")
-        scale = self.resolution_scale
-        if isinstance(scale, bool) or not isinstance(scale, (int, float)) or not scale > 0:
-            raise InputError(f"parameter simulate.resolution_scale must be positive, got {scale!r}")
-        for key, least in (("num_frames", 1), ("num_calibration_frames", 0)):
-            value = getattr(self, key)
-            if isinstance(value, bool) or not isinstance(value, int) or value < least:
-                raise InputError(f"parameter simulate.{key} must be an integer >= {least}, got {value!r}")
         low, high = self.objects_per_scene
         if not 1 <= low <= high <= len(self.objects):
             raise InputError("parameter simulate.objects_per_scene must be [min, max] with 1 <= min <= max <= "
                              f"the number of simulate.objects, got {list(self.objects_per_scene)}")
-        for key in ("placement_radius_m", "texture_frequency"):
-            if not getattr(self, key) > 0:
-                raise InputError(f"parameter simulate.{key} must be positive, got {getattr(self, key)}")
         shared = sorted(set(self.objects) & set(self.unseen_objects))
         if shared:
             raise InputError(f"parameter simulate.unseen_objects must not be in simulate.objects: {', '.join(shared)}")
-        if not isinstance(self.num_unseen_frames, int) or self.num_unseen_frames < 0:
-            raise InputError(f"parameter simulate.num_unseen_frames must be an integer >= 0, got "
-                             f"{self.num_unseen_frames!r}")
         if self.num_unseen_frames and not self.unseen_objects:
             raise InputError("parameter simulate.num_unseen_frames needs simulate.unseen_objects")
         for name in (*self.objects, *self.unseen_objects):
             ycb_mesh(name)
 
-    @classmethod
-    def from_params(cls, params: Mapping[str, Any]) -> SimulateParams:
-        """From `simulate`; raises naming a missing, unknown or bad parameter."""
-        return parse_params(cls, params, "simulate")
 
 
 @dataclass(frozen=True)
