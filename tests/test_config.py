@@ -6,7 +6,7 @@ import cv2
 import numpy as np
 import pytest
 
-from depth_denoise.cli import main
+from depth_denoise.commands import main
 from depth_denoise.config import load_parameters
 from depth_denoise.errors import InputError
 from tests.rig.test_capture import _trained_project

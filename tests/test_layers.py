@@ -1,5 +1,5 @@
 """The layering rule: the library never imports Kedro. Every submodule outside the Kedro edge
-(the command lines, the configuration reader, hooks, settings, pipelines and Kedro datasets) is
+(the two command lines, the configuration reader, hooks, settings, pipelines and Kedro datasets) is
 imported in a fresh interpreter and must leave Kedro unloaded."""
 
 import pkgutil
@@ -8,7 +8,7 @@ import sys
 
 import depth_denoise
 
-EDGE = ("cli", "config", "hooks", "settings", "pipeline_registry", "__main__", "pipelines", "datasets")
+EDGE = ("cli", "commands", "config", "hooks", "settings", "pipeline_registry", "__main__", "pipelines", "datasets")
 
 
 def library_modules() -> list[str]:

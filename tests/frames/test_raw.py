@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from depth_denoise.cli import main
+from depth_denoise.commands import main
 from depth_denoise.frames import RawFrames, RawPair, load_raw_pair, save_raw_pair
 from depth_denoise.frames.importing import import_original
 from depth_denoise.geometry import Camera
