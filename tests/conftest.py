@@ -1,17 +1,22 @@
-"""Shared fixtures: the project's own configuration, small cameras, temporary project copies."""
+"""Shared fixtures: the project's own configuration, small cameras, temporary project copies, and
+one tiny simulation per session that the tests reading raw frames copy."""
 
 from __future__ import annotations
 
 import os
-import shutil
-from pathlib import Path
-
-import numpy as np
-import pytest
-
-from tests.helpers import PROJECT, parameters
 
 os.environ["KEDRO_DISABLE_TELEMETRY"] = "true"
+if "PYTEST_XDIST_WORKER" in os.environ:  # one thread per test worker (and its children): the workers share the cores
+    for variable in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS", "NUMBA_NUM_THREADS"):
+        os.environ.setdefault(variable, "1")
+
+import shutil  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+
+from tests.helpers import PROJECT, TINY, parameters, run  # noqa: E402
 
 
 @pytest.fixture
@@ -39,10 +44,8 @@ def extrinsic(rig_params: dict) -> np.ndarray:
     return np.array(rig_params["extrinsic"], dtype=float)
 
 
-@pytest.fixture
-def project(tmp_path: Path) -> Path:
-    """A copy of the project (pyproject.toml, conf/, src/) with empty data folders."""
-    root = tmp_path / "project"
+def copy_project(root: Path) -> Path:
+    """`root`: a copy of the project (pyproject.toml, conf/, src/) with empty data folders."""
     root.mkdir()
     shutil.copy(PROJECT / "pyproject.toml", root)
     shutil.copy(PROJECT / ".telemetry", root)
@@ -53,3 +56,49 @@ def project(tmp_path: Path) -> Path:
                   "07_model_output", "08_reporting"):
         (root / "data" / layer).mkdir(parents=True)
     return root
+
+
+@pytest.fixture
+def project(tmp_path: Path) -> Path:
+    """A copy of the project with empty data folders."""
+    return copy_project(tmp_path / "project")
+
+
+#: the simulate parameters of the session's simulations, by fixture
+SIMULATIONS = {"tiny": TINY, "small": {**TINY, "num_frames": 6, "resolution_scale": 0.25}}
+
+
+def _simulated(tmp_path_factory: pytest.TempPathFactory, name: str) -> Path:
+    """data/01_raw of one `kedro run --pipeline=simulate` with SIMULATIONS[name], made once per
+    session (per test worker): tests copy it and never write into it."""
+    root = copy_project(tmp_path_factory.mktemp(name) / "project")
+    run(root, "simulate", {"simulate": SIMULATIONS[name]})
+    return root / "data" / "01_raw"
+
+
+def _with_raw(project: Path, raw: Path) -> Path:
+    shutil.rmtree(project / "data" / "01_raw")
+    shutil.copytree(raw, project / "data" / "01_raw")
+    return project
+
+
+@pytest.fixture(scope="session")
+def tiny_raw(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return _simulated(tmp_path_factory, "tiny")
+
+
+@pytest.fixture(scope="session")
+def small_raw(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return _simulated(tmp_path_factory, "small")
+
+
+@pytest.fixture
+def tiny_project(project: Path, tiny_raw: Path) -> Path:
+    """A project copy whose data/01_raw holds the TINY simulation (3 frames at 0.1 scale)."""
+    return _with_raw(project, tiny_raw)
+
+
+@pytest.fixture
+def small_project(project: Path, small_raw: Path) -> Path:
+    """A project copy whose data/01_raw holds the small simulation (6 frames at 0.25 scale)."""
+    return _with_raw(project, small_raw)

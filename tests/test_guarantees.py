@@ -187,7 +187,7 @@ def test_import_refuses_existing_ids_and_writes_nothing_when_one_file_is_bad(tmp
     np.savez(sources / "b.npz", **{**good, "rs_depth": np.full(CAMERA.shape, 200, np.uint8)})
     with pytest.raises(InputError, match="b.npz: lq_depth is uint8"):
         import_original([sources], tmp_path / "frames")
-    assert not list((tmp_path / "frames").glob("*.npz")) if (tmp_path / "frames").exists() else True
+    assert not (tmp_path / "frames").exists() or not any((tmp_path / "frames").iterdir())  # nothing written
     (sources / "b.npz").unlink()
     import_original([sources], tmp_path / "frames")
     with pytest.raises(InputError, match="already holds frame.*a.*--overwrite"):

@@ -33,8 +33,9 @@ def store_digest(path) -> str:
     return digest.hexdigest()
 
 
+@pytest.mark.slow
 def test_a_dask_local_cluster_writes_the_same_bytes_as_one_process(project):
-    here = {"simulate": {**TINY, "num_frames": 5, "resolution_scale": 0.25},
+    here = {"simulate": {**TINY, "num_frames": 4, "resolution_scale": 0.25},
             "dataset": {"workers": 1, "cluster": None, "split": {"fractions": [0.5, 0.25, 0.25]}}}
     on_dask = {"simulate": {**here["simulate"], "workers": 2, "cluster": "local"},
                "dataset": {**here["dataset"], "workers": 2, "cluster": "local"}}

@@ -55,6 +55,7 @@ def test_simulate_then_dataset_aligns_hq_onto_lq(project):
     assert np.mean(errors < 5.0) > 0.85
 
 
+@pytest.mark.slow
 def test_simulate_writes_the_data_contract_and_workers_do_not_change_the_bytes(project):
     run(project, "simulate", {"simulate": {**TINY, "workers": 2, "num_calibration_frames": 1}})
     raw = project / "data" / "01_raw"
@@ -74,6 +75,7 @@ def test_simulate_writes_the_data_contract_and_workers_do_not_change_the_bytes(p
             np.testing.assert_array_equal(values, again[key])
 
 
+@pytest.mark.slow
 def test_split_and_augmentation_keep_val_and_test_out_of_training(project):
     params = {"simulate": {**TINY, "num_frames": 10, "resolution_scale": 0.25},
               "dataset": {"workers": 2, "augment": {"num_augmentations": 2}, "split": {"fractions": [0.7, 0.1, 0.2]}}}
@@ -93,7 +95,7 @@ def test_split_and_augmentation_keep_val_and_test_out_of_training(project):
     assert sorted(p.name for p in (project / "data" / "08_reporting" / "augmentation").iterdir())
     first = {key: values for key, values in store[1].arrays().items()}
     params["dataset"]["workers"] = 1
-    run(project, "dataset", params)  # the same seed, one worker
+    run(project, "dataset", params, nodes=["augment"])  # the same seed, one worker
     again = FrameStore(project / "data" / "04_augmented" / "frames.zarr")
     for key, values in first.items():
         np.testing.assert_array_equal(values, getattr(again[1], key))
@@ -112,33 +114,31 @@ def test_calibration_result_is_used_over_the_rig_parameter(project, rig_params):
     assert np.mean(np.abs(frame.lq_depth[both] - frame.hq_depth[both]) > 5.0) > 0.05  # misaligned now
 
 
-def test_overlap_mode_crops_and_parallel_workers_give_the_same_store(project, rig_params):
-    run(project, "simulate", {"simulate": TINY})
+def test_overlap_mode_crops_and_parallel_workers_give_the_same_store(tiny_project, rig_params):
     overlap = {"output": "overlap", "overlap_depth_range_m": [0.5, 1.0]}
-    run(project, "dataset", {"dataset": {"workers": 2, "align": overlap}}, to_outputs=["aligned_frames"])
-    parallel = aligned(project)
-    recorded = yaml.safe_load((project / "data" / "01_raw" / "rig.yml").read_text())
+    run(tiny_project, "dataset", {"dataset": {"workers": 2, "align": overlap}}, to_outputs=["aligned_frames"])
+    parallel = aligned(tiny_project)
+    recorded = yaml.safe_load((tiny_project / "data" / "01_raw" / "rig.yml").read_text())
     lq, hq = Camera.from_dict(recorded["lq"]), Camera.from_dict(recorded["hq"])
     box = overlap_box(hq, lq, np.array(rig_params["extrinsic"]), (0.5, 1.0))
     assert parallel.lq_camera == lq.cropped(box)
     first = parallel[0]
-    run(project, "dataset", {"dataset": {"workers": 1, "align": overlap}}, to_outputs=["aligned_frames"])
-    serial = aligned(project)[0]
+    run(tiny_project, "dataset", {"dataset": {"workers": 1, "align": overlap}}, to_outputs=["aligned_frames"])
+    serial = aligned(tiny_project)[0]
     for key, values in first.arrays().items():
         np.testing.assert_array_equal(values, getattr(serial, key))
-    raw = RawFrames(project / "data" / "01_raw" / "frames").load("00000")
+    raw = RawFrames(tiny_project / "data" / "01_raw" / "frames").load("00000")
     u0, v0, width, height = box
     np.testing.assert_array_equal(first.lq_rgb, raw.lq_rgb[v0 : v0 + height, u0 : u0 + width])
 
 
-def test_without_calibration_captures_the_rig_extrinsic_is_passed_on(project, rig_params, caplog):
-    run(project, "simulate", {"simulate": TINY})
-    run(project, "dataset", {"dataset": {"workers": 1}}, to_outputs=["aligned_frames"])
-    calibration = json.loads((project / "data" / "02_aligned" / "extrinsic.json").read_text())
+def test_without_calibration_captures_the_rig_extrinsic_is_passed_on(tiny_project, rig_params, caplog):
+    run(tiny_project, "dataset", {"dataset": {"workers": 1}}, to_outputs=["aligned_frames"])
+    calibration = json.loads((tiny_project / "data" / "02_aligned" / "extrinsic.json").read_text())
     assert calibration["method"] == "rig.extrinsic" and calibration["num_frames"] == 0
     np.testing.assert_allclose(calibration["T_lq_from_hq"], rig_params["extrinsic"])
     assert "No calibration captures" in caplog.text
-    np.testing.assert_allclose(aligned(project).extrinsic, rig_params["extrinsic"])
+    np.testing.assert_allclose(aligned(tiny_project).extrinsic, rig_params["extrinsic"])
 
 
 def test_no_raw_frames_is_a_clear_error(project):
@@ -153,21 +153,20 @@ def test_no_raw_frames_is_a_clear_error(project):
     ({"dataset": {"align": {"output": "cropped"}}}, "dataset.align.output must be one of"),
     ({"dataset": {"workers": 0}}, "dataset.workers must be an integer >= 1 or null, got 0"),
 ])
-def test_bad_parameters_name_the_parameter(project, params, message):
-    run(project, "simulate", {"simulate": TINY})
-    (project / "data" / "01_raw" / "rig.yml").unlink()  # cameras come from the parameters
+def test_bad_parameters_name_the_parameter(tiny_project, params, message):
+    (tiny_project / "data" / "01_raw" / "rig.yml").unlink()  # cameras come from the parameters
     with pytest.raises(Exception, match=message):
-        run(project, "dataset", params)
+        run(tiny_project, "dataset", params)
 
 
-def test_frames_that_disagree_with_the_rig_name_the_file(project):
-    run(project, "simulate", {"simulate": TINY})
-    (project / "data" / "01_raw" / "rig.yml").unlink()  # full-size rig parameters, tiny frames
+def test_frames_that_disagree_with_the_rig_name_the_file(tiny_project):
+    (tiny_project / "data" / "01_raw" / "rig.yml").unlink()  # full-size rig parameters, tiny frames
     with pytest.raises(Exception, match=r"00000.npz: lq_rgb is 192x108 but rig.lq is 1920x1080"):
-        run(project, "dataset", {"dataset": {"workers": 1}})
-    assert not (project / "data" / "02_aligned" / "frames.zarr").exists()
+        run(tiny_project, "dataset", {"dataset": {"workers": 1}})
+    assert not (tiny_project / "data" / "02_aligned" / "frames.zarr").exists()
 
 
+@pytest.mark.slow
 def test_kedro_command_line_runs_the_pipelines(project):
     """`kedro run` itself, as a user types it (DESIGN.md's `--to-outputs=aligned_frames`)."""
     kedro = Path(sys.executable).with_name("kedro")

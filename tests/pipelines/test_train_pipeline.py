@@ -16,6 +16,7 @@ from tests.helpers import TINY, run
 METRIC_MAP = {"l1", "l1_0_10", "l1_10_20", "l1_20_inf", "mse", "rmse"}
 
 
+@pytest.mark.slow
 def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
     params = {
         "simulate": {**TINY, "num_frames": 10, "num_unseen_frames": 2, "resolution_scale": 0.25},
@@ -69,42 +70,44 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
             f"error_maps/{split['test'][0]}.png"} <= figures
 
 
-def test_online_augmentation_stores_no_frames_and_trains_on_as_many_drawn_in_the_loader(project):
+@pytest.mark.slow
+def test_online_augmentation_stores_no_frames_and_trains_on_as_many_drawn_in_the_loader(small_project):
     from depth_denoise.frames import FrameStore
 
     train = {"max_epochs": 1, "loader_workers": 1, "batch_size": 2, "model": {"channels": 4},
              "online_augmentation": True}
-    params = {"simulate": {**TINY, "num_frames": 6, "resolution_scale": 0.25},
-              "dataset": {"workers": 1, "augment": {"num_augmentations": 2}, "split": {"fractions": [0.5, 0.17, 0.33]}},
+    params = {"dataset": {"workers": 1, "augment": {"num_augmentations": 2}, "split": {"fractions": [0.5, 0.17, 0.33]}},
               "train": train}
-    for pipeline in ("simulate", "dataset", "train"):
-        run(project, pipeline, params)
-    augmented = FrameStore(project / "data" / "04_augmented" / "frames.zarr")
+    for pipeline in ("dataset", "train"):
+        run(small_project, pipeline, params)
+    augmented = FrameStore(small_project / "data" / "04_augmented" / "frames.zarr")
     assert len(augmented) == 0 and augmented.made_from["online"]  # only what the loader draws them by
-    summary = json.loads((project / "data" / "06_models" / "model.json").read_text())
-    split = json.loads((project / "data" / "05_model_input" / "split.json").read_text())
+    summary = json.loads((small_project / "data" / "06_models" / "model.json").read_text())
+    split = json.loads((small_project / "data" / "05_model_input" / "split.json").read_text())
     assert summary["train_samples"] == 3 * len(split["train"]) and summary["test_l1_mm"] > 0
     with pytest.raises(ValueError, match=r"holds no frames \(online\), but train.online_augmentation is false"):
-        run(project, "train", {**params, "train": {**train, "online_augmentation": False}})
+        run(small_project, "train", {**params, "train": {**train, "online_augmentation": False}})
 
 
-def test_two_processes_train_with_ddp_and_evaluate_reads_their_checkpoint(project):
+@pytest.mark.slow
+def test_two_processes_train_with_ddp_and_evaluate_reads_their_checkpoint(small_project):
     params = {
-        "simulate": {**TINY, "num_frames": 6, "resolution_scale": 0.25},
         "dataset": {"workers": 1, "augment": {"num_augmentations": 1}, "split": {"fractions": [0.5, 0.17, 0.33]}},
         "train": {"max_epochs": 2, "loader_workers": 0, "batch_size": 2, "model": {"channels": 4},
                   "devices": 2, "strategy": "ddp"},  # two CPU processes, gloo, started by torchrun
     }
-    run(project, "__default__", params)
-    models = project / "data" / "06_models"
+    for pipeline in ("dataset", "train", "evaluate"):
+        run(small_project, pipeline, params)
+    models = small_project / "data" / "06_models"
     summary = json.loads((models / "model.json").read_text())
     assert summary["epochs"] == 2 and summary["train_samples"] == 6 and summary["test_l1_mm"] > 0
     assert json.loads((models / "launch" / "request.json").read_text())["params"]["devices"] == 2
     assert load_model(models / "best.ckpt").hparams.channels == 4
-    metrics = json.loads((project / "data" / "08_reporting" / "metrics.json").read_text())
+    metrics = json.loads((small_project / "data" / "08_reporting" / "metrics.json").read_text())
     assert metrics["prediction_target"]["l1"]["median"] > 0
 
 
+@pytest.mark.slow
 def test_hyperparameter_search_is_resumable_and_writes_the_best(project):
     import yaml
 
@@ -144,34 +147,35 @@ def test_hyperparameter_search_is_resumable_and_writes_the_best(project):
     assert len({t.params["learning_rate"] for t in trials}) == 4  # each machine drew its own points
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("input_mask", ["lq", "none"])
-def test_the_network_can_see_the_lq_mask_or_no_mask(project, input_mask):
+def test_the_network_can_see_the_lq_mask_or_no_mask(small_project, input_mask):
     params = {
-        "simulate": {**TINY, "num_frames": 6, "resolution_scale": 0.25},
         "dataset": {"workers": 1, "augment": {"num_augmentations": 0}, "split": {"fractions": [0.5, 0.17, 0.33]}},
         "train": {"max_epochs": 1, "loader_workers": 0, "batch_size": 2, "input_mask": input_mask,
                   "model": {"channels": 4}},
     }
-    run(project, "__default__", params)
-    module = load_model(project / "data" / "06_models" / "best.ckpt")
+    for pipeline in ("dataset", "train", "evaluate"):
+        run(small_project, pipeline, params)
+    module = load_model(small_project / "data" / "06_models" / "best.ckpt")
     assert module.hparams.mask_channel == (input_mask != "none")
     assert module.net.inc[0].in_channels == (5 if input_mask == "lq" else 4)
-    metrics = json.loads((project / "data" / "08_reporting" / "metrics.json").read_text())
+    metrics = json.loads((small_project / "data" / "08_reporting" / "metrics.json").read_text())
     assert metrics["deployed"]["prediction_target"]["l1"]["median"] > 0
 
     # kedro run --pipeline=predict on frames with no HQ at all: .npz files, or PNG pairs as RealSense tools save
-    raw = np.load(project / "data" / "01_raw" / "frames" / "00000.npz")
-    lq_frames = project / "data" / "01_raw" / "lq_frames"
+    raw = np.load(small_project / "data" / "01_raw" / "frames" / "00000.npz")
+    lq_frames = small_project / "data" / "01_raw" / "lq_frames"
     lq_frames.mkdir()
     if input_mask == "lq":
         np.savez(lq_frames / "a.npz", lq_rgb=raw["lq_rgb"], lq_depth=raw["lq_depth"])
     else:
         cv2.imwrite(str(lq_frames / "a_color.png"), raw["lq_rgb"][..., ::-1])
         cv2.imwrite(str(lq_frames / "a_depth.png"), np.nan_to_num(raw["lq_depth"]).astype(np.uint16))
-    run(project, "predict", {"predict": {"mask": input_mask}})
-    denoised = np.load(project / "data" / "07_model_output" / "denoised" / "a.npz")
+    run(small_project, "predict", {"predict": {"mask": input_mask}})
+    denoised = np.load(small_project / "data" / "07_model_output" / "denoised" / "a.npz")
     assert denoised["depth"].shape == raw["lq_depth"].shape and denoised["mask"].any()
     assert np.isfinite(denoised["depth"]).sum() >= np.isfinite(raw["lq_depth"]).sum() * 0.99
-    png = cv2.imread(str(project / "data" / "07_model_output" / "denoised" / "a.png"), cv2.IMREAD_UNCHANGED)
+    png = cv2.imread(str(small_project / "data" / "07_model_output" / "denoised" / "a.png"), cv2.IMREAD_UNCHANGED)
     assert png.dtype == np.uint16 and png.shape == raw["lq_depth"].shape
-    assert (project / "data" / "08_reporting" / "predict" / "a.png").stat().st_size > 0
+    assert (small_project / "data" / "08_reporting" / "predict" / "a.png").stat().st_size > 0

@@ -212,7 +212,11 @@ def _trained_project(project: Path) -> Path:
     return project
 
 
-def test_predict_denoises_a_recording_and_png_pairs_and_live_reports_the_frame_rate(recording, project, tmp_path):
+@pytest.mark.slow
+def test_predict_denoises_a_recording_and_png_pairs_and_live_reports_the_frame_rate(recording, project, tmp_path,
+                                                                                   monkeypatch, capsys):
+    from depth_denoise.commands import main
+
     path, color = recording
     _trained_project(project)
     command = Path(sys.executable).with_name("depth-denoise")
@@ -231,21 +235,25 @@ def test_predict_denoises_a_recording_and_png_pairs_and_live_reports_the_frame_r
 
     cv2.imwrite(str(pairs / "x_color.png"), np.zeros((30, 40, 3), np.uint8))
     cv2.imwrite(str(pairs / "x_depth.png"), np.full((30, 40), 800, np.uint16))
-    wrong = subprocess.run([str(command), "predict", str(pairs), "--out", str(tmp_path / "pairs_out")], cwd=project,
-                           capture_output=True, text=True, timeout=300)
-    assert wrong.returncode == 2 and "Traceback" not in wrong.stderr
-    assert "x: the frame is 40x30 but the LQ camera" in wrong.stderr and not (tmp_path / "pairs_out").exists()
+    monkeypatch.chdir(project)  # the other two in this process: the installed command is tested above
+    capsys.readouterr()
+    with pytest.raises(SystemExit) as wrong:
+        main(["predict", str(pairs), "--out", str(tmp_path / "pairs_out")])
+    stderr = capsys.readouterr().err
+    assert wrong.value.code == 2 and "Traceback" not in stderr
+    assert "x: the frame is 40x30 but the LQ camera" in stderr and not (tmp_path / "pairs_out").exists()
 
-    live = subprocess.run([str(command), "live", "--playback", str(path), "--frames", "3", "--save",
-                           str(tmp_path / "live")], cwd=project, capture_output=True, text=True, timeout=300)
-    assert live.returncode == 0, live.stderr[-3000:]
-    assert "frame 3:" in live.stdout and "frames/s" in live.stdout
+    assert main(["live", "--playback", str(path), "--frames", "3", "--save", str(tmp_path / "live")]) == 0
+    stdout = capsys.readouterr().out
+    assert "frame 3:" in stdout and "frames/s" in stdout
     assert len(list((tmp_path / "live").glob("*.png"))) == 3
 
 
-def test_predict_without_a_trained_model_says_how_to_make_one(project, tmp_path):
-    command = Path(sys.executable).with_name("depth-denoise")
-    result = subprocess.run([str(command), "predict", str(tmp_path), "--out", str(tmp_path / "out")], cwd=project,
-                            capture_output=True, text=True, timeout=120)
-    assert result.returncode == 2
-    assert "model.json does not exist: `kedro run --pipeline=train` makes it" in result.stderr
+def test_predict_without_a_trained_model_says_how_to_make_one(project, tmp_path, monkeypatch, capsys):
+    from depth_denoise.commands import main
+
+    monkeypatch.chdir(project)
+    with pytest.raises(SystemExit) as result:
+        main(["predict", str(tmp_path), "--out", str(tmp_path / "out")])
+    assert result.value.code == 2
+    assert "model.json does not exist: `kedro run --pipeline=train` makes it" in capsys.readouterr().err
