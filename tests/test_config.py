@@ -38,6 +38,6 @@ def test_a_conf_local_override_and_env_reach_depth_denoise_predict(project, tmp_
     monkeypatch.chdir(project)
     with pytest.raises(SystemExit) as refused:  # conf/local's merged keys, then the frame's size
         main(["predict", str(pairs), "--out", str(tmp_path / "out")])
-    assert refused.value.code == 2 and "x: the frame is 40x30 but the LQ camera" in capsys.readouterr().err
+    assert refused.value.code == 1 and "x: the frame is 40x30 but the LQ camera" in capsys.readouterr().err
     assert main(["--env", "small", "predict", str(pairs), "--out", str(tmp_path / "out")]) == 0
     assert np.load(tmp_path / "out" / "x.npz")["depth"].shape == (30, 40)

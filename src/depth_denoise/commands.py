@@ -10,7 +10,7 @@ from typing import Any
 import click
 
 from depth_denoise.config import load_parameters
-from depth_denoise.errors import USER_ERRORS
+from depth_denoise.errors import USER_ERRORS, FramesFailed
 from depth_denoise.hooks import with_rerun
 
 DATA = Path("data")
@@ -71,14 +71,17 @@ def capture(frames: int, out: Path | None, calibration: bool, zivid_settings: Pa
 
 @depth_denoise.command(help="denoise LQ-only frames: .npz, PNG pairs, folders, recordings")
 @click.argument("inputs", nargs=-1, required=True, type=Path)
-@click.option("--out", type=Path, required=True, help="folder of the denoised <id>.npz and <id>.png")
+@click.option("--out", type=Path, required=True, help="folder of the denoised <id>.npz and <id>.png (its other "
+              "files stay)")
+@click.option("--overwrite", is_flag=True, help="replace files in --out that predict did not write")
 @CHECKPOINT
 @MASK
 @MODELS
-def predict(inputs: tuple[Path, ...], out: Path, checkpoint: Path | None, mask: str, models: Path) -> None:
+def predict(inputs: tuple[Path, ...], out: Path, overwrite: bool, checkpoint: Path | None, mask: str,
+            models: Path) -> None:
     from depth_denoise.deploy.run import denoise_paths
 
-    denoise_paths(list(inputs), out, checkpoint, mask, models, _parameters())
+    denoise_paths(list(inputs), out, checkpoint, mask, models, _parameters(), overwrite)
 
 
 @depth_denoise.command(help="denoise a connected D435's stream")
@@ -116,8 +119,9 @@ def report(reporting: Path) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of `depth-denoise`: 0, or exit code 2 with one line for a user-facing error
-    (130 for Ctrl-C: what was captured so far is kept)."""
+    """Entry point of `depth-denoise`: 0, or exit code 2 with one line for a user-facing error, 1
+    when some frames of a batch failed and the others were written (130 for Ctrl-C: what was
+    captured so far is kept)."""
     from depth_denoise.rig.capture import CaptureError
 
     try:
@@ -130,5 +134,5 @@ def main(argv: list[str] | None = None) -> int:
         raise SystemExit(error.exit_code) from None
     except (*USER_ERRORS, CaptureError) as error:
         click.echo(f"depth-denoise: error: {with_rerun(error)}", err=True)
-        raise SystemExit(2) from None
+        raise SystemExit(1 if isinstance(error, FramesFailed) else 2) from None
     return 0

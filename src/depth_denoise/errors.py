@@ -22,5 +22,9 @@ class StageInputError(InputError):
         self.stage = stage
 
 
+class FramesFailed(InputError):
+    """Some frames of a batch failed (each named in the message) while the others were written."""
+
+
 #: what the commands print as one line
 USER_ERRORS = (InputError, FileNotFoundError)

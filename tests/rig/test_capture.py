@@ -240,7 +240,7 @@ def test_predict_denoises_a_recording_and_png_pairs_and_live_reports_the_frame_r
     with pytest.raises(SystemExit) as wrong:
         main(["predict", str(pairs), "--out", str(tmp_path / "pairs_out")])
     stderr = capsys.readouterr().err
-    assert wrong.value.code == 2 and "Traceback" not in stderr
+    assert wrong.value.code == 1 and "Traceback" not in stderr  # the frame failed, none was written
     assert "x: the frame is 40x30 but the LQ camera" in stderr and not (tmp_path / "pairs_out").exists()
 
     assert main(["live", "--playback", str(path), "--frames", "3", "--save", str(tmp_path / "live")]) == 0

@@ -51,6 +51,17 @@ def denoise_lq_frame(rgb: np.ndarray, depth: np.ndarray, camera: Camera, denoise
     return deployed_depth(denoiser, rgb, depth, mask), mask
 
 
+def denoise_lq_file(frames: LqFrames, frame_id: str, camera: Camera, denoiser: Denoiser, lq_params: LqMaskParams,
+                    mask_mode: str) -> tuple[np.ndarray, np.ndarray]:
+    """`denoise_lq_frame` of the frame `frame_id` of `frames`, refused naming it when its size is
+    not the camera's."""
+    rgb, depth = frames.load(frame_id)
+    if depth.shape != camera.shape:
+        raise InputError(f"{frames.folder / frame_id}: the frame is {depth.shape[1]}x{depth.shape[0]} but the "
+                         f"LQ camera (data/01_raw/rig.yml or rig.lq) is {camera.width}x{camera.height}")
+    return denoise_lq_frame(rgb, depth, camera, denoiser, lq_params, mask_mode)
+
+
 def denoise_lq_frames(frames: LqFrames, camera: Camera, denoiser: Denoiser, lq_params: LqMaskParams,
                       mask_mode: str, frame_ids: list[str] | None = None) -> DenoisedStream:
     """Every frame of `frames` (or those of `frame_ids`) denoised by `denoise_lq_frame`, lazily;
@@ -58,11 +69,7 @@ def denoise_lq_frames(frames: LqFrames, camera: Camera, denoiser: Denoiser, lq_p
 
     def results() -> Iterator[tuple[str, np.ndarray, np.ndarray]]:
         for frame_id in frame_ids:
-            rgb, depth = frames.load(frame_id)
-            if depth.shape != camera.shape:
-                raise InputError(f"{frames.folder / frame_id}: the frame is {depth.shape[1]}x{depth.shape[0]} but the "
-                                 f"LQ camera (data/01_raw/rig.yml or rig.lq) is {camera.width}x{camera.height}")
-            yield frame_id, *denoise_lq_frame(rgb, depth, camera, denoiser, lq_params, mask_mode)
+            yield frame_id, *denoise_lq_file(frames, frame_id, camera, denoiser, lq_params, mask_mode)
 
     frame_ids = frames.frame_ids if frame_ids is None else frame_ids
     if not frame_ids:

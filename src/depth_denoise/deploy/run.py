@@ -6,20 +6,22 @@ from __future__ import annotations
 import json
 import logging
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
+from functools import partial
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import yaml
 
-from depth_denoise.deploy.chain import denoise_lq_frame, denoise_lq_frames
+from depth_denoise.deploy.chain import denoise_lq_file, denoise_lq_frame
 from depth_denoise.deploy.denoiser import Denoiser
 from depth_denoise.deploy.export import FORMATS, export
-from depth_denoise.errors import InputError
-from depth_denoise.frames.lq import DenoisedStream, LqFrames, save_denoised, write_denoised
+from depth_denoise.errors import FramesFailed, InputError
+from depth_denoise.frames.lq import DenoisedFolder, LqFrames, save_denoised
 from depth_denoise.geometry import Camera
 from depth_denoise.masking import LqMaskParams
+from depth_denoise.rig.capture import CaptureError
 from depth_denoise.rig.realsense import RealSenseCamera
 
 logger = logging.getLogger(__name__)
@@ -43,35 +45,66 @@ def trained_denoiser(checkpoint: Path | None, models: Path) -> tuple[Denoiser, C
 
 
 def denoise_paths(inputs: list[Path], out: Path, checkpoint: Path | None, mask: str, models: Path,
-            params: dict[str, Any]) -> None:
-    """Denoise LQ-only frames (files, folders of them, or RealSense recordings) into `out` as
-    `<id>.npz` and `<id>.png`, one frame in memory at a time; `params` are the project's
-    parameters (`config.load_parameters`)."""
+                  params: dict[str, Any], overwrite: bool = False) -> int:
+    """Denoise LQ-only frames (files, folders of them, or RealSense recordings) into the folder
+    `out` as `<id>.npz` and `<id>.png`, one frame in memory at a time, beside what `out` already
+    holds (`DenoisedFolder`); `params` are the project's parameters (`config.load_parameters`).
+    A frame that fails is reported with the others at the end (`FramesFailed`); returns the
+    number of frames written."""
     denoiser, rig_camera = trained_denoiser(checkpoint, models)
     lq_params = LqMaskParams.from_params(params["dataset"]["lq_mask"])
     for source in inputs:
         if not source.exists():
             raise InputError(f"{source} does not exist")
+        _check_apart(out, source)
+    folder, written, failed = DenoisedFolder(out, overwrite), 0, []
+    for frame_id, denoise in _frames(inputs, lambda: rig_camera or _parameters_camera(params), denoiser, lq_params,
+                                     mask, failed):
+        try:
+            folder.save(frame_id, *denoise())
+            written += 1
+        except InputError as error:
+            failed.append(str(error))
+    if failed:
+        raise FramesFailed(f"{written} of {written + len(failed)} frames denoised into {out}; {len(failed)} failed: "
+                           + "; ".join(failed))
+    if not written:
+        raise InputError(f"{', '.join(map(str, inputs))}: no frame to denoise")
+    logger.info("%d denoised frames written to %s", written, out)
+    return written
 
-    def frames() -> Iterator[tuple[str, np.ndarray, np.ndarray]]:
-        for source in inputs:
-            if source.suffix in RECORDINGS:
-                camera = RealSenseCamera(playback=source)
-                camera.open()
-                try:
-                    for index, (rgb, depth) in enumerate(camera.stream()):
-                        yield f"{source.stem}_{index:05d}", *denoise_lq_frame(rgb, depth, camera.camera, denoiser,
-                                                                              lq_params, mask)
-                finally:
-                    camera.close()
-                continue
-            folder = LqFrames(source if source.is_dir() else source.parent)
-            ids = folder.frame_ids if source.is_dir() else [_frame_id(source)]
-            yield from denoise_lq_frames(folder, rig_camera or _parameters_camera(params), denoiser, lq_params, mask,
-                                         ids).frames
 
-    write_denoised(out, DenoisedStream(frames()))
-    logger.info("Denoised frames written to %s", out)
+def _check_apart(out: Path, source: Path) -> None:
+    """Refuse an output folder that is the input `source` or lies inside it."""
+    target, given = out.resolve(), source.resolve()
+    if target == given or (source.is_dir() and given in target.parents):
+        raise InputError(f"--out {out} is {'the input' if target == given else 'inside the input'} {source}: give "
+                         "the denoised frames a folder of their own")
+
+
+def _frames(inputs: list[Path], camera: Callable[[], Camera], denoiser: Denoiser, lq_params: LqMaskParams,
+            mask: str, failed: list[str]) -> Iterator[tuple[str, Callable[[], tuple[np.ndarray, np.ndarray]]]]:
+    """(frame id, the call that denoises it) for every frame of `inputs`, in order; a recording
+    that cannot be read is added to `failed` and skipped."""
+    for source in inputs:
+        if source.suffix in RECORDINGS:
+            recording = RealSenseCamera(playback=source)
+            try:
+                recording.open()
+                for index, (rgb, depth) in enumerate(recording.stream()):
+                    yield f"{source.stem}_{index:05d}", partial(denoise_lq_frame, rgb, depth, recording.camera,
+                                                                 denoiser, lq_params, mask)
+            except CaptureError as error:
+                failed.append(f"{source}: {error}")
+            finally:
+                recording.close()
+            continue
+        folder = LqFrames(source if source.is_dir() else source.parent)
+        ids = folder.frame_ids if source.is_dir() else [_frame_id(source)]
+        if not ids:
+            failed.append(f"{source}: no LQ frames (<id>.npz or <id>_color.png + <id>_depth.png)")
+        for frame_id in ids:
+            yield frame_id, partial(denoise_lq_file, folder, frame_id, camera(), denoiser, lq_params, mask)
 
 
 def _frame_id(path: Path) -> str:

@@ -85,6 +85,35 @@ def save_denoised(folder: Path, frame_id: str, depth: np.ndarray, mask: np.ndarr
         file.write(png.tobytes())
 
 
+class DenoisedFolder:
+    """A folder that `depth-denoise predict` writes into frame by frame (each file atomically),
+    beside whatever else it holds: a file already there is replaced only when predict wrote it
+    (listed in the folder's `MANIFEST`), or with `overwrite`. The folder is made at the first frame."""
+
+    MANIFEST = ".depth_denoise_predict"  # the names of the files predict wrote here, one a line
+
+    def __init__(self, folder: Path, overwrite: bool = False) -> None:
+        self.folder, self.overwrite = Path(folder), overwrite
+        if self.folder.exists() and not self.folder.is_dir():
+            raise InputError(f"{self.folder}: --out must be a folder, and this is a file")
+        manifest = self.folder / self.MANIFEST
+        self.ours = set(manifest.read_text().split()) if manifest.is_file() else set()
+
+    def save(self, frame_id: str, depth: np.ndarray, mask: np.ndarray) -> None:
+        """`save_denoised` into the folder, after listing its files in the manifest (so that a
+        kill between the two never leaves a file of ours that a rerun would refuse)."""
+        names = {f"{frame_id}.npz", f"{frame_id}.png"}
+        taken = sorted(name for name in names - self.ours if (self.folder / name).exists())
+        if taken and not self.overwrite:
+            raise InputError(f"{self.folder / taken[0]} is not a file predict wrote: refusing to replace it "
+                             "(--overwrite replaces it)")
+        if not names <= self.ours:
+            self.ours |= names
+            with atomic_file(self.folder / self.MANIFEST) as file:
+                file.write("".join(f"{name}\n" for name in sorted(self.ours)).encode())
+        save_denoised(self.folder, frame_id, depth, mask)
+
+
 def write_denoised(folder: Path, stream: DenoisedStream) -> None:
     """`save_denoised` of every frame as the folder's whole content, swapped in once complete."""
     folder = Path(folder)

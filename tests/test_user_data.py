@@ -1,0 +1,82 @@
+"""What the user owns is never destroyed: `depth-denoise predict` writes into its output folder
+beside the user's files, never over its inputs, and reports a failed frame with the others done."""
+
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from depth_denoise.commands import main
+from tests.rig.test_capture import _trained_project
+
+SMALL_RIG = "rig: {lq: {width: 40, height: 30, fx: 30.0, fy: 30.0, cx: 19.5, cy: 14.5}}\n"
+
+
+def pair(folder: Path, frame_id: str, size: tuple[int, int] = (40, 30)) -> None:
+    folder.mkdir(exist_ok=True)
+    cv2.imwrite(str(folder / f"{frame_id}_color.png"), np.full((size[1], size[0], 3), 90, np.uint8))
+    cv2.imwrite(str(folder / f"{frame_id}_depth.png"), np.full((size[1], size[0]), 800, np.uint16))
+
+
+@pytest.fixture
+def small(project, monkeypatch):
+    """A project with an (untrained) model, a 40x30 LQ camera in the environment `small`, as cwd."""
+    _trained_project(project)
+    (project / "conf" / "small").mkdir()
+    (project / "conf" / "small" / "parameters.yml").write_text(SMALL_RIG)
+    monkeypatch.chdir(project)
+    return project
+
+
+def predict(*args: str) -> int:
+    try:
+        return main(["--env", "small", "predict", *args])
+    except SystemExit as exit_:
+        return exit_.code
+
+
+def test_predict_writes_beside_the_users_files_and_replaces_only_its_own(small, tmp_path, capsys):
+    inputs, out = tmp_path / "in", tmp_path / "out"
+    pair(inputs, "a")
+    pair(inputs, "b")
+    out.mkdir()
+    (out / "notes.txt").write_text("mine")
+    (out / "b.png").write_bytes(b"my picture")  # the name of one of predict's outputs
+    assert predict(str(inputs), "--out", str(out)) == 1
+    err = capsys.readouterr().err
+    assert "1 of 2 frames denoised" in err and "b.png is not a file predict wrote" in err and "Traceback" not in err
+    assert (out / "notes.txt").read_text() == "mine" and (out / "b.png").read_bytes() == b"my picture"
+    assert np.load(out / "a.npz")["depth"].shape == (30, 40)
+    first = (out / "a.npz").read_bytes()
+    (out / "b.png").unlink()
+    assert predict(str(inputs), "--out", str(out)) == 0  # a rerun replaces its own files only
+    assert (out / "a.npz").read_bytes() == first and (out / "b.npz").is_file()
+    assert (out / "notes.txt").read_text() == "mine"
+    (out / "b.png").write_bytes(b"again mine")
+    assert predict(str(inputs), "--out", str(out), "--overwrite") == 0
+    assert cv2.imread(str(out / "b.png"), cv2.IMREAD_UNCHANGED).dtype == np.uint16
+
+
+def test_predict_refuses_an_output_that_is_or_is_inside_an_input(small, tmp_path, capsys):
+    inputs = tmp_path / "in"
+    pair(inputs, "a")
+    before = sorted((p.name, p.read_bytes()) for p in inputs.iterdir())
+    for out in (inputs, inputs / "denoised"):
+        assert predict(str(inputs), "--out", str(out)) == 2
+        assert "give the denoised frames a folder of their own" in capsys.readouterr().err
+    assert sorted((p.name, p.read_bytes()) for p in inputs.iterdir()) == before  # the input untouched
+    assert predict(str(inputs / "a_color.png"), "--out", str(inputs / "a_color.png")) == 2
+
+
+def test_a_failed_frame_is_reported_with_the_others_done(small, tmp_path, capsys):
+    inputs, out = tmp_path / "in", tmp_path / "here"
+    for frame_id in ("a", "c"):
+        pair(inputs, frame_id)
+    pair(inputs, "b", size=(20, 10))
+    assert predict(str(inputs), "--out", str(out)) == 1
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "2 of 3 frames denoised" in err and "b: the frame is 20x10" in err
+    assert sorted(p.name for p in out.glob("*.npz")) == ["a.npz", "c.npz"]
+    assert predict(str(inputs / "a_color.png"), "--out", ".") == 0  # the current folder is a folder too
+    assert (Path.cwd() / "a.npz").is_file() and (Path.cwd() / "conf").is_dir()
