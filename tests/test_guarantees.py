@@ -167,7 +167,7 @@ def test_the_simulator_never_replaces_frames_it_did_not_write(tmp_path):
     folder.mkdir()
     np.savez(folder / "captured.npz", a=np.zeros(1))
     stream = NpzStream(["00000"], iter([{"a": np.ones(1)}]), writer="simulate")
-    with pytest.raises(InputError, match="holds 1 files that simulate did not write.*simulate.overwrite"):
+    with pytest.raises(InputError, match="holds files that simulate did not write.*simulate.overwrite"):
         write_npz_folder(folder, stream)
     assert (folder / "captured.npz").is_file()
     write_npz_folder(folder, NpzStream(["00000"], iter([{"a": np.ones(1)}]), writer="simulate", overwrite=True))
@@ -189,10 +189,12 @@ def test_import_refuses_existing_ids_and_writes_nothing_when_one_file_is_bad(tmp
         import_original([sources], tmp_path / "frames")
     assert not (tmp_path / "frames").exists() or not any((tmp_path / "frames").iterdir())  # nothing written
     (sources / "b.npz").unlink()
-    import_original([sources], tmp_path / "frames")
-    with pytest.raises(InputError, match="already holds frame.*a.*--overwrite"):
+    assert import_original([sources], tmp_path / "frames") == ["a"]
+    assert import_original([sources], tmp_path / "frames") == []  # the same pair: already imported
+    np.savez(sources / "a.npz", **{**good, "rs_depth": np.full(CAMERA.shape, 801, np.uint16)})
+    with pytest.raises(InputError, match="already holds frame.*a with other contents.*--overwrite"):
         import_original([sources], tmp_path / "frames")
-    import_original([sources], tmp_path / "frames", overwrite=True)
+    assert import_original([sources], tmp_path / "frames", overwrite=True) == ["a"]
 
 
 def test_zero_frames_is_refused(rig_params):

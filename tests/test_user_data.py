@@ -80,3 +80,49 @@ def test_a_failed_frame_is_reported_with_the_others_done(small, tmp_path, capsys
     assert sorted(p.name for p in out.glob("*.npz")) == ["a.npz", "c.npz"]
     assert predict(str(inputs / "a_color.png"), "--out", ".") == 0  # the current folder is a folder too
     assert (Path.cwd() / "a.npz").is_file() and (Path.cwd() / "conf").is_dir()
+
+
+def original_pairs(folder: Path, count: int, shape: tuple[int, int] = (270, 480)) -> Path:
+    """`count` files of the original project's format (rs_*/zv_* keys, BGR)."""
+    folder.mkdir()
+    rng = np.random.default_rng(0)
+    for index in range(count):
+        rgb = rng.integers(0, 255, (*shape, 3), dtype=np.uint8)
+        np.savez(folder / f"{index:04d}.npz", rs_rgb=rgb, rs_depth=np.full(shape, 800 + index, np.uint16),
+                 zv_rgb=rgb, zv_depth=rng.uniform(700, 900, shape).astype(np.float32))
+    return folder
+
+
+def test_the_simulator_refuses_a_folder_an_import_added_to(tmp_path):
+    from depth_denoise.files import NpzStream, write_npz_folder
+    from depth_denoise.frames.importing import import_original
+
+    frames = tmp_path / "frames"
+    write_npz_folder(frames, NpzStream(["00000"], iter([{"a": np.ones(1)}]), writer="simulate"))
+    import_original([original_pairs(tmp_path / "orig", 1, (6, 8))], frames)
+    with pytest.raises(ValueError, match="holds files that simulate did not write \\(import wrote some"):
+        write_npz_folder(frames, NpzStream(["00000"], iter([{"a": np.ones(1)}]), writer="simulate"))
+    assert sorted(p.name for p in frames.glob("*.npz")) == ["0000.npz", "00000.npz"]  # the import kept
+
+
+def test_an_import_killed_midway_resumes_when_run_again(tmp_path):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    sources, out = original_pairs(tmp_path / "orig", 60), tmp_path / "data" / "01_raw" / "frames"
+    command = [str(Path(sys.executable).with_name("depth-denoise")), "import", str(sources), "--out", str(out)]
+    process = subprocess.Popen(command, cwd=tmp_path, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while len(list(out.glob("[0-9]*.npz"))) < 3 and process.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.01)
+    os.kill(process.pid, signal.SIGKILL)
+    process.wait()
+    written = len(list(out.glob("[0-9]*.npz")))
+    assert 3 <= written < 60
+    result = subprocess.run(command, cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert sorted(p.stem for p in out.glob("*.npz")) == [f"{index:04d}" for index in range(60)]
+    assert [p.name for p in out.iterdir() if p.name.startswith(".")] == [".written_by"]  # no temporary left

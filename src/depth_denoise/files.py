@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import os
+import re
 import shutil
 import tempfile
 import zipfile
@@ -34,6 +35,20 @@ def atomic_file(path: Path) -> Iterator[BinaryIO]:
     except BaseException:
         Path(temporary).unlink(missing_ok=True)
         raise
+
+
+#: the name `atomic_file` gives its temporary: `.<stem>.<8 characters of mkstemp>.<suffix>`
+TEMPORARY = re.compile(r"^\..+\.[a-z0-9_]{8}\.[A-Za-z0-9]+$")
+
+
+def remove_stale_temporaries(folder: Path) -> None:
+    """Remove what `atomic_file` left in `folder` when its process was killed (call it only
+    while no other process writes there: under `data/.lock`)."""
+    folder = Path(folder)
+    if folder.is_dir():
+        for path in folder.iterdir():
+            if path.is_file() and TEMPORARY.match(path.name):
+                path.unlink(missing_ok=True)
 
 
 def _umask() -> int:
@@ -86,7 +101,21 @@ def replace_folder(partial: Path, path: Path) -> None:
     shutil.rmtree(previous, ignore_errors=True)
 
 
-WRITER_MARKER = ".written_by"  # names the command that wrote a folder's whole content
+WRITER_MARKER = ".written_by"  # the commands that wrote files of a folder, one a line
+
+
+def writers(folder: Path) -> set[str]:
+    """The commands that wrote files of `folder` (its `WRITER_MARKER`; none when absent)."""
+    marker = Path(folder) / WRITER_MARKER
+    return set(marker.read_text().split()) if marker.is_file() else set()
+
+
+def mark_written(folder: Path, writer: str) -> None:
+    """Record in `folder` (made if absent) that `writer` (e.g. "import") writes files into it."""
+    names = writers(folder)
+    if writer not in names:
+        with atomic_file(Path(folder) / WRITER_MARKER) as file:
+            file.write("".join(f"{name}\n" for name in sorted(names | {writer})).encode())
 
 
 @dataclass
@@ -106,12 +135,11 @@ def write_npz_folder(folder: Path, stream: NpzStream) -> None:
     swapped in only once every file is written."""
     folder = Path(folder)
     existing = npz_names(folder)
-    marker = folder / WRITER_MARKER
-    written_by = marker.read_text().strip() if marker.is_file() else None
-    if stream.writer and existing and written_by != stream.writer and not stream.overwrite:
-        raise InputError(f"{folder} holds {len(existing)} files that {stream.writer} did not write (captured or "
-                         f"imported?): refusing to replace them; move them away, or set {stream.writer}.overwrite: "
-                         "true to replace them")
+    others = sorted(writers(folder) - {stream.writer}) or ["an unknown writer"]
+    if stream.writer and existing and writers(folder) != {stream.writer} and not stream.overwrite:
+        raise InputError(f"{folder} holds files that {stream.writer} did not write ({', '.join(others)} wrote "
+                         f"some of its {len(existing)}): refusing to replace them; move them away, or set "
+                         f"{stream.writer}.overwrite: true to replace them")
     partial = partial_folder(folder)
     partial.mkdir()
     if stream.writer:

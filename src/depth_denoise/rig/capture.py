@@ -13,7 +13,7 @@ import yaml
 from tqdm.auto import tqdm
 
 from depth_denoise.errors import InputError
-from depth_denoise.files import atomic_file, npz_names
+from depth_denoise.files import atomic_file, mark_written, npz_names
 from depth_denoise.frames import RawFrames, RawPair
 from depth_denoise.geometry import Camera
 
@@ -57,6 +57,7 @@ def capture_pairs(lq: Device, hq: Device, out: Path, count: int, calibration: bo
     CaptureError; the pairs taken so far stay. Returns the ids written."""
     frames, written = RawFrames(Path(out)), []
     ids = next_ids(frames.folder, count, calibration)
+    mark_written(frames.folder, "capture")
     try:
         for frame_id in tqdm(ids, desc="capture", unit="pair"):
             wait(f"[{frame_id}] arrange the scene and press Enter to capture (Ctrl-C ends the session) ")
