@@ -126,3 +126,61 @@ def test_an_import_killed_midway_resumes_when_run_again(tmp_path):
     assert result.returncode == 0, result.stderr[-2000:]
     assert sorted(p.stem for p in out.glob("*.npz")) == [f"{index:04d}" for index in range(60)]
     assert [p.name for p in out.iterdir() if p.name.startswith(".")] == [".written_by"]  # no temporary left
+
+
+def _marked(marker: str) -> list[int]:
+    """The pids of live processes whose environment holds `marker` (not zombies)."""
+    found = []
+    for proc in Path("/proc").iterdir():
+        if proc.name.isdigit():
+            try:
+                if marker.encode() in (proc / "environ").read_bytes() and " Z " not in (proc / "stat").read_text():
+                    found.append(int(proc.name))
+            except OSError:
+                pass
+    return found
+
+
+SCRIPT = """
+import sys
+import time
+
+import torch  # noqa: F401 - a heavy import, as kedro's: every spawned worker repeats it while it starts
+
+from depth_denoise.parallel import ordered_map
+
+if __name__ == "__main__":
+    print("pool", flush=True)
+    list(ordered_map(time.sleep, [0.05] * 400, 2))
+"""
+
+
+@pytest.mark.slow
+def test_workers_end_with_their_parent_killed_at_any_moment_of_their_start(tmp_path):
+    """SIGKILL of a process at random moments of its pool's first second, eight times: no worker
+    (nor multiprocessing's resource tracker) outlives it."""
+    import os
+    import random
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    script = tmp_path / "stage.py"
+    script.write_text(SCRIPT)
+    rng = random.Random(0)
+    for attempt in range(8):
+        marker = f"{tmp_path.name}_{attempt}"
+        process = subprocess.Popen([sys.executable, str(script)], env={**os.environ, "DD_ORPHAN_TEST": marker},
+                                   stdout=subprocess.PIPE, text=True)
+        assert process.stdout.readline() == "pool\n"
+        time.sleep(rng.uniform(0.0, 1.0))
+        os.kill(process.pid, signal.SIGKILL)
+        process.wait()
+        deadline = time.monotonic() + 20
+        while _marked(f"DD_ORPHAN_TEST={marker}") and time.monotonic() < deadline:
+            time.sleep(0.2)
+        left = _marked(f"DD_ORPHAN_TEST={marker}")
+        for pid in left:
+            os.kill(pid, signal.SIGKILL)
+        assert not left, f"attempt {attempt}: {len(left)} processes outlived their parent"

@@ -28,14 +28,18 @@ def resolve_workers(workers: int | None, parameter: str = "dataset.workers") -> 
     return (os.cpu_count() or 1) if workers is None else workers
 
 
-def die_with_parent() -> None:
-    """Ask the kernel to end this (worker) process when its parent dies, even by SIGKILL (Linux's
-    PR_SET_PDEATHSIG; elsewhere nothing), so a killed run leaves no workers behind."""
+def die_with_parent(parent: int) -> None:
+    """Ask the kernel to end this (worker) process when its parent (pid `parent`) dies, even by
+    SIGKILL (Linux's PR_SET_PDEATHSIG; elsewhere nothing), so a killed run leaves no workers
+    behind; and end now if the parent died already, while this worker was starting (the kernel
+    would never signal it then, and its pool's queue would keep it waiting for ever)."""
     try:
         libc = ctypes.CDLL(None, use_errno=True)
         libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
     except (OSError, AttributeError):
         pass
+    if os.getppid() != parent:
+        os._exit(1)
 
 
 def ordered_map(function: Callable[[In], Out], items: Iterable[In], workers: int) -> Iterator[Out]:
@@ -46,7 +50,8 @@ def ordered_map(function: Callable[[In], Out], items: Iterable[In], workers: int
         yield from map(function, items)
         return
     context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=die_with_parent) as pool:
+    with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=die_with_parent,
+                             initargs=(os.getpid(),)) as pool:
         yield from _in_order(pool.submit, function, items, 2 * workers)
 
 
