@@ -1,5 +1,7 @@
 """The exported network gives what the PyTorch module gives."""
 
+from pathlib import Path
+
 import numpy as np
 import pytorch_lightning as pl
 import torch
@@ -35,3 +37,26 @@ def test_onnx_and_torchscript_agree_with_pytorch_within_a_hundredth_of_a_millime
     traced = torch.jit.load(str(script))
     x = torch.rand(1, 5, 32, 48)
     np.testing.assert_allclose(traced(x).detach().numpy(), module.eval()(x).detach().numpy(), atol=1e-4)
+
+
+def test_the_exported_model_is_one_file_that_loads_from_anywhere(tmp_path):
+    import shutil
+
+    import onnxruntime
+    import pytest
+
+    from depth_denoise.errors import InputError
+
+    module = DenoiseModule(channels=4)
+    (tmp_path / "models").mkdir()
+    written = export(module, CAMERA, 0.5, tmp_path / "models", "onnx")  # a folder: the file inside it
+    assert written == tmp_path / "models" / "denoiser.onnx"
+    assert [p.name for p in (tmp_path / "models").iterdir()] == ["denoiser.onnx"]  # no data file, no temporary
+    (tmp_path / "elsewhere").mkdir()
+    moved = Path(shutil.copy(written, tmp_path / "elsewhere" / "copy.onnx"))
+    session = onnxruntime.InferenceSession(str(moved), providers=["CPUExecutionProvider"])
+    depth = session.run(None, {"input": np.zeros((1, 5, 32, 48), np.float32)})[0]
+    assert depth.shape == (1, 1, 32, 48)
+    (tmp_path / "a_file").write_text("")  # a path that cannot be written, whoever runs the test
+    with pytest.raises(InputError, match="a_file/denoiser.onnx: cannot write the exported model"):
+        export(module, CAMERA, 0.5, tmp_path / "a_file" / "denoiser.onnx", "onnx")

@@ -4,6 +4,8 @@ network's input size for the camera (`image_scale` of its resolution)."""
 from __future__ import annotations
 
 import logging
+import os
+import shutil
 import warnings
 from pathlib import Path
 
@@ -26,26 +28,34 @@ def network_size(camera: Camera, image_scale: float) -> tuple[int, int]:
 
 def export(module: DenoiseModule, camera: Camera, image_scale: float, out: Path, kind: str) -> Path:
     """Write the module's forward (network input (1,C,h,w) → depth (1,1,h,w) mm) as `kind`
-    (onnx or torchscript) to `out`, atomically enough: a failed export leaves no file."""
+    (onnx or torchscript) to `out` (a folder: `FORMATS[kind]` inside it). An ONNX model is one
+    self-contained file below ONNX's 2 GB limit, above it with its weights beside it in
+    `<name>.data`. Written in a hidden folder first and moved into place (the model last), so a
+    failed export leaves no file; a path that cannot be written is one error naming it."""
     if kind not in FORMATS:
         raise InputError(f"--format must be one of {tuple(FORMATS)}, got {kind!r}")
     hparams = module.hparams
     x = torch.zeros(1, input_channels(hparams.valid_channel, hparams.get("mask_channel", True)),
                     *network_size(camera, image_scale))
-    out = Path(out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    temporary = out.with_name(f".{out.name}.partial")
+    out = Path(out) / FORMATS[kind] if Path(out).is_dir() else Path(out)
+    staging = out.with_name(f".{out.name}.partial")
     module = module.eval()
     try:
+        shutil.rmtree(staging, ignore_errors=True)
+        staging.mkdir(parents=True)
         with torch.no_grad(), warnings.catch_warnings():
             warnings.simplefilter("ignore")
             if kind == "onnx":
-                torch.onnx.export(module, (x,), str(temporary), dynamo=True, input_names=["input"],
-                                  output_names=["depth"], verbose=False)
+                program = torch.onnx.export(module, (x,), dynamo=True, input_names=["input"], output_names=["depth"],
+                                            verbose=False)
+                program.save(staging / out.name)  # external data (named after the model) only above 2 GB
             else:
-                torch.jit.save(module.to_torchscript(method="trace", example_inputs=x), str(temporary))
-        temporary.replace(out)
+                torch.jit.save(module.to_torchscript(method="trace", example_inputs=x), str(staging / out.name))
+        for file in sorted(staging.iterdir(), key=lambda path: path.name == out.name):
+            os.replace(file, out.parent / file.name)
+    except OSError as error:
+        raise InputError(f"{out}: cannot write the exported model ({error.strerror or error})") from None
     finally:
-        temporary.unlink(missing_ok=True)
+        shutil.rmtree(staging, ignore_errors=True)
     logger.info("Exported %s for %dx%d network input to %s", kind, x.shape[3], x.shape[2], out)
     return out
