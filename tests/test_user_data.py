@@ -184,3 +184,39 @@ def test_workers_end_with_their_parent_killed_at_any_moment_of_their_start(tmp_p
         for pid in left:
             os.kill(pid, signal.SIGKILL)
         assert not left, f"attempt {attempt}: {len(left)} processes outlived their parent"
+
+
+def test_a_checkpoint_of_another_architecture_than_model_json_says_is_refused(tmp_path):
+    import json
+
+    import pytorch_lightning as pl
+
+    from depth_denoise.deploy import Denoiser
+    from depth_denoise.model.module import DenoiseModule
+
+    trainer = pl.Trainer(max_epochs=1, logger=False, enable_checkpointing=False, enable_progress_bar=False)
+    trainer.strategy.connect(DenoiseModule(channels=4))
+    trainer.save_checkpoint(tmp_path / "best.ckpt")
+    eight = dict(DenoiseModule(channels=8).hparams)
+    summary = {"checkpoint": "best.ckpt", "image_scale": 0.25, "hyperparameters": eight}
+    (tmp_path / "model.json").write_text(json.dumps(summary))
+    with pytest.raises(ValueError, match=r"best.ckpt: channels is 4 but .*model.json says 8"):
+        Denoiser.from_summary(summary, tmp_path)
+    assert Denoiser.from_summary({**summary, "hyperparameters": {"channels": 4}}, tmp_path).module.hparams.channels == 4
+
+
+def test_a_split_with_a_frame_in_two_lists_or_an_unknown_frame_is_refused(tmp_path):
+    from depth_denoise.frames import FrameStore, FrameStream, write_frame_store
+    from depth_denoise.frames.provenance import check_split_of
+    from tests.helpers import CAMERA, render, sphere
+
+    frame, _ = render([sphere(0.04, (0.0, 0.0, 0.04))])
+    write_frame_store(tmp_path / "masked.zarr", FrameStream(["a", "b", "c"], CAMERA, np.eye(4), iter([frame] * 3)))
+    masked = FrameStore(tmp_path / "masked.zarr")
+    split = {"train": ["a"], "val": ["b"], "test": ["c"], "masked_store": masked.store_id}
+    check_split_of(split, masked)
+    with pytest.raises(ValueError, match="frame\\(s\\) c in both train and test") as both:
+        check_split_of({**split, "train": ["a", "c"]}, masked)
+    assert both.value.stage == "split"
+    with pytest.raises(ValueError, match="frame\\(s\\) zz that .*masked.zarr does not hold"):
+        check_split_of({**split, "test": ["c", "zz"]}, masked)

@@ -58,7 +58,15 @@ class Denoiser:
         checkpoint = (Path(models_dir) / str(summary.get("checkpoint", ""))).resolve()
         if checkpoint.parent != Path(models_dir).resolve():
             raise InputError(f"{source}: checkpoint {summary.get('checkpoint')!r} is not a file of {models_dir}")
-        return cls(checkpoint, summary["image_scale"], detail_threshold_mm=summary.get("detail_threshold_mm", 0.0))
+        denoiser = cls(checkpoint, summary["image_scale"], detail_threshold_mm=summary.get("detail_threshold_mm", 0.0))
+        trained = summary.get("hyperparameters", {})  # what the training run recorded (absent in older ones)
+        differ = sorted(key for key, value in trained.items() if denoiser.module.hparams.get(key) != value)
+        if differ:
+            key = differ[0]
+            raise InputError(f"{checkpoint}: {key} is {denoiser.module.hparams.get(key)!r} but {source} says "
+                             f"{trained[key]!r}: the checkpoint is not the one that training wrote (train again, "
+                             "or give the model.json of this checkpoint)")
+        return denoiser
 
     @property
     def needs_mask(self) -> bool:

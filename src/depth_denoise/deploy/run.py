@@ -37,7 +37,8 @@ def trained_denoiser(checkpoint: Path | None, models: Path) -> tuple[Denoiser, C
         raise InputError(f"{summary_path} does not exist: `kedro run --pipeline=train` makes it")
     summary = json.loads(summary_path.read_text())
     if checkpoint is not None:
-        summary = {**summary, "checkpoint": Path(checkpoint).resolve().name}
+        # the user's choice: model.json's hyperparameters are not this checkpoint's to check against
+        summary = {**summary, "checkpoint": Path(checkpoint).resolve().name, "hyperparameters": {}}
         models = Path(checkpoint).resolve().parent
     rig = Path("data/01_raw/rig.yml")
     camera = Camera.from_dict(yaml.safe_load(rig.read_text())["lq"], f"{rig} lq") if rig.is_file() else None

@@ -39,8 +39,20 @@ def check_made_from(actual: str | None, expected: str, what: str, stage: str) ->
 
 
 def check_split_of(split: dict[str, Any], masked: FrameStore) -> None:
-    """Raise unless `split` was made from the masked store `masked`."""
+    """Raise unless `split` was made from the masked store `masked`, its lists share no frame,
+    and every frame it names is one of the store's."""
     check_made_from(split.get("masked_store"), masked.store_id, f"the split against {masked.path}", "split")
+    lists = {name: split.get(name, []) for name in SPLIT_LISTS}
+    for index, (name, ids) in enumerate(lists.items()):
+        for other in list(lists)[index + 1:]:
+            shared = sorted(set(ids) & set(lists[other]))
+            if shared:
+                raise StageInputError(f"the split names frame(s) {', '.join(shared[:5])} in both {name} and {other} "
+                                      "(edited by hand?)", "split")
+    unknown = sorted({frame_id for ids in lists.values() for frame_id in ids} - set(masked.frame_ids))
+    if unknown:
+        raise StageInputError(f"the split names frame(s) {', '.join(unknown[:5])} that {masked.path} does not "
+                              "hold (edited by hand?)", "split")
 
 
 def check_made_from_split(made_from: dict[str, Any], split: dict[str, Any], what: str, stage: str) -> None:
