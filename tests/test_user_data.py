@@ -220,3 +220,24 @@ def test_a_split_with_a_frame_in_two_lists_or_an_unknown_frame_is_refused(tmp_pa
     assert both.value.stage == "split"
     with pytest.raises(ValueError, match="frame\\(s\\) zz that .*masked.zarr does not hold"):
         check_split_of({**split, "test": ["c", "zz"]}, masked)
+
+
+def test_a_store_with_a_missing_or_damaged_chunk_is_an_error_naming_the_frame(tmp_path):
+    from dataclasses import replace
+
+    from depth_denoise.frames import FrameStore, FrameStream, write_frame_store
+    from tests.helpers import CAMERA, render, sphere
+
+    frame, _ = render([sphere(0.04, (0.0, 0.0, 0.04))])
+    frame = replace(frame, mask=np.zeros(CAMERA.shape, bool))  # an all-fill-value chunk is written too
+    stream = FrameStream(["a", "b", "c"], CAMERA, np.eye(4), iter([frame] * 3), with_mask=True)
+    write_frame_store(tmp_path / "masked.zarr", stream)
+    store = FrameStore(tmp_path / "masked.zarr")
+    assert not store[0].mask.any() and store[-1].lq_depth.shape == CAMERA.shape
+    (tmp_path / "masked.zarr" / "mask" / "c" / "1" / "0" / "0").unlink()
+    with pytest.raises(ValueError, match=r"masked.zarr: frame b \(mask/c/1/0/0\) is missing"):
+        store[1]
+    chunk = tmp_path / "masked.zarr" / "lq_depth" / "c" / "2" / "0" / "0"
+    chunk.write_bytes(chunk.read_bytes()[:20])
+    with pytest.raises(ValueError, match=r"masked.zarr: frame c \(lq_depth/c/2/0/0\) does not decode"):
+        store.frame("c")

@@ -23,6 +23,7 @@ import zarr
 import zarr.api.asynchronous
 from tqdm.auto import tqdm
 from zarr.codecs import BloscCodec
+from zarr.core.sync import sync
 
 from depth_denoise.errors import InputError
 from depth_denoise.files import partial_folder, replace_folder
@@ -312,13 +313,35 @@ class FrameStore:
     def __getitem__(self, index: int) -> Frame:
         if not -len(self) <= index < len(self):
             raise IndexError(f"{self.path}: frame index {index} out of range for {len(self)} frames")
-        arrays = {key: self.group[key][index] for key in (*RGB_KEYS, *DEPTH_KEYS)}
-        mask = self.group["mask"][index] if self.has_mask else None
-        lq_mask = self.group["lq_mask"][index] if self.has_lq_mask else None
+        index %= len(self)
+        arrays = {key: self._read(key, index) for key in (*RGB_KEYS, *DEPTH_KEYS)}
+        mask = self._read("mask", index) if self.has_mask else None
+        lq_mask = self._read("lq_mask", index) if self.has_lq_mask else None
         if _identity(self.path) != self._identity:
             raise InputError(f"{self.path}: the store was replaced by another run while this one read it "
                              "(frames of two stores would mix): open it again")
         return Frame(**arrays, mask=mask, lq_mask=lq_mask)
+
+    def _read(self, key: str, index: int) -> np.ndarray:
+        """Frame `index` of the array `key`, whole or not at all: a missing chunk (which zarr would
+        read as its fill value) or one that does not decode is an error naming the store, the
+        frame and the array. Every chunk is written, empty or not (`WRITE_CONFIG`)."""
+        array = self.group[key]
+        chunk = f"{key}/{array.metadata.encode_chunk_key((index,) + (0,) * (array.ndim - 1))}"
+        where = f"{self.path}: frame {self.frame_ids[index]} ({chunk})"
+        if not self._chunk_exists(chunk):
+            raise InputError(f"{where} is missing: the store is damaged, rerun its stage")
+        try:
+            return array[index]
+        except (RuntimeError, ValueError, OSError) as error:
+            raise InputError(f"{where} does not decode ({error}): the store is damaged, rerun its stage") from None
+
+    def _chunk_exists(self, name: str) -> bool:
+        """Whether the store holds the chunk `name` (a path below the store's root)."""
+        if not is_url(self.path):
+            return (self.path / name).is_file()
+        store_path = self.group.store_path
+        return sync(store_path.store.exists(f"{store_path.path}/{name}".lstrip("/")))
 
     def __iter__(self) -> Iterator[Frame]:
         return (self[index] for index in range(len(self)))
