@@ -49,8 +49,9 @@ def stage(raw: Path) -> None:
     one_core()
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
-        stream = align_frames(RawFrames(raw), None, None, parameters("rig"), parameters("dataset")["align"], 5.0, 1,
-                              None)
+        dataset = parameters("dataset")
+        stream = align_frames(RawFrames(raw), None, None, parameters("rig"), dataset["align"], dataset["calibration"],
+                              1, None)
         write_frame_store(Path(tmp) / "frames.zarr", stream)
         seconds = time.perf_counter() - start
     print(seconds, peak_memory_mb())

@@ -241,3 +241,73 @@ def test_a_store_with_a_missing_or_damaged_chunk_is_an_error_naming_the_frame(tm
     chunk.write_bytes(chunk.read_bytes()[:20])
     with pytest.raises(ValueError, match=r"masked.zarr: frame c \(lq_depth/c/2/0/0\) does not decode"):
         store.frame("c")
+
+
+@pytest.mark.slow
+def test_every_user_error_of_kedro_run_is_one_line(tiny_project, tmp_path):
+    """Errors raised inside a dataset's load (wrapped by Kedro), OS errors, parameters of the
+    wrong type, an unknown section and a resolution that cannot fit: one line each, no
+    traceback, run at once in copies of one tiny project."""
+    import os
+    import shutil
+    import subprocess
+    import sys
+
+    def copy(name: str) -> Path:
+        return Path(shutil.copytree(tiny_project, tmp_path / name, symlinks=True))
+
+    eight_bit, truncated, locked = copy("eight_bit"), copy("truncated"), copy("locked")
+    raw = np.load(eight_bit / "data" / "01_raw" / "frames" / "00000.npz")
+    np.savez(eight_bit / "data" / "01_raw" / "frames" / "00000.npz",
+             **{**raw, "lq_depth": np.full(raw["lq_depth"].shape, 200, np.uint8)})
+    frame = truncated / "data" / "01_raw" / "frames" / "00001.npz"
+    frame.write_bytes(frame.read_bytes()[:100])
+    (locked / "data" / ".lock").mkdir()  # a lock file that cannot be opened: an OSError naming it
+    imported = copy("imported")
+    with (imported / "data" / "01_raw" / "frames" / ".written_by").open("a") as marker:
+        marker.write("import\n")  # as `depth-denoise import` marks the pairs it adds
+    cases = {  # project copy, kedro run arguments, what the one line says
+        "eight_bit": (eight_bit, ["--pipeline=dataset"], "00000.npz: lq_depth is uint8"),
+        "truncated": (truncated, ["--pipeline=dataset"], "00001.npz: not a readable .npz file"),
+        "locked": (locked, ["--pipeline=dataset"], ".lock: Is a directory"),
+        "section": (copy("section"), ["--pipeline=dataset", "--params", "datset.workers=1"],
+                    "parameter datset is not known (did you mean dataset?)"),
+        "rmse": (copy("rmse"), ["--pipeline=dataset", "--params", "dataset.calibration.max_rmse_mm=abc"],
+                 "parameter dataset.calibration.max_rmse_mm must be a number, got 'abc'"),
+        "imported": (imported, ["--pipeline=simulate"], "holds files that simulate did not write (import"),
+        "memory": (copy("memory"), ["--pipeline=simulate", "--params", "simulate.resolution_scale=8"],
+                   "parameter simulate.resolution_scale = 8 with"),
+    }
+    kedro = Path(sys.executable).with_name("kedro")
+    env = {**os.environ, "KEDRO_DISABLE_TELEMETRY": "true", "COLUMNS": "400"}
+    runs = {name: subprocess.Popen([str(kedro), "run", *arguments], cwd=project, env=env, text=True,
+                                   stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+            for name, (project, arguments, _) in cases.items()}
+    for name, process in runs.items():
+        output, _ = process.communicate(timeout=300)
+        errors = [line for line in output.splitlines() if line.startswith("Error: ")]
+        assert process.returncode != 0 and "Traceback" not in output, f"{name}: {output[-3000:]}"
+        assert len(errors) == 1 and cases[name][2] in errors[0], f"{name}: {output[-3000:]}"
+
+
+def test_a_full_disk_is_one_line_naming_what_was_written(tiny_project):
+    import os
+    import subprocess
+    import sys
+
+    aligned = tiny_project / "data" / "02_aligned"
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(aligned)], capture_output=True)
+    if mounted.returncode != 0:
+        pytest.skip(f"a small tmpfs cannot be mounted here to fill ({mounted.stderr.decode().strip()})")
+    try:
+        kedro = Path(sys.executable).with_name("kedro")
+        result = subprocess.run([str(kedro), "run", "--pipeline=dataset", "--to-outputs=aligned_frames", "--params",
+                                 "dataset.workers=1"],
+                                cwd=tiny_project, capture_output=True, text=True, timeout=300,
+                                env={**os.environ, "KEDRO_DISABLE_TELEMETRY": "true", "COLUMNS": "400"})
+    finally:
+        subprocess.run(["umount", str(aligned)], check=True)
+    output = result.stdout + result.stderr
+    errors = [line for line in output.splitlines() if line.startswith("Error: ")]
+    assert result.returncode != 0 and "Traceback" not in output, output[-3000:]
+    assert len(errors) == 1 and "No space left on device" in errors[0] and "02_aligned" in errors[0], output[-3000:]

@@ -13,7 +13,7 @@ from typing import Any
 import click
 from kedro.framework.cli.project import run as kedro_run
 
-from depth_denoise.errors import USER_ERRORS
+from depth_denoise.errors import user_error
 from depth_denoise.hooks import failed_node
 
 ERROR_LOG = Path("logs") / "last_error.log"
@@ -25,11 +25,13 @@ def cli() -> None:
 
 
 def run_with_short_errors(verbose: bool, **kwargs: Any) -> Any:
-    """`kedro run`; a user-facing error becomes one line and exit code 2."""
+    """`kedro run`; a user-facing error (`errors.user_error`, however Kedro wrapped it) becomes
+    one line and exit code 2."""
     try:
         return kedro_run.callback(**kwargs)
-    except USER_ERRORS as error:
-        if verbose:
+    except Exception as raised:
+        error = user_error(raised)
+        if verbose or error is None:
             raise
         ERROR_LOG.parent.mkdir(exist_ok=True)
         ERROR_LOG.write_text(traceback.format_exc())

@@ -10,7 +10,7 @@ from typing import Any
 import click
 
 from depth_denoise.config import load_parameters
-from depth_denoise.errors import USER_ERRORS, FramesFailed
+from depth_denoise.errors import USER_ERRORS, FramesFailed, user_error
 from depth_denoise.hooks import with_rerun
 
 DATA = Path("data")
@@ -132,7 +132,10 @@ def main(argv: list[str] | None = None) -> int:
     except click.ClickException as error:
         error.show()
         raise SystemExit(error.exit_code) from None
-    except (*USER_ERRORS, CaptureError) as error:
+    except (*USER_ERRORS, CaptureError, OSError) as raised:
+        error = raised if isinstance(raised, CaptureError) else user_error(raised)
+        if error is None:
+            raise
         click.echo(f"depth-denoise: error: {with_rerun(error)}", err=True)
         raise SystemExit(1 if isinstance(error, FramesFailed) else 2) from None
     return 0

@@ -10,8 +10,9 @@ from typing import Any
 
 from kedro.framework.hooks import hook_impl
 
-from depth_denoise.errors import StageInputError
+from depth_denoise.errors import InputError, StageInputError
 from depth_denoise.locks import DataLock, remove_stale_partials
+from depth_denoise.params import did_you_mean
 
 _failed: list[str] = []
 
@@ -42,6 +43,21 @@ class ErrorHooks:
 def with_rerun(error: Exception) -> str:
     """The error's message, with the command that remakes the input of a `StageInputError`."""
     return f"{error}: rerun {RERUN[error.stage]}" if isinstance(error, StageInputError) else str(error)
+
+
+class SectionHooks:
+    """Refuses a top-level parameter section that no pipeline reads (a `--params foo.bar=1` or a
+    parameters file's misspelt section), naming the closest known one."""
+
+    @hook_impl
+    def after_context_created(self, context: Any) -> None:
+        from kedro.framework.project import pipelines
+
+        known = sorted({name.removeprefix("params:").split(".")[0] for pipeline in pipelines.values()
+                        for name in pipeline.all_inputs() if name.startswith("params:")})
+        for section in context.params:
+            if section not in known:
+                raise InputError(f"parameter {section} is not known{did_you_mean(section, known)}")
 
 
 class DataLockHooks:

@@ -47,13 +47,13 @@ def calibrate_extrinsic(calibration_frames: RawFrames, recorded_rig: dict[str, A
 
 
 def align_frames(raw_frames: RawFrames, extrinsic: dict[str, Any] | None, recorded_rig: dict[str, Any] | None,
-                 rig: dict[str, Any], align_params: dict[str, Any], max_rmse_mm: float,
+                 rig: dict[str, Any], align_params: dict[str, Any], calibration_params: dict[str, Any],
                  workers: int | None, cluster: str | None) -> FrameStream:
     """Align every raw pair's HQ frame into the LQ view (streamed to the frame store), with an
     extrinsic that passed the calibration gate."""
     params = AlignParams.from_params(align_params)
     lq, hq = rig_cameras(rig, recorded_rig)
-    T = rig_extrinsic(rig, extrinsic, max_rmse_mm)
+    T = rig_extrinsic(rig, extrinsic, CalibrationParams.from_params(calibration_params).max_rmse_mm)
     source = f"data/02_aligned/extrinsic.json ({extrinsic.get('method')})" if extrinsic else "parameter rig.extrinsic"
     logger.info("Aligning %d pairs with the extrinsic from %s", len(raw_frames.frame_ids), source)
     alignment = Alignment.from_params(lq, hq, T, params)

@@ -25,7 +25,7 @@ def create_pipeline(**kwargs) -> Pipeline:  # noqa: ANN003 - Kedro's signature
             Node(
                 align_frames,
                 inputs=["raw_frames", "extrinsic", "recorded_rig", "params:rig", "params:dataset.align",
-                        "params:dataset.calibration.max_rmse_mm", "params:dataset.workers",
+                        "params:dataset.calibration", "params:dataset.workers",
                         "params:dataset.cluster"],
                 outputs="aligned_frames",
                 name="align",

@@ -17,10 +17,14 @@ def _stream(simulated: SimulatedRig, names: list[str], items: Iterable[dict[str,
     return NpzStream(names, items, writer="simulate", overwrite=simulated.params.overwrite)
 
 
-def _parallel(simulated: SimulatedRig) -> Parallel:
-    """Where the frames render: `simulate.workers` processes or the `simulate.cluster` (the
-    files are written here as the results come back)."""
-    return Parallel.from_params(simulated.params.workers, simulated.params.cluster, "simulate")
+def _rig(simulate: dict[str, Any], rig: dict[str, Any], board: dict[str, Any]) -> tuple[SimulatedRig, Parallel]:
+    """The simulated rig and where its frames render (`simulate.workers` processes or the
+    `simulate.cluster`; the files are written here as the results come back), refused up front,
+    before any node renders, when that many frames at once would not fit in memory."""
+    simulated = SimulatedRig.from_params(simulate, rig, board)
+    parallel = Parallel.from_params(simulated.params.workers, simulated.params.cluster, "simulate")
+    simulated.check_memory(parallel.workers)
+    return simulated, parallel
 
 
 def simulate_frames(
@@ -28,9 +32,7 @@ def simulate_frames(
 ) -> tuple[NpzStream, dict[str, Any]]:
     """Render `simulate.num_frames` raw pairs (streamed to data/01_raw/frames) and the cameras
     they were rendered with (data/01_raw/rig.yml)."""
-    simulated = SimulatedRig.from_params(simulate, rig, board)
-    parallel = _parallel(simulated)
-    simulated.check_memory(parallel.workers)
+    simulated, parallel = _rig(simulate, rig, board)
     pairs = parallel.map(simulated.render, range(len(simulated.frame_ids)))
     return _stream(simulated, simulated.frame_ids, (pair.arrays() for pair in pairs)), simulated.recorded_rig()
 
@@ -38,8 +40,8 @@ def simulate_frames(
 def simulate_calibration(simulate: dict[str, Any], rig: dict[str, Any], board: dict[str, Any]) -> NpzStream:
     """Render `simulate.num_calibration_frames` captures of the ChArUco board
     (data/01_raw/calibration)."""
-    simulated = SimulatedRig.from_params(simulate, rig, board)
-    pairs = _parallel(simulated).map(simulated.render_calibration, range(len(simulated.calibration_ids)))
+    simulated, parallel = _rig(simulate, rig, board)
+    pairs = parallel.map(simulated.render_calibration, range(len(simulated.calibration_ids)))
     return _stream(simulated, simulated.calibration_ids, (pair.arrays() for pair in pairs))
 
 
@@ -48,6 +50,6 @@ def simulate_ground_truth(
 ) -> tuple[NpzStream, dict[str, Any]]:
     """Noise-free LQ depth, object masks and ids of every frame, and the true extrinsic
     (data/01_raw/ground_truth: for the evaluation only)."""
-    simulated = SimulatedRig.from_params(simulate, rig, board)
-    truths = _parallel(simulated).map(simulated.ground_truth, range(len(simulated.frame_ids)))
+    simulated, parallel = _rig(simulate, rig, board)
+    truths = parallel.map(simulated.ground_truth, range(len(simulated.frame_ids)))
     return _stream(simulated, simulated.frame_ids, truths), {"T_lq_from_hq": simulated.T_lq_from_hq.tolist()}
