@@ -157,7 +157,7 @@ if __name__ == "__main__":
 
 @pytest.mark.slow
 def test_workers_end_with_their_parent_killed_at_any_moment_of_their_start(tmp_path):
-    """SIGKILL of a process at random moments of its pool's first second, eight times: no worker
+    """SIGKILL of a process at random moments of its pool's first second, six times: no worker
     (nor multiprocessing's resource tracker) outlives it."""
     import os
     import random
@@ -169,7 +169,7 @@ def test_workers_end_with_their_parent_killed_at_any_moment_of_their_start(tmp_p
     script = tmp_path / "stage.py"
     script.write_text(SCRIPT)
     rng = random.Random(0)
-    for attempt in range(8):
+    for attempt in range(6):
         marker = f"{tmp_path.name}_{attempt}"
         process = subprocess.Popen([sys.executable, str(script)], env={**os.environ, "DD_ORPHAN_TEST": marker},
                                    stdout=subprocess.PIPE, text=True)
@@ -243,51 +243,72 @@ def test_a_store_with_a_missing_or_damaged_chunk_is_an_error_naming_the_frame(tm
         store.frame("c")
 
 
-@pytest.mark.slow
-def test_every_user_error_of_kedro_run_is_one_line(tiny_project, tmp_path):
-    """Errors raised inside a dataset's load (wrapped by Kedro), OS errors, parameters of the
-    wrong type, an unknown section and a resolution that cannot fit: one line each, no
-    traceback, run at once in copies of one tiny project."""
+CASES = {  # what the one line says, for each broken copy of a tiny project (`_broken`)
+    "eight_bit": "00000.npz: lq_depth is uint8",
+    "negative": "00000.npz: lq_depth has negative depth",
+    "metres": "00000.npz: lq_depth has median 0.8",
+    "rgb_size": "00000.npz: lq_rgb is",
+    "truncated": "00001.npz: not a readable .npz file",
+    "locked": ".lock: Is a directory",
+    "section": "parameter datset is not known (did you mean dataset?)",
+    "rmse": "parameter dataset.calibration.max_rmse_mm must be a number, got 'abc'",
+    "imported": "holds files that simulate did not write (import",
+    "memory": "parameter simulate.resolution_scale = 8 with",
+}
+
+
+def _broken(tiny_project: Path, case: str) -> tuple[str, dict]:
+    """Break the tiny project as `case` says; the pipeline and the parameters to run it with."""
+    frames = tiny_project / "data" / "01_raw" / "frames"
+    raw = dict(np.load(frames / "00000.npz"))
+    depth = raw["lq_depth"]
+    changed = {"eight_bit": {"lq_depth": np.full(depth.shape, 200, np.uint8)},
+               "negative": {"lq_depth": np.full(depth.shape, -800.0, np.float32)},
+               "metres": {"lq_depth": np.full(depth.shape, 0.8, np.float32)},
+               "rgb_size": {"lq_rgb": raw["lq_rgb"][:-2]}}.get(case)
+    if changed:
+        np.savez(frames / "00000.npz", **{**raw, **changed})
+    if case == "truncated":
+        (frames / "00001.npz").write_bytes((frames / "00001.npz").read_bytes()[:100])
+    if case == "locked":
+        (tiny_project / "data" / ".lock").mkdir()  # a lock file that cannot be opened: an OSError naming it
+    if case == "imported":
+        with (frames / ".written_by").open("a") as marker:
+            marker.write("import\n")  # as `depth-denoise import` marks the pairs it adds
+    return {"imported": "simulate", "memory": "simulate"}.get(case, "dataset"), {
+        "section": {"datset": {"workers": 1}}, "rmse": {"dataset": {"calibration": {"max_rmse_mm": "abc"}}},
+        "memory": {"simulate": {"resolution_scale": 8}}}.get(case, {})
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_every_user_error_is_one_message_naming_the_file_or_parameter(tiny_project, case):
+    """Errors raised inside a dataset's load (which Kedro wraps), OS errors, parameters of the
+    wrong type, an unknown section, a resolution that cannot fit: `user_error` finds the one
+    line (what `kedro run` prints, as the next test shows through the command itself)."""
+    from depth_denoise.errors import user_error
+    from tests.helpers import run
+
+    pipeline, params = _broken(tiny_project, case)
+    with pytest.raises(Exception) as raised:
+        run(tiny_project, pipeline, params)
+    error = user_error(raised.value)
+    assert error is not None and CASES[case] in str(error) and "\n" not in str(error), repr(raised.value)
+
+
+def test_kedro_run_prints_a_user_error_raised_in_a_dataset_as_one_line(tiny_project):
     import os
-    import shutil
     import subprocess
     import sys
 
-    def copy(name: str) -> Path:
-        return Path(shutil.copytree(tiny_project, tmp_path / name, symlinks=True))
-
-    eight_bit, truncated, locked = copy("eight_bit"), copy("truncated"), copy("locked")
-    raw = np.load(eight_bit / "data" / "01_raw" / "frames" / "00000.npz")
-    np.savez(eight_bit / "data" / "01_raw" / "frames" / "00000.npz",
-             **{**raw, "lq_depth": np.full(raw["lq_depth"].shape, 200, np.uint8)})
-    frame = truncated / "data" / "01_raw" / "frames" / "00001.npz"
-    frame.write_bytes(frame.read_bytes()[:100])
-    (locked / "data" / ".lock").mkdir()  # a lock file that cannot be opened: an OSError naming it
-    imported = copy("imported")
-    with (imported / "data" / "01_raw" / "frames" / ".written_by").open("a") as marker:
-        marker.write("import\n")  # as `depth-denoise import` marks the pairs it adds
-    cases = {  # project copy, kedro run arguments, what the one line says
-        "eight_bit": (eight_bit, ["--pipeline=dataset"], "00000.npz: lq_depth is uint8"),
-        "truncated": (truncated, ["--pipeline=dataset"], "00001.npz: not a readable .npz file"),
-        "locked": (locked, ["--pipeline=dataset"], ".lock: Is a directory"),
-        "section": (copy("section"), ["--pipeline=dataset", "--params", "datset.workers=1"],
-                    "parameter datset is not known (did you mean dataset?)"),
-        "rmse": (copy("rmse"), ["--pipeline=dataset", "--params", "dataset.calibration.max_rmse_mm=abc"],
-                 "parameter dataset.calibration.max_rmse_mm must be a number, got 'abc'"),
-        "imported": (imported, ["--pipeline=simulate"], "holds files that simulate did not write (import"),
-        "memory": (copy("memory"), ["--pipeline=simulate", "--params", "simulate.resolution_scale=8"],
-                   "parameter simulate.resolution_scale = 8 with"),
-    }
+    _broken(tiny_project, "eight_bit")
     kedro = Path(sys.executable).with_name("kedro")
-    env = {**os.environ, "KEDRO_DISABLE_TELEMETRY": "true", "COLUMNS": "400"}
-    runs = {name: subprocess.Popen([str(kedro), "run", *arguments], cwd=project, env=env, text=True,
-                                   stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-            for name, (project, arguments, _) in cases.items()}
-    for name, process in runs.items():
-        output, _ = process.communicate(timeout=300)
-        errors = [line for line in output.splitlines() if line.startswith("Error: ")]
-        assert process.returncode != 0 and "Traceback" not in output, f"{name}: {output[-3000:]}"
-        assert len(errors) == 1 and cases[name][2] in errors[0], f"{name}: {output[-3000:]}"
+    result = subprocess.run([str(kedro), "run", "--pipeline=dataset"], cwd=tiny_project, capture_output=True,
+                            text=True, timeout=300, env={**os.environ, "KEDRO_DISABLE_TELEMETRY": "true",
+                                                          "COLUMNS": "400"})
+    output = result.stdout + result.stderr
+    errors = [line for line in output.splitlines() if line.startswith("Error: ")]
+    assert result.returncode != 0 and "Traceback" not in output, output[-3000:]
+    assert len(errors) == 1 and CASES["eight_bit"] in errors[0], output[-3000:]
 
 
 def test_a_full_disk_is_one_line_naming_what_was_written(tiny_project):

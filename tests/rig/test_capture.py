@@ -137,7 +137,8 @@ def test_a_camera_lost_midway_keeps_the_pairs_taken_and_no_partial_file(recordin
     kept = int(re.search(r"\((\d) pair", str(lost.value)).group(1))
     assert 1 <= kept <= 5
     assert RawFrames(tmp_path / "frames").frame_ids == [f"{k:05d}" for k in range(kept)]
-    assert not [p for p in (tmp_path / "frames").iterdir() if p.name.startswith(".")]
+    hidden = [p.name for p in (tmp_path / "frames").iterdir() if p.name.startswith(".")]
+    assert hidden == [".written_by"] and (tmp_path / "frames" / ".written_by").read_text() == "capture\n"
 
 
 def test_a_new_session_adds_after_the_existing_ids_and_refuses_other_cameras(tmp_path):
