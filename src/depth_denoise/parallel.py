@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import ctypes
 import multiprocessing
@@ -11,7 +12,7 @@ from collections import deque
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
-from functools import partial
+from functools import cache, partial
 from typing import Any, TypeVar
 
 from depth_denoise.errors import InputError
@@ -84,17 +85,25 @@ def check_cluster(cluster: str | None, parameter: str = "dataset.cluster") -> st
 
 @contextlib.contextmanager
 def dask_client(cluster: str, workers: int) -> Iterator[Any]:
-    """A Dask client of `cluster`: a LocalCluster of `workers` single-threaded processes for
-    "local", else the scheduler at that address."""
+    """A Dask client of `cluster`: this process's LocalCluster of `workers` single-threaded
+    processes for "local" (`local_cluster`), else the scheduler at that address."""
     import distributed
 
-    if cluster != "local":
-        with distributed.Client(cluster) as client:
-            yield client
-        return
-    with distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                                  dashboard_address=None) as local, distributed.Client(local) as client:
+    with distributed.Client(local_cluster(workers) if cluster == "local" else cluster) as client:
         yield client
+
+
+@cache
+def local_cluster(workers: int) -> Any:
+    """A LocalCluster of `workers` single-threaded processes, started once per process and shared
+    by every stage that runs on it (its workers start in seconds: each imports the project),
+    closed when the process ends."""
+    import distributed
+
+    cluster = distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                       dashboard_address=None)
+    atexit.register(cluster.close)
+    return cluster
 
 
 def cluster_map(function: Callable[[In], Out], items: Iterable[In], cluster: str, workers: int) -> Iterator[Out]:

@@ -78,7 +78,7 @@ def test_simulate_writes_the_data_contract_and_workers_do_not_change_the_bytes(p
 @pytest.mark.slow
 def test_split_and_augmentation_keep_val_and_test_out_of_training(project):
     params = {"simulate": {**TINY, "num_frames": 10, "resolution_scale": 0.25},
-              "dataset": {"workers": 2, "augment": {"num_augmentations": 2}, "split": {"fractions": [0.7, 0.1, 0.2]}}}
+              "dataset": {"workers": 1, "augment": {"num_augmentations": 2}, "split": {"fractions": [0.7, 0.1, 0.2]}}}
     run(project, "simulate", params)
     run(project, "dataset", params)
     split = json.loads((project / "data" / "05_model_input" / "split.json").read_text())
@@ -94,8 +94,8 @@ def test_split_and_augmentation_keep_val_and_test_out_of_training(project):
     assert aligned(project).made_from["extrinsic"] == aligned(project).extrinsic.tolist()
     assert sorted(p.name for p in (project / "data" / "08_reporting" / "augmentation").iterdir())
     first = {key: values for key, values in store[1].arrays().items()}
-    params["dataset"]["workers"] = 1
-    run(project, "dataset", params, nodes=["augment"])  # the same seed, one worker
+    params["dataset"]["workers"] = 2
+    run(project, "dataset", params, nodes=["augment"])  # the same seed, two workers
     again = FrameStore(project / "data" / "04_augmented" / "frames.zarr")
     for key, values in first.items():
         np.testing.assert_array_equal(values, getattr(again[1], key))
