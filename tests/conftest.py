@@ -16,7 +16,7 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from tests.helpers import PROJECT, TINY, parameters, run  # noqa: E402
+from tests.helpers import PROJECT, TINY, made_once, parameters, run  # noqa: E402
 
 
 @pytest.fixture
@@ -42,6 +42,12 @@ def board_params() -> dict:
 @pytest.fixture
 def extrinsic(rig_params: dict) -> np.ndarray:
     return np.array(rig_params["extrinsic"], dtype=float)
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """The slow tests first: the workers of `pytest -n` then share the short ones at the end
+    instead of one worker finishing a long test alone."""
+    items.sort(key=lambda item: item.get_closest_marker("slow") is None)
 
 
 def copy_project(root: Path) -> Path:
@@ -70,10 +76,12 @@ SIMULATIONS = {"tiny": TINY, "small": {**TINY, "num_frames": 6, "resolution_scal
 
 def _simulated(tmp_path_factory: pytest.TempPathFactory, name: str) -> Path:
     """data/01_raw of one `kedro run --pipeline=simulate` with SIMULATIONS[name], made once per
-    session (per test worker): tests copy it and never write into it."""
-    root = copy_project(tmp_path_factory.mktemp(name) / "project")
-    run(root, "simulate", {"simulate": SIMULATIONS[name]})
-    return root / "data" / "01_raw"
+    run for every test worker: tests copy it and never write into it."""
+    with made_once(tmp_path_factory, f"simulated_{name}") as (folder, make):
+        if make:
+            folder.mkdir()
+            run(copy_project(folder / "project"), "simulate", {"simulate": SIMULATIONS[name]})
+    return folder / "project" / "data" / "01_raw"
 
 
 def _with_raw(project: Path, raw: Path) -> Path:

@@ -3,10 +3,15 @@ synthetic scenes for masking."""
 
 from __future__ import annotations
 
+import fcntl
+import os
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 import open3d as o3d
+import pytest
 from kedro.framework.session import KedroSession
 from kedro.framework.startup import bootstrap_project
 
@@ -72,3 +77,17 @@ def render(meshes) -> tuple[Frame, np.ndarray]:
     labels = np.vectorize(lambda g: lookup.get(g, -1))(hit["geometry_ids"].numpy())
     rgb = np.full((*CAMERA.shape, 3), 128, np.uint8)
     return Frame(lq_rgb=rgb, lq_depth=depth, hq_rgb=rgb, hq_depth=depth.copy()), labels
+
+
+@contextmanager
+def made_once(tmp_path_factory: pytest.TempPathFactory, name: str) -> Iterator[tuple[Path, bool]]:
+    """A folder `name` shared by every test worker of this run (`pytest -n`), and whether the
+    caller must make its contents: the first worker to come does, under a lock the others wait on."""
+    base = tmp_path_factory.getbasetemp()
+    root = base.parent if "PYTEST_XDIST_WORKER" in os.environ else base  # the run's folder, above the workers'
+    with open(root / f"{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        done = root / name / ".made"
+        yield root / name, not done.exists()
+        (root / name).mkdir(exist_ok=True)
+        done.touch()

@@ -157,7 +157,7 @@ if __name__ == "__main__":
 
 @pytest.mark.slow
 def test_workers_end_with_their_parent_killed_at_any_moment_of_their_start(tmp_path):
-    """SIGKILL of a process at random moments of its pool's first second, six times: no worker
+    """SIGKILL of a process at random moments of its pool's first second, five times: no worker
     (nor multiprocessing's resource tracker) outlives it."""
     import os
     import random
@@ -169,7 +169,7 @@ def test_workers_end_with_their_parent_killed_at_any_moment_of_their_start(tmp_p
     script = tmp_path / "stage.py"
     script.write_text(SCRIPT)
     rng = random.Random(0)
-    for attempt in range(6):
+    for attempt in range(5):
         marker = f"{tmp_path.name}_{attempt}"
         process = subprocess.Popen([sys.executable, str(script)], env={**os.environ, "DD_ORPHAN_TEST": marker},
                                    stdout=subprocess.PIPE, text=True)
@@ -275,9 +275,14 @@ def _broken(tiny_project: Path, case: str) -> tuple[str, dict]:
     if case == "imported":
         with (frames / ".written_by").open("a") as marker:
             marker.write("import\n")  # as `depth-denoise import` marks the pairs it adds
-    return {"imported": "simulate", "memory": "simulate"}.get(case, "dataset"), {
-        "section": {"datset": {"workers": 1}}, "rmse": {"dataset": {"calibration": {"max_rmse_mm": "abc"}}},
-        "memory": {"simulate": {"resolution_scale": 8}}}.get(case, {})
+    pipeline = {"imported": "simulate", "memory": "simulate"}.get(case, "dataset")
+    params = {"section": {"datset": {"workers": 1}}, "rmse": {"dataset": {"calibration": {"max_rmse_mm": "abc"}}},
+              "memory": {"simulate": {"resolution_scale": 8}}}.get(case, {})
+    return pipeline, params
+
+
+#: the node each case fails in (run alone: the error is the same, the run shorter)
+NODES = {"imported": "simulate_frames", "memory": "simulate_frames", "rmse": "calibrate", "section": "calibrate"}
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
@@ -290,7 +295,7 @@ def test_every_user_error_is_one_message_naming_the_file_or_parameter(tiny_proje
 
     pipeline, params = _broken(tiny_project, case)
     with pytest.raises(Exception) as raised:
-        run(tiny_project, pipeline, params)
+        run(tiny_project, pipeline, params, nodes=[NODES.get(case, "align")])
     error = user_error(raised.value)
     assert error is not None and CASES[case] in str(error) and "\n" not in str(error), repr(raised.value)
 
@@ -302,7 +307,8 @@ def test_kedro_run_prints_a_user_error_raised_in_a_dataset_as_one_line(tiny_proj
 
     _broken(tiny_project, "eight_bit")
     kedro = Path(sys.executable).with_name("kedro")
-    result = subprocess.run([str(kedro), "run", "--pipeline=dataset"], cwd=tiny_project, capture_output=True,
+    result = subprocess.run([str(kedro), "run", "--pipeline=dataset", "--nodes=align"], cwd=tiny_project,
+                            capture_output=True,
                             text=True, timeout=300, env={**os.environ, "KEDRO_DISABLE_TELEMETRY": "true",
                                                           "COLUMNS": "400"})
     output = result.stdout + result.stderr

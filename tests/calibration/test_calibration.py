@@ -5,19 +5,25 @@ import pytest
 
 from depth_denoise.calibration import CalibrationParams, calibrate
 from depth_denoise.calibration.extrinsic import corner_points, refine_icp
-from depth_denoise.frames import RawPair
+from depth_denoise.frames import RawPair, load_raw_pair, save_raw_pair
 from depth_denoise.geometry import Camera, rotation_angle_deg
 from depth_denoise.rig.simulated import SimulatedRig
-from tests.helpers import parameters
+from tests.helpers import made_once, parameters
 
 
-@pytest.fixture(scope="module")
-def rendered():
-    """Ten calibration captures of the simulated rig at conf/base resolution, rendered once."""
+@pytest.fixture(scope="session")
+def rendered(tmp_path_factory):
+    """Ten calibration captures of the simulated rig at conf/base resolution, rendered once per
+    run (saved for the other test workers)."""
     simulate = {**parameters("simulate"), "resolution_scale": 0.25}
     dataset = parameters("dataset")
     rig = SimulatedRig.from_params(simulate, parameters("rig"), dataset["calibration"]["board"])
-    captures = [(frame_id, rig.render_calibration(k)) for k, frame_id in enumerate(rig.calibration_ids)]
+    with made_once(tmp_path_factory, "calibration_captures") as (folder, make):
+        if make:
+            folder.mkdir()
+            for k, frame_id in enumerate(rig.calibration_ids):
+                save_raw_pair(folder / f"{frame_id}.npz", rig.render_calibration(k))
+    captures = [(frame_id, load_raw_pair(folder / f"{frame_id}.npz")) for frame_id in rig.calibration_ids]
     return rig, captures, dataset["calibration"]
 
 

@@ -76,16 +76,15 @@ def test_simulate_writes_the_data_contract_and_workers_do_not_change_the_bytes(p
 
 
 @pytest.mark.slow
-def test_split_and_augmentation_keep_val_and_test_out_of_training(project):
-    params = {"simulate": {**TINY, "num_frames": 10, "resolution_scale": 0.25},
-              "dataset": {"workers": 1, "augment": {"num_augmentations": 2}, "split": {"fractions": [0.7, 0.1, 0.2]}}}
-    run(project, "simulate", params)
+def test_split_and_augmentation_keep_val_and_test_out_of_training(small_project):
+    project = small_project  # 6 frames
+    params = {"dataset": {"workers": 1, "augment": {"num_augmentations": 2}, "split": {"fractions": [0.5, 0.17, 0.33]}}}
     run(project, "dataset", params)
     split = json.loads((project / "data" / "05_model_input" / "split.json").read_text())
-    assert (len(split["train"]), len(split["val"]), len(split["test"])) == (7, 1, 2)
+    assert (len(split["train"]), len(split["val"]), len(split["test"])) == (3, 1, 2)
     store = FrameStore(project / "data" / "04_augmented" / "frames.zarr")
     sources = {frame_id.split("_aug")[0] for frame_id in store.frame_ids}
-    assert sources == set(split["train"]) and len(store) == 7 * 3
+    assert sources == set(split["train"]) and len(store) == 3 * 3
     assert not sources & (set(split["val"]) | set(split["test"]))
     assert f"{split['train'][0]}_aug2" in store.frame_ids
     masked = FrameStore(project / "data" / "03_masked" / "frames.zarr")  # each records what it was made from

@@ -108,16 +108,15 @@ def test_two_processes_train_with_ddp_and_evaluate_reads_their_checkpoint(small_
 
 
 @pytest.mark.slow
-def test_hyperparameter_search_is_resumable_and_writes_the_best(project):
+def test_hyperparameter_search_is_resumable_and_writes_the_best(small_project):
     import yaml
 
+    project = small_project  # 6 frames
     params = {
-        "simulate": {**TINY, "num_frames": 10, "resolution_scale": 0.25},
-        "dataset": {"workers": 1, "augment": {"num_augmentations": 0}, "split": {"fractions": [0.7, 0.1, 0.2]}},
+        "dataset": {"workers": 1, "augment": {"num_augmentations": 0}, "split": {"fractions": [0.5, 0.17, 0.33]}},
         "train": {"loader_workers": 0, "batch_size": 2},
         "hpo": {"trials": 2, "max_epochs": 1, "space": {"channels": [4], "image_scale": [0.25]}},
     }
-    run(project, "simulate", params)
     run(project, "dataset", params)
     run(project, "hpo", params)
     run(project, "hpo", params)  # the same study goes on
