@@ -14,7 +14,7 @@ from collections.abc import Mapping
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, get_args
 
 import cv2
 import numpy as np
@@ -32,6 +32,9 @@ from depth_denoise.rig.sensors import AdditiveStereoModel, StructuredLightModel
 BYTES_PER_PIXEL = 250  # peak memory of one frame's rendering per image pixel (1.32 GB / 5.3 Mpx at full size)
 STREAM_SCENE, STREAM_NOISE, STREAM_CALIBRATION, STREAM_WALL = 0, 1, 2, 3  # random streams of a frame
 STREAM_UNSEEN_SCENE, STREAM_UNSEEN_NOISE = 4, 5  # and of an unseen-object frame
+
+LqModel = Literal["active_stereo", "additive"]  # the D435 models: simulate.lq_model
+LQ_MODELS = get_args(LqModel)
 
 
 @dataclass(frozen=True)
@@ -92,7 +95,7 @@ class SimulateParams(Section):
     wall_distance_m: tuple[float, float]
     texture_frequency: float = number(above=0)
     calibration: BoardPoseParams
-    lq_model: Literal["active_stereo", "additive"]
+    lq_model: LqModel
     active_stereo: ActiveStereoModel
     additive: AdditiveStereoModel
     hq_noise: StructuredLightModel
