@@ -263,6 +263,7 @@ class FrameStore:
         if not store_exists(self.path):
             raise FileNotFoundError(f"{self.path}: no frame store here (has its stage run?)")
         self._group: zarr.Group | None = zarr.open_group(self.path, mode="r")
+        self._arrays: dict[str, zarr.Array] = {}  # opened on first read: opening one reads its metadata
         attrs = self._group.attrs.asdict()
         missing = [key for key in ("frame_ids", "lq_camera", "extrinsic") if key not in attrs]
         if missing:
@@ -280,7 +281,7 @@ class FrameStore:
         self._key = (self.path if is_url(self.path) else self.path.resolve()), self.store_id, self._identity
 
     def __getstate__(self) -> dict[str, Any]:
-        return {**self.__dict__, "_group": None}
+        return {**self.__dict__, "_group": None, "_arrays": {}}
 
     def __eq__(self, other: object) -> bool:
         """The same store on disk (path, id and folder), in this process or unpickled in another."""
@@ -326,7 +327,9 @@ class FrameStore:
         """Frame `index` of the array `key`, whole or not at all: a missing chunk (which zarr would
         read as its fill value) or one that does not decode is an error naming the store, the
         frame and the array. Every chunk is written, empty or not (`WRITE_CONFIG`)."""
-        array = self.group[key]
+        array = self._arrays.get(key)
+        if array is None:
+            array = self._arrays[key] = self.group[key]
         chunk = f"{key}/{array.metadata.encode_chunk_key((index,) + (0,) * (array.ndim - 1))}"
         where = f"{self.path}: frame {self.frame_ids[index]} ({chunk})"
         if not self._chunk_exists(chunk):
