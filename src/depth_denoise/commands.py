@@ -10,7 +10,7 @@ from typing import Any
 import click
 
 from depth_denoise.config import load_parameters
-from depth_denoise.errors import USER_ERRORS, FramesFailed, user_error
+from depth_denoise.errors import FramesFailed, user_error
 from depth_denoise.hooks import with_rerun
 
 DATA = Path("data")
@@ -122,8 +122,6 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of `depth-denoise`: 0, or exit code 2 with one line for a user-facing error, 1
     when some frames of a batch failed and the others were written (130 for Ctrl-C: what was
     captured so far is kept)."""
-    from depth_denoise.rig.capture import CaptureError
-
     try:
         depth_denoise.main(args=argv, prog_name="depth-denoise", standalone_mode=False)
     except click.exceptions.Abort:
@@ -132,8 +130,8 @@ def main(argv: list[str] | None = None) -> int:
     except click.ClickException as error:
         error.show()
         raise SystemExit(error.exit_code) from None
-    except (*USER_ERRORS, CaptureError, OSError) as raised:
-        error = raised if isinstance(raised, CaptureError) else user_error(raised)
+    except Exception as raised:
+        error = user_error(raised)
         if error is None:
             raise
         click.echo(f"depth-denoise: error: {with_rerun(error)}", err=True)

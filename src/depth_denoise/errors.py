@@ -24,12 +24,16 @@ class StageInputError(InputError):
         self.stage = stage
 
 
+class CaptureError(RuntimeError):
+    """A camera is missing, lost or misconfigured; the message says which and what to do."""
+
+
 class FramesFailed(InputError):
     """Some frames of a batch failed (each named in the message) while the others were written."""
 
 
 #: what the commands print as one line
-USER_ERRORS = (InputError, FileNotFoundError)
+USER_ERRORS = (InputError, FileNotFoundError, CaptureError)
 
 
 def user_error(error: BaseException) -> BaseException | None:

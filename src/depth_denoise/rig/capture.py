@@ -12,18 +12,16 @@ import numpy as np
 import yaml
 from tqdm.auto import tqdm
 
-from depth_denoise.errors import InputError
+from depth_denoise.errors import CaptureError, InputError
 from depth_denoise.files import atomic_file, mark_written, npz_names
 from depth_denoise.frames import RawFrames, RawPair
 from depth_denoise.geometry import Camera
+from depth_denoise.rig.realsense import RealSenseCamera
+from depth_denoise.rig.zivid import ZividCamera
 
 logger = logging.getLogger(__name__)
 
 PREVIEW_WIDTH_PX = 320
-
-
-class CaptureError(RuntimeError):
-    """A camera is missing, lost or misconfigured; the message says which and what to do."""
 
 
 class Device(Protocol):
@@ -114,9 +112,6 @@ def _colored(depth: np.ndarray) -> np.ndarray:
 def capture_session(count: int, out: Path, calibration: bool, zivid_settings: Path | None,
                     serial: str | None) -> list[str]:
     """Capture `count` pairs with the RealSense (LQ) and the Zivid (HQ) into `out`, one per Enter."""
-    from depth_denoise.rig.realsense import RealSenseCamera  # the camera modules import CaptureError from here
-    from depth_denoise.rig.zivid import ZividCamera
-
     if count < 1:
         raise InputError(f"--frames must be at least 1, got {count}")
     lq, hq = RealSenseCamera(serial=serial), ZividCamera(zivid_settings)

@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pyrealsense2 as rs
 
+from depth_denoise.errors import CaptureError
 from depth_denoise.geometry import Camera
-from depth_denoise.rig.capture import CaptureError
 
 
 def intrinsics_of(camera: Camera) -> rs.intrinsics:

@@ -9,8 +9,8 @@ from typing import Any
 
 import numpy as np
 
+from depth_denoise.errors import CaptureError
 from depth_denoise.geometry import Camera
-from depth_denoise.rig.capture import CaptureError
 
 INSTALL = ("install the Zivid SDK (https://www.zivid.com/downloads), then the Python package: "
            "pip install -e '.[zivid]'")
