@@ -4,20 +4,24 @@ synthetic scenes for masking."""
 from __future__ import annotations
 
 import fcntl
+import json
 import os
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
+import cv2
 import numpy as np
 import open3d as o3d
 import pytest
+import pytorch_lightning as pl
 from kedro.framework.session import KedroSession
 from kedro.framework.startup import bootstrap_project
 
 from depth_denoise.config import load_parameters
 from depth_denoise.frames import Frame
 from depth_denoise.geometry import Camera, look_at
+from depth_denoise.model.module import DenoiseModule
 
 PROJECT = Path(__file__).resolve().parents[1]
 
@@ -91,3 +95,25 @@ def made_once(tmp_path_factory: pytest.TempPathFactory, name: str) -> Iterator[t
         yield root / name, not done.exists()
         (root / name).mkdir(exist_ok=True)
         done.touch()
+
+
+#: an environment (conf/<name>/parameters.yml) whose LQ camera is 40x30, for frames `lq_png_pair` writes
+SMALL_RIG = "rig: {lq: {width: 40, height: 30, fx: 30.0, fy: 30.0, cx: 19.5, cy: 14.5}}\n"
+
+
+def trained_project(project: Path) -> Path:
+    """A project copy holding an (untrained) model as data/06_models/best.ckpt + model.json."""
+    models = project / "data" / "06_models"
+    trainer = pl.Trainer(max_epochs=1, logger=False, enable_checkpointing=False, enable_progress_bar=False)
+    trainer.strategy.connect(DenoiseModule(channels=4))
+    trainer.save_checkpoint(models / "best.ckpt")
+    (models / "model.json").write_text(json.dumps({"checkpoint": "best.ckpt", "image_scale": 0.25}))
+    return project
+
+
+def lq_png_pair(folder: Path, frame_id: str, size: tuple[int, int] = (40, 30), gray: int = 0) -> None:
+    """`<frame_id>_color.png` (uniform `gray`) and `<frame_id>_depth.png` (800 mm) of `size`
+    (width, height) in `folder`, as RealSense tools save an LQ frame."""
+    folder.mkdir(exist_ok=True)
+    cv2.imwrite(str(folder / f"{frame_id}_color.png"), np.full((size[1], size[0], 3), gray, np.uint8))
+    cv2.imwrite(str(folder / f"{frame_id}_depth.png"), np.full((size[1], size[0]), 800, np.uint16))

@@ -2,14 +2,13 @@
 `kedro run` (Kedro's OmegaConfigLoader with the project's soft merge)."""
 
 
-import cv2
 import numpy as np
 import pytest
 
 from depth_denoise.commands import main
 from depth_denoise.config import load_parameters
 from depth_denoise.errors import InputError
-from tests.rig.test_capture import _trained_project
+from tests.helpers import SMALL_RIG, lq_png_pair, trained_project
 
 
 def test_conf_local_overrides_single_keys_and_env_replaces_local(project):
@@ -26,15 +25,12 @@ def test_conf_local_overrides_single_keys_and_env_replaces_local(project):
 
 
 def test_a_conf_local_override_and_env_reach_depth_denoise_predict(project, tmp_path, monkeypatch, capsys):
-    _trained_project(project)
+    trained_project(project)
     (project / "conf" / "local" / "parameters.yml").write_text("dataset: {lq_mask: {width_px: 320}}\n")
     (project / "conf" / "small").mkdir()
-    (project / "conf" / "small" / "parameters.yml").write_text(
-        "rig: {lq: {width: 40, height: 30, fx: 30.0, fy: 30.0, cx: 19.5, cy: 14.5}}\n")
+    (project / "conf" / "small" / "parameters.yml").write_text(SMALL_RIG)
     pairs = tmp_path / "pairs"
-    pairs.mkdir()
-    cv2.imwrite(str(pairs / "x_color.png"), np.zeros((30, 40, 3), np.uint8))
-    cv2.imwrite(str(pairs / "x_depth.png"), np.full((30, 40), 800, np.uint16))
+    lq_png_pair(pairs, "x")
     monkeypatch.chdir(project)
     with pytest.raises(SystemExit) as refused:  # conf/local's merged keys, then the frame's size
         main(["predict", str(pairs), "--out", str(tmp_path / "out")])

@@ -8,21 +8,13 @@ import numpy as np
 import pytest
 
 from depth_denoise.commands import main
-from tests.rig.test_capture import _trained_project
-
-SMALL_RIG = "rig: {lq: {width: 40, height: 30, fx: 30.0, fy: 30.0, cx: 19.5, cy: 14.5}}\n"
-
-
-def pair(folder: Path, frame_id: str, size: tuple[int, int] = (40, 30)) -> None:
-    folder.mkdir(exist_ok=True)
-    cv2.imwrite(str(folder / f"{frame_id}_color.png"), np.full((size[1], size[0], 3), 90, np.uint8))
-    cv2.imwrite(str(folder / f"{frame_id}_depth.png"), np.full((size[1], size[0]), 800, np.uint16))
+from tests.helpers import SMALL_RIG, lq_png_pair, trained_project
 
 
 @pytest.fixture
 def small(project, monkeypatch):
     """A project with an (untrained) model, a 40x30 LQ camera in the environment `small`, as cwd."""
-    _trained_project(project)
+    trained_project(project)
     (project / "conf" / "small").mkdir()
     (project / "conf" / "small" / "parameters.yml").write_text(SMALL_RIG)
     monkeypatch.chdir(project)
@@ -38,8 +30,8 @@ def predict(*args: str) -> int:
 
 def test_predict_writes_beside_the_users_files_and_replaces_only_its_own(small, tmp_path, capsys):
     inputs, out = tmp_path / "in", tmp_path / "out"
-    pair(inputs, "a")
-    pair(inputs, "b")
+    lq_png_pair(inputs, "a", gray=90)
+    lq_png_pair(inputs, "b", gray=90)
     out.mkdir()
     (out / "notes.txt").write_text("mine")
     (out / "b.png").write_bytes(b"my picture")  # the name of one of predict's outputs
@@ -60,7 +52,7 @@ def test_predict_writes_beside_the_users_files_and_replaces_only_its_own(small, 
 
 def test_predict_refuses_an_output_that_is_or_is_inside_an_input(small, tmp_path, capsys):
     inputs = tmp_path / "in"
-    pair(inputs, "a")
+    lq_png_pair(inputs, "a", gray=90)
     before = sorted((p.name, p.read_bytes()) for p in inputs.iterdir())
     for out in (inputs, inputs / "denoised"):
         assert predict(str(inputs), "--out", str(out)) == 2
@@ -72,8 +64,8 @@ def test_predict_refuses_an_output_that_is_or_is_inside_an_input(small, tmp_path
 def test_a_failed_frame_is_reported_with_the_others_done(small, tmp_path, capsys):
     inputs, out = tmp_path / "in", tmp_path / "here"
     for frame_id in ("a", "c"):
-        pair(inputs, frame_id)
-    pair(inputs, "b", size=(20, 10))
+        lq_png_pair(inputs, frame_id, gray=90)
+    lq_png_pair(inputs, "b", (20, 10), gray=90)
     assert predict(str(inputs), "--out", str(out)) == 1
     err = capsys.readouterr().err.strip()
     assert err.count("\n") == 0 and "2 of 3 frames denoised" in err and "b: the frame is 20x10" in err

@@ -104,18 +104,28 @@ def replace_folder(partial: Path, path: Path) -> None:
 WRITER_MARKER = ".written_by"  # the commands that wrote files of a folder, one a line
 
 
+def read_names(path: Path) -> set[str]:
+    """The names listed in the file `path`, one a line (none when it is absent)."""
+    path = Path(path)
+    return set(path.read_text().split()) if path.is_file() else set()
+
+
+def write_names(path: Path, names: set[str]) -> None:
+    """List `names` in the file `path`, one a line, sorted, atomically (`atomic_file`)."""
+    with atomic_file(path) as file:
+        file.write("".join(f"{name}\n" for name in sorted(names)).encode())
+
+
 def writers(folder: Path) -> set[str]:
-    """The commands that wrote files of `folder` (its `WRITER_MARKER`; none when absent)."""
-    marker = Path(folder) / WRITER_MARKER
-    return set(marker.read_text().split()) if marker.is_file() else set()
+    """The commands that wrote files of `folder` (its `WRITER_MARKER`)."""
+    return read_names(Path(folder) / WRITER_MARKER)
 
 
 def mark_written(folder: Path, writer: str) -> None:
     """Record in `folder` (made if absent) that `writer` (e.g. "import") writes files into it."""
     names = writers(folder)
     if writer not in names:
-        with atomic_file(Path(folder) / WRITER_MARKER) as file:
-            file.write("".join(f"{name}\n" for name in sorted(names | {writer})).encode())
+        write_names(Path(folder) / WRITER_MARKER, names | {writer})
 
 
 @dataclass
@@ -135,8 +145,9 @@ def write_npz_folder(folder: Path, stream: NpzStream) -> None:
     swapped in only once every file is written."""
     folder = Path(folder)
     existing = npz_names(folder)
-    others = sorted(writers(folder) - {stream.writer}) or ["an unknown writer"]
-    if stream.writer and existing and writers(folder) != {stream.writer} and not stream.overwrite:
+    written_by = writers(folder)
+    others = sorted(written_by - {stream.writer}) or ["an unknown writer"]
+    if stream.writer and existing and written_by != {stream.writer} and not stream.overwrite:
         raise InputError(f"{folder} holds files that {stream.writer} did not write ({', '.join(others)} wrote "
                          f"some of its {len(existing)}): refusing to replace them; move them away, or set "
                          f"{stream.writer}.overwrite: true to replace them")

@@ -79,16 +79,14 @@ def check_number(value: Any, parameter: str, integer: bool = False, minimum: flo
     flag) within the bounds, or None where `nullable`."""
     if nullable and value is None:
         return
-    bounds = [f">= {minimum:g}" if minimum is not None else "", f"> {above:g}" if above is not None else "",
-              f"<= {maximum:g}" if maximum is not None else ""]
-    kind = "an integer" if integer else "a number"
     ok = not isinstance(value, bool) and isinstance(value, int if integer else (int, float)) and math.isfinite(value) \
         and (minimum is None or value >= minimum) and (above is None or value > above) \
         and (maximum is None or value <= maximum)
     if not ok:
-        wanted = " and ".join(bound for bound in bounds if bound)
-        raise InputError(f"parameter {parameter} must be {kind}{' ' + wanted if wanted else ''}"
-                         f"{' or null' if nullable else ''}, got {value!r}")
+        wanted = " and ".join(f"{sign} {bound:g}" for sign, bound in ((">=", minimum), (">", above), ("<=", maximum))
+                              if bound is not None)
+        raise InputError(f"parameter {parameter} must be {'an integer' if integer else 'a number'}"
+                         f"{' ' + wanted if wanted else ''}{' or null' if nullable else ''}, got {value!r}")
 
 
 def _convert(hint: Any, value: Any, section: str, limits: Mapping[str, Any], nullable: bool = False) -> Any:

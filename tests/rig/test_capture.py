@@ -18,7 +18,7 @@ from depth_denoise.geometry import Camera
 from depth_denoise.rig.capture import CaptureError, capture_pairs, next_ids
 from depth_denoise.rig.realsense import RealSenseCamera, intrinsics_of
 from depth_denoise.rig.zivid import ZividCamera, point_cloud_rgbd
-from tests.helpers import run
+from tests.helpers import lq_png_pair, run, trained_project
 
 DEPTH_SIZE, COLOR_SIZE = (1280, 720), (1920, 1080)
 COLOR_INTRINSICS = {"fx": 1377.5, "fy": 1375.75, "cx": 960.0, "cy": 540.0}  # float32-exact
@@ -197,29 +197,13 @@ def test_captured_pairs_and_rig_yml_run_through_the_dataset_pipeline_unchanged(r
     assert store.frame_ids == ["00000"] and store.lq_camera == lq.camera  # rig.yml over parameters_rig.yml
 
 
-def _trained_project(project: Path) -> Path:
-    """A project copy holding an (untrained) model as data/06_models/best.ckpt + model.json."""
-    import json
-
-    import pytorch_lightning as pl
-
-    from depth_denoise.model.module import DenoiseModule
-
-    models = project / "data" / "06_models"
-    trainer = pl.Trainer(max_epochs=1, logger=False, enable_checkpointing=False, enable_progress_bar=False)
-    trainer.strategy.connect(DenoiseModule(channels=4))
-    trainer.save_checkpoint(models / "best.ckpt")
-    (models / "model.json").write_text(json.dumps({"checkpoint": "best.ckpt", "image_scale": 0.25}))
-    return project
-
-
 @pytest.mark.slow
 def test_predict_denoises_a_recording_and_png_pairs_and_live_reports_the_frame_rate(recording, project, tmp_path,
                                                                                    monkeypatch, capsys):
     from depth_denoise.commands import main
 
     path, color = recording
-    _trained_project(project)
+    trained_project(project)
     command = Path(sys.executable).with_name("depth-denoise")
     result = subprocess.run([str(command), "predict", str(path), "--out", str(tmp_path / "out")], cwd=project,
                             capture_output=True, text=True, timeout=300)
@@ -231,11 +215,7 @@ def test_predict_denoises_a_recording_and_png_pairs_and_live_reports_the_frame_r
     assert np.isnan(denoised["depth"][:, :100]).all() and np.nanmedian(denoised["depth"]) == pytest.approx(800, abs=2)
 
     pairs = tmp_path / "pairs"
-    pairs.mkdir()
-    import cv2
-
-    cv2.imwrite(str(pairs / "x_color.png"), np.zeros((30, 40, 3), np.uint8))
-    cv2.imwrite(str(pairs / "x_depth.png"), np.full((30, 40), 800, np.uint16))
+    lq_png_pair(pairs, "x")
     monkeypatch.chdir(project)  # the other two in this process: the installed command is tested above
     capsys.readouterr()
     with pytest.raises(SystemExit) as wrong:

@@ -11,7 +11,7 @@ import numpy as np
 
 from depth_denoise.deploy.denoiser import Denoiser
 from depth_denoise.errors import InputError
-from depth_denoise.frames.lq import DenoisedStream, LqFrames
+from depth_denoise.frames.lq import NO_LQ_FRAMES, DenoisedStream, LqFrames
 from depth_denoise.geometry import Camera
 from depth_denoise.masking import LqMaskParams, lq_object_mask
 from depth_denoise.params import Section, number
@@ -73,5 +73,5 @@ def denoise_lq_frames(frames: LqFrames, camera: Camera, denoiser: Denoiser, lq_p
 
     frame_ids = frames.frame_ids if frame_ids is None else frame_ids
     if not frame_ids:
-        raise InputError(f"{frames.folder}: no LQ frames (<id>.npz or <id>_color.png + <id>_depth.png)")
+        raise InputError(f"{frames.folder}: {NO_LQ_FRAMES}")
     return DenoisedStream(results(), len(frame_ids))

@@ -16,12 +16,11 @@ import yaml
 
 from depth_denoise.deploy.chain import denoise_lq_file, denoise_lq_frame
 from depth_denoise.deploy.denoiser import Denoiser
-from depth_denoise.deploy.export import FORMATS, export
-from depth_denoise.errors import FramesFailed, InputError
-from depth_denoise.frames.lq import DenoisedFolder, LqFrames, save_denoised
+from depth_denoise.deploy.export import export
+from depth_denoise.errors import CaptureError, FramesFailed, InputError
+from depth_denoise.frames.lq import NO_LQ_FRAMES, DenoisedFolder, LqFrames, save_denoised
 from depth_denoise.geometry import Camera
 from depth_denoise.masking import LqMaskParams
-from depth_denoise.rig.capture import CaptureError
 from depth_denoise.rig.realsense import RealSenseCamera
 
 logger = logging.getLogger(__name__)
@@ -59,8 +58,8 @@ def denoise_paths(inputs: list[Path], out: Path, checkpoint: Path | None, mask: 
             raise InputError(f"{source} does not exist")
         _check_apart(out, source)
     folder, written, failed = DenoisedFolder(out, overwrite), 0, []
-    for frame_id, denoise in _frames(inputs, lambda: rig_camera or _parameters_camera(params), denoiser, lq_params,
-                                     mask, failed):
+    for frame_id, denoise in _frames(inputs, rig_camera or _parameters_camera(params), denoiser, lq_params, mask,
+                                     failed):
         try:
             folder.save(frame_id, *denoise())
             written += 1
@@ -83,10 +82,11 @@ def _check_apart(out: Path, source: Path) -> None:
                          "the denoised frames a folder of their own")
 
 
-def _frames(inputs: list[Path], camera: Callable[[], Camera], denoiser: Denoiser, lq_params: LqMaskParams,
-            mask: str, failed: list[str]) -> Iterator[tuple[str, Callable[[], tuple[np.ndarray, np.ndarray]]]]:
-    """(frame id, the call that denoises it) for every frame of `inputs`, in order; a recording
-    that cannot be read is added to `failed` and skipped."""
+def _frames(inputs: list[Path], camera: Camera, denoiser: Denoiser, lq_params: LqMaskParams, mask: str,
+            failed: list[str]) -> Iterator[tuple[str, Callable[[], tuple[np.ndarray, np.ndarray]]]]:
+    """(frame id, the call that denoises it) for every frame of `inputs`, in order (files of the
+    LQ `camera`; recordings carry their own); a recording that cannot be read, or a folder
+    without frames, is added to `failed` and skipped."""
     for source in inputs:
         if source.suffix in RECORDINGS:
             recording = RealSenseCamera(playback=source)
@@ -103,9 +103,9 @@ def _frames(inputs: list[Path], camera: Callable[[], Camera], denoiser: Denoiser
         folder = LqFrames(source if source.is_dir() else source.parent)
         ids = folder.frame_ids if source.is_dir() else [_frame_id(source)]
         if not ids:
-            failed.append(f"{source}: no LQ frames (<id>.npz or <id>_color.png + <id>_depth.png)")
+            failed.append(f"{source}: {NO_LQ_FRAMES}")
         for frame_id in ids:
-            yield frame_id, partial(denoise_lq_file, folder, frame_id, camera(), denoiser, lq_params, mask)
+            yield frame_id, partial(denoise_lq_file, folder, frame_id, camera, denoiser, lq_params, mask)
 
 
 def _frame_id(path: Path) -> str:
@@ -115,7 +115,7 @@ def _frame_id(path: Path) -> str:
 
 
 def denoise_live(playback: Path | None, serial: str | None, checkpoint: Path | None, mask: str, models: Path,
-         save: Path | None, frames: int | None, params: dict[str, Any]) -> float:
+                 save: Path | None, frames: int | None, params: dict[str, Any]) -> float:
     """Denoise a connected D435's stream (or a recording's) frame by frame, printing the frame
     rate; with `save`, each frame's result goes there. Returns the mean frames per second."""
     denoiser, _ = trained_denoiser(checkpoint, models)
@@ -140,11 +140,10 @@ def denoise_live(playback: Path | None, serial: str | None, checkpoint: Path | N
 
 
 def export_trained(kind: str, out: Path | None, checkpoint: Path | None, models: Path, params: dict[str, Any]) -> Path:
-    """`model/export.py`'s export of the trained model for the LQ camera's frames, by default to
-    data/06_models/denoiser.onnx or denoiser.pt."""
+    """`deploy/export.py`'s export of the trained model for the LQ camera's frames, by default into
+    the models folder (data/06_models/denoiser.onnx or denoiser.pt)."""
     denoiser, camera = trained_denoiser(checkpoint, models)
-    target = out or models / FORMATS.get(kind, "denoiser")
-    return export(denoiser.module, camera or _parameters_camera(params), denoiser.image_scale, target, kind)
+    return export(denoiser.module, camera or _parameters_camera(params), denoiser.image_scale, out or models, kind)
 
 
 def _parameters_camera(params: dict[str, Any]) -> Camera:

@@ -17,7 +17,15 @@ import numpy as np
 from tqdm.auto import tqdm
 
 from depth_denoise.errors import InputError
-from depth_denoise.files import atomic_file, npz_names, partial_folder, replace_folder, save_npz_atomic
+from depth_denoise.files import (
+    atomic_file,
+    npz_names,
+    partial_folder,
+    read_names,
+    replace_folder,
+    save_npz_atomic,
+    write_names,
+)
 from depth_denoise.frames.raw import checked_depth_mm, checked_rgb, read_npz
 
 COLOR_SUFFIX, DEPTH_SUFFIX = "_color.png", "_depth.png"
@@ -85,6 +93,9 @@ def save_denoised(folder: Path, frame_id: str, depth: np.ndarray, mask: np.ndarr
         file.write(png.tobytes())
 
 
+NO_LQ_FRAMES = "no LQ frames (<id>.npz or <id>_color.png + <id>_depth.png)"
+
+
 class DenoisedFolder:
     """A folder that `depth-denoise predict` writes into frame by frame (each file atomically),
     beside whatever else it holds: a file already there is replaced only when predict wrote it
@@ -96,8 +107,7 @@ class DenoisedFolder:
         self.folder, self.overwrite = Path(folder), overwrite
         if self.folder.exists() and not self.folder.is_dir():
             raise InputError(f"{self.folder}: --out must be a folder, and this is a file")
-        manifest = self.folder / self.MANIFEST
-        self.ours = set(manifest.read_text().split()) if manifest.is_file() else set()
+        self.ours = read_names(self.folder / self.MANIFEST)
 
     def save(self, frame_id: str, depth: np.ndarray, mask: np.ndarray) -> None:
         """`save_denoised` into the folder, after listing its files in the manifest (so that a
@@ -109,8 +119,7 @@ class DenoisedFolder:
                              "(--overwrite replaces it)")
         if not names <= self.ours:
             self.ours |= names
-            with atomic_file(self.folder / self.MANIFEST) as file:
-                file.write("".join(f"{name}\n" for name in sorted(self.ours)).encode())
+            write_names(self.folder / self.MANIFEST, self.ours)
         save_denoised(self.folder, frame_id, depth, mask)
 
 
