@@ -1,23 +1,34 @@
 """Benchmark of the simulated rig against measurements: both LQ models side by side.
 
+- The default data (after `make demo` or `kedro run --pipeline=dataset`), on the evaluated
+  region of its test split (the same pixels as metrics.json's `input_target`: the HQ-derived
+  mask after its LQ refinement, where both depths are valid): the median over frames of the
+  per-frame L1 and the mean over frames of the per-frame MSE of the LQ depth against the aligned
+  HQ, the paper's error bins, the share of the squared error in the edge band (within 2 px of a
+  depth edge of the aligned HQ or of the mask's border), and the aligned HQ's own error against
+  the simulated truth there (the floor a denoiser is judged against).
 - Objects: per frame, |LQ depth - HQ depth aligned through the true extrinsic| over the true
   object pixels where both are valid, on the default scenes: the median over frames of the
   per-frame mean (L1) and the mean over frames of the per-frame MSE, beside the paper's real
   data (9.8 mm, 261 mm²; goal 5-15 mm and 130-520 mm²), the share and mean of the pixels in the
   paper's error bins, and MSE / L1² (the tail: 2.7 in the paper).
-- Flat wall at 0.3-2 m, turned 5° (Intel's test: RMS after a plane fit): RMS beside Intel's
-  model z² 0.08 / (f b) (goal within ±30 %), and the fill rate at 1 m (goal ≥ 99 %).
+- Flat wall at 0.3-2 m, turned 5°, on the depth stream (Intel's test: RMS after a plane fit): RMS beside Intel's
+  model z² 0.08 / (f b) (goal within ±30 %), the mean bias beside the unit's prediction and as a
+  share of the distance (Intel's Z-accuracy: ≤ 2 %), the fill rate at 1 m (goal ≥ 99 %), and on a
+  black wall (IR reflectance 0.03); a wall turned 30° at 1 m with and without the sub-pixel
+  estimator's pull towards whole pixels (its size is assumed: this is what it gives).
 - A depth step (a 10 cm square 0.5 m before a wall at 1 m): the foreground's fattening past its
   right edge and the invalid band left of it, in depth-imager pixels, beside the band the
   geometry predicts (f b (1/z_near - 1/z_far)).
 - Speed: one full-size pair (1920x1080 + 1920x1200, both models' casts included) on one core.
 
 Writes bench/out/simulate_errors.png. Usage: python bench/simulate.py [frames] [resolution_scale]
-(default: 48 frames at 0.25, the default data's scale).
+(default: 24 frames at 0.25, the default data's scale).
 """
 
 from __future__ import annotations
 
+import json
 import os
 import sys
 import time
@@ -31,6 +42,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from common import one_core, parameters  # noqa: E402
+from depth_denoise.evaluation.metrics import compared_pixels  # noqa: E402
+from depth_denoise.evaluation.regions import edge_band  # noqa: E402
+from depth_denoise.frames import FrameStore, NpzFolder  # noqa: E402
 from depth_denoise.frames.align import Alignment  # noqa: E402
 from depth_denoise.geometry import look_at  # noqa: E402
 from depth_denoise.rig.active_stereo import ActiveStereoModel, intel_rms_mm  # noqa: E402
@@ -41,6 +55,49 @@ ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "bench" / "out"
 PAPER = {"l1": 9.8, "mse": 261.17, "bin_0_10": 4.3, "bin_10_20": 14.0}  # paper: input vs target
 DISTANCES = (0.3, 0.4, 0.5, 0.7, 1.0, 1.3, 1.6, 2.0)
+
+
+def bins(error: np.ndarray) -> None:
+    """Prints the share and mean of |error| (mm) in the paper's bins."""
+    for low, high, paper in ((0, 10, PAPER["bin_0_10"]), (10, 20, PAPER["bin_10_20"]), (20, np.inf, None)):
+        inside = (error >= low) & (error < high)
+        print(f"    bin [{low},{high}) mm: {inside.mean():5.1%} of pixels, mean {error[inside].mean():5.1f} mm"
+              + (f" [paper's mean {paper} mm]" if paper else " [paper: not given]"))
+
+
+def evaluated_region(data: Path) -> None:
+    """Prints the default data's error on the evaluated region of its test split."""
+    store_path, split_path = data / "03_masked" / "frames.zarr", data / "05_model_input" / "split.json"
+    if not (store_path.exists() and split_path.exists()):
+        print(f"  evaluated region: no {store_path} and {split_path} (run make demo first; skipped)")
+        return
+    store, truth = FrameStore(store_path), NpzFolder(data / "01_raw" / "ground_truth")
+    frame_ids = json.loads(split_path.read_text())["test"]
+    l1, mse, floor_l1, floor_mse, errors, edge_se, all_se = [], [], [], [], [], 0.0, 0.0
+    for frame_id in frame_ids:
+        frame = store.frame(frame_id)
+        pixels = compared_pixels(frame.lq_depth, frame.hq_depth, frame.mask)
+        error = (frame.lq_depth - frame.hq_depth)[pixels].astype(np.float64)
+        l1.append(np.abs(error).mean())
+        mse.append((error**2).mean())
+        errors.append(np.abs(error))
+        edge_se += (error[edge_band(frame.hq_depth, frame.mask)[pixels]] ** 2).sum()
+        all_se += (error**2).sum()
+        if frame_id in truth.names and truth.load(frame_id)["lq_depth"].shape == frame.hq_depth.shape:
+            floor = (frame.hq_depth - truth.load(frame_id)["lq_depth"])[pixels].astype(np.float64)
+            floor_l1.append(np.nanmean(np.abs(floor)))
+            floor_mse.append(np.nanmean(floor**2))
+    print(f"  evaluated region, test split ({len(frame_ids)} frames of {store_path}): median over frames of the L1 "
+          f"{np.median(l1):.2f} mm [paper {PAPER['l1']}; goal 7-13], mean over frames of the MSE "
+          f"{np.mean(mse):.0f} mm² "
+          f"[paper {PAPER['mse']:.0f}; goal 180-400] (median {np.median(mse):.0f})")
+    error = np.concatenate(errors)
+    bins(error)
+    print(f"    pixels at 10 mm or more: {(error >= 10).mean():.1%} (goal 25-55 %); share of the squared error within "
+          f"2 px of an edge: {edge_se / all_se:.1%}")
+    if floor_mse:
+        print(f"    the aligned HQ target against the truth there (the floor): mean MSE {np.mean(floor_mse):.1f} mm², "
+              f"median L1 {np.median(floor_l1):.2f} mm")
 
 
 def objects(rig: SimulatedRig, frames: int) -> np.ndarray:
@@ -60,31 +117,61 @@ def objects(rig: SimulatedRig, frames: int) -> np.ndarray:
     print(f"  objects, {len(l1)} frames at LQ {rig.lq.width}x{rig.lq.height}: median L1 {median_l1:.2f} mm "
           f"[paper {PAPER['l1']}; goal 5-15], mean MSE {mean_mse:.0f} mm² [paper {PAPER['mse']:.0f}; goal 130-520], "
           f"MSE/L1² {mean_mse / median_l1**2:.1f} [paper {PAPER['mse'] / PAPER['l1']**2:.1f}]")
-    for low, high, paper in ((0, 10, PAPER["bin_0_10"]), (10, 20, PAPER["bin_10_20"]), (20, np.inf, None)):
-        inside = (error >= low) & (error < high)
-        print(f"    bin [{low},{high}) mm: {inside.mean():5.1%} of pixels, mean {error[inside].mean():5.1f} mm"
-              + (f" [paper's mean {paper} mm]" if paper else " [paper: not given]"))
+    bins(error)
     return error
 
 
-def flat_wall(rig: SimulatedRig) -> None:
-    ratios, cells = [], []
+def wall_error(rig: SimulatedRig, distance: float, yaw_deg: float = 5.0) -> np.ndarray:
+    """Depth - truth (mm) over the middle half of a wall `distance` m away, turned `yaw_deg`: of
+    the active-stereo D435's depth stream (its left imager, as Intel measures), of the additive
+    model's depth aligned to color (it has no stream of its own)."""
+    if isinstance(rig.stereo, ActiveStereoModel):
+        rng = np.random.default_rng(0)
+        depth, truth = rig.stereo.wall_depth(distance, yaw_deg, rig.params.texture_frequency, rng)
+    else:
+        pair, truth, _ = rig.render_wall(distance, yaw_deg=yaw_deg)
+        depth = pair.lq_depth
+    h, w = truth.shape
+    return (depth - truth)[h // 4 : 3 * h // 4, w // 4 : 3 * w // 4]
+
+
+def plane_rms(error: np.ndarray) -> float:
+    """RMS (mm) of `error` after the best plane through its finite pixels."""
+    v, u = np.nonzero(np.isfinite(error))
+    design = np.column_stack([u, v, np.ones_like(u)]).astype(float)
+    coefficients, *_ = np.linalg.lstsq(design, error[v, u], rcond=None)
+    return float(np.sqrt(np.mean((error[v, u] - design @ coefficients) ** 2)))
+
+
+def flat_wall(rig: SimulatedRig, simulate: dict, rig_params: dict) -> None:
+    ratios, cells, biases = [], [], []
+    model = rig.stereo
     for distance in DISTANCES:
-        pair, truth, _ = rig.render_wall(distance, yaw_deg=5.0)
-        h, w = truth.shape
-        error = (pair.lq_depth - truth)[h // 4 : 3 * h // 4, w // 4 : 3 * w // 4]
-        v, u = np.nonzero(np.isfinite(error))
-        design = np.column_stack([u, v, np.ones_like(u)]).astype(float)
-        coefficients, *_ = np.linalg.lstsq(design, error[v, u], rcond=None)
-        rms = np.sqrt(np.mean((error[v, u] - design @ coefficients) ** 2))
-        intel = intel_rms_mm(distance, rig.stereo.depth_imagers(1.0)[0].fx, rig.stereo.baseline_m)
+        error = wall_error(rig, distance)
+        rms = plane_rms(error)
+        intel = intel_rms_mm(distance, model.depth_imagers(1.0)[0].fx, model.baseline_m)
         ratios.append(rms / intel - 1)
         cells.append(f"{distance} m {rms:.2f} [{intel:.2f}]")
+        predicted = f" [unit: {model.bias_mm(distance):+.1f}]" if isinstance(model, ActiveStereoModel) else ""
+        bias = np.nanmean(error)
+        biases.append(f"{distance} m {bias:+.1f} mm{predicted} ({bias / distance / 10:+.2f} %)")
         if distance == 1.0:
             fill = np.isfinite(error).mean()
     print(f"  flat wall RMS mm [Intel's model]: {', '.join(cells)}")
     print(f"    worst deviation from the model {max(ratios, key=abs):+.0%} (goal ±30 %); fill at 1 m {fill:.2%} "
           "(goal ≥ 99 %)")
+    print(f"    mean bias (Intel's Z-accuracy: ≤ 2 %): {', '.join(biases)}")
+    if not isinstance(model, ActiveStereoModel):
+        return
+    stereo = simulate["active_stereo"]
+    materials = {**stereo["materials"], "wall": {**stereo["materials"]["wall"], "reflectance": 0.03}}
+    black = SimulatedRig.from_params({**simulate, "active_stereo": {**stereo, "materials": materials}}, rig_params)
+    print(f"    black wall (IR reflectance 0.03) at 1 m: fill {np.isfinite(wall_error(black, 1.0)).mean():.1%}")
+    linear = SimulatedRig.from_params({**simulate, "active_stereo": {
+        **stereo, "matcher": {**stereo["matcher"], "subpixel_locking_px": 0.0}}}, rig_params)
+    print(f"    wall turned 30° at 1 m, RMS after a plane fit: {plane_rms(wall_error(rig, 1.0, 30.0)):.2f} mm with the "
+          f"estimator's pull of {model.matcher.subpixel_locking_px} px (assumed), "
+          f"{plane_rms(wall_error(linear, 1.0, 30.0)):.2f} mm without")
 
 
 def depth_step(rig: SimulatedRig) -> None:
@@ -127,15 +214,19 @@ def speed(simulate: dict, rig_params: dict) -> None:
 
 
 def main() -> None:
-    frames = int(sys.argv[1]) if len(sys.argv) > 1 else 48
+    frames = int(sys.argv[1]) if len(sys.argv) > 1 else 24
     scale = float(sys.argv[2]) if len(sys.argv) > 2 else 0.25
     simulate, rig_params = parameters("simulate"), parameters("rig")
+    print("the default data")
+    evaluated_region(ROOT / "data")
     figure, axes = plt.subplots(1, len(LQ_MODELS), figsize=(11, 4), sharey=True)
     for model, axis in zip(LQ_MODELS, axes, strict=True):
         print(f"simulate.lq_model: {model}{' (default)' if model == simulate['lq_model'] else ''}")
         rig = SimulatedRig.from_params({**simulate, "resolution_scale": scale, "lq_model": model}, rig_params)
+        if model == "active_stereo":
+            print(f"  the unit: {rig.stereo.unit}")
         error = objects(rig, frames)
-        flat_wall(rig)
+        flat_wall(rig, {**simulate, "resolution_scale": scale, "lq_model": model}, rig_params)
         depth_step(rig)
         axis.hist(np.clip(error, 0, 60), bins=120, color="tab:blue")
         axis.set(title=model, xlabel="|LQ - aligned HQ| on object pixels (mm, clipped at 60)", yscale="log")

@@ -25,7 +25,12 @@ from depth_denoise.model.module import DenoiseModule
 
 PROJECT = Path(__file__).resolve().parents[1]
 
-TINY = {"num_frames": 3, "num_calibration_frames": 0, "num_unseen_frames": 0, "resolution_scale": 0.1, "workers": 1}
+#: the D435's IR pair at a third of its size for the pipeline tests' simulations (a ninth of the
+#: matching's time); tests of the sensor itself use conf/base's
+SMALL_IMAGERS = {"imager": {"width": 424, "height": 240, "fx": 212.0, "fy": 212.0, "cx": 211.5, "cy": 119.5},
+                 "projector": {"dot_sigma_px": 0.7}, "matcher": {"num_disparities": 48, "block_size": 7}}
+TINY = {"num_frames": 3, "num_calibration_frames": 0, "num_unseen_frames": 0, "resolution_scale": 0.1, "workers": 1,
+        "active_stereo": SMALL_IMAGERS}
 NOISE_FREE = {
     "lq_model": "additive",
     "additive": {"subpixel": 0.0, "waviness_px": 0.0, "dropout": 0.0, "projector_shadow_dropout": 0.0,

@@ -229,7 +229,8 @@ def test_a_resolution_that_cannot_fit_in_memory_is_refused_up_front(rig_params):
     rig = SimulatedRig.from_params({**parameters("simulate"), "resolution_scale": 5.0}, rig_params)
     with pytest.raises(InputError, match=r"simulate.resolution_scale = 5.0 with 2 worker\(s\) needs about .* GB"):
         rig.check_memory(2)
-    SimulatedRig.from_params({**parameters("simulate"), **TINY}, rig_params).check_memory(2)
+    tiny = {**parameters("simulate"), "resolution_scale": TINY["resolution_scale"]}
+    SimulatedRig.from_params(tiny, rig_params).check_memory(2)
 
 
 def test_workers_end_when_their_parent_is_killed(tmp_path):

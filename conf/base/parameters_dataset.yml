@@ -5,8 +5,9 @@ dataset:
                  # which must then be on a filesystem every worker reaches; pip install -e '.[cluster]')
   calibration:
     method: board_pose  # board_pose (2D corners + board geometry) or depth_points (the paper's)
-    max_rmse_mm: 5.0  # align refuses an extrinsic whose corner RMSE is above this (a wrong intrinsic
-                      # or board); the default data gives about 1.6 mm
+    max_rmse_mm: 20.0  # align refuses an extrinsic whose corner RMSE is above this (a wrong intrinsic
+                       # or board); the corners' LQ depth enters it, so a D435 within its 2 % Z-accuracy
+                       # adds up to 17 mm at 0.85 m (the default data gives about 7 mm, its unit 1.5 % off)
     min_corners: 6  # a capture with fewer corners seen by both cameras is skipped
     depth_window_px: 5  # depth_points: every depth in this window around a corner must be valid ...
     max_depth_step_mm: 20.0  # ... and span less than this (no depth edge)

@@ -63,16 +63,26 @@ simulate:
     supersampling: 3  # color rendered at 3x and area-averaged: sharp, sub-pixel-true corners
   lq_model: active_stereo  # the D435: active_stereo (dot projector, IR pair, SGBM: active_stereo.py) | additive
   active_stereo:  # RealSense D435 as an active-stereo camera; "assumed": no measurement found to cite
-    imager: {width: 848, height: 480, fx: 424.0, fy: 424.0, cx: 423.5, cy: 239.5}
-      # each IR imager: 848x480, Intel's optimal depth resolution for the D435 ("Tuning depth
-      # cameras for best performance", Grunnet-Jepsen et al.); f from its 87° HFOV (datasheet)
+    imager: {width: 1280, height: 720, fx: 640.0, fy: 640.0, cx: 639.5, cy: 359.5}
+      # each IR imager: 1280x720, the depth mode of the paper's capture code (848x480, f 424, is
+      # Intel's optimal depth resolution for the D435 and runs about 2.3x faster)
     imager_offset_m: [0.015, 0.0, 0.0]  # left imager beside the color camera
-    baseline_m: 0.05  # D435 datasheet
+    baseline_m: 0.05  # D435 datasheet; what the factory calibration says
+    device:  # how this unit differs from its factory calibration (rig/active_stereo.py, UnitCalibration);
+             # null: drawn once from seed within Intel's Z-accuracy (≤ 2 %); one unit for the whole dataset
+      seed: 0
+      disparity_offset_px: 0.05  # the right image's principal point off by this (bias -z² δ / (f b): -1.6 mm at 1 m)
+      baseline_scale: 1.015  # true baseline / calibrated: depth 1.5 % too near (calvert.ch measured a D435
+                             # 1.9 % near at 1 m, 980.70 mm; Intel's datasheet allows 2 %)
+      vertical_px: 0.1  # vertical misalignment of the right image (assumed: 0.3 px already puts the
+                        # flat-wall RMS 40 % above Intel's model, which a unit in spec meets)
+      color_rotation_deg: [0.05, -0.08, 0.03]  # the depth-to-color extrinsic's error about x, y, z (assumed)
+      color_translation_mm: [0.4, -0.3, 0.2]  # ... and along x, y, z (assumed)
     projector:
       offset_m: [0.025, 0.0, 0.0]  # between the imagers
       field_deg: [86.0, 57.0]  # D435 projector field of projection (datasheet: 86° x 57° ± 3°)
       dots: 5000  # "~5000" spots: Grunnet-Jepsen et al., "Projectors for D400 Series Depth Cameras"
-      dot_sigma_px: 1.4  # a spot's blur σ in imager px (assumed: spots 3-4 px across at 848x480)
+      dot_sigma_px: 2.1  # a spot's blur σ in imager px (assumed: spots 5-6 px across at 1280x720)
       dot_spread: 0.3  # relative spread of spot intensities (assumed)
       seed: 0
     dot_irradiance: 2.0  # a spot's peak on a white surface 1 m away, in ADC full scales (assumed) ...
@@ -84,18 +94,20 @@ simulate:
     full_well_e: 10000.0  # electrons at full scale (assumed, of the order of a 3 µm global-shutter pixel)
     read_noise_e: 5.0  # assumed
     adc_bits: 10  # the imagers' 10-bit output (Y10)
-    materials:  # 850 nm optics per surface class (assumed): reflectance, specular share lost, subsurface spread
-      default: {reflectance: 0.5, specular: 0.0, spread_px: 0.0}
-      table: {reflectance: 0.5, specular: 0.0, spread_px: 0.0}
-      wall: {reflectance: 0.8, specular: 0.0, spread_px: 0.0}
-      board: {reflectance: 0.9, specular: 0.0, spread_px: 0.0}
-      cardboard: {reflectance: 0.6, specular: 0.0, spread_px: 0.0}
-      metal: {reflectance: 0.3, specular: 0.7, spread_px: 0.0}
-      wood: {reflectance: 0.5, specular: 0.0, spread_px: 0.0}
-      ceramic: {reflectance: 0.7, specular: 0.3, spread_px: 0.0}
-      plastic: {reflectance: 0.5, specular: 0.2, spread_px: 1.0}
-      fruit: {reflectance: 0.5, specular: 0.0, spread_px: 2.0}
-      foam: {reflectance: 0.7, specular: 0.0, spread_px: 3.0}
+    materials:  # 850 nm optics per surface class (assumed): diffuse reflectance (times the label's luminance),
+                # the share in a glossy lobe and its Blinn-Phong exponent, the dots' depth below the surface
+                # and their spread (translucency)
+      default: {reflectance: 0.5, specular: 0.0, shininess: 0.0, subsurface_mm: 0.0, spread_px: 0.0}
+      table: {reflectance: 0.5, specular: 0.0, shininess: 0.0, subsurface_mm: 0.0, spread_px: 0.0}
+      wall: {reflectance: 0.8, specular: 0.0, shininess: 0.0, subsurface_mm: 0.0, spread_px: 0.0}
+      board: {reflectance: 0.9, specular: 0.0, shininess: 0.0, subsurface_mm: 0.0, spread_px: 0.0}
+      cardboard: {reflectance: 0.6, specular: 0.05, shininess: 10.0, subsurface_mm: 3.0, spread_px: 0.0}
+      metal: {reflectance: 0.3, specular: 0.7, shininess: 60.0, subsurface_mm: 0.0, spread_px: 0.0}
+      wood: {reflectance: 0.5, specular: 0.05, shininess: 10.0, subsurface_mm: 2.0, spread_px: 0.0}
+      ceramic: {reflectance: 0.7, specular: 0.3, shininess: 80.0, subsurface_mm: 2.0, spread_px: 0.0}
+      plastic: {reflectance: 0.5, specular: 0.2, shininess: 30.0, subsurface_mm: 8.0, spread_px: 1.5}
+      fruit: {reflectance: 0.5, specular: 0.1, shininess: 20.0, subsurface_mm: 10.0, spread_px: 3.0}
+      foam: {reflectance: 0.7, specular: 0.0, shininess: 0.0, subsurface_mm: 12.0, spread_px: 4.5}
     object_materials: &object_materials  # YCB name → material (both LQ models)
       002_master_chef_can: metal
       003_cracker_box: cardboard
@@ -127,9 +139,10 @@ simulate:
       065-a_cups: plastic
       077_rubiks_cube: plastic
     matcher:  # OpenCV StereoSGBM (native px)
-      mode: hh  # semi-global aggregation along 8 directions (sgbm: 5; 3way: 3)
-      num_disparities: 96  # the search range, px: depth from f b / 96 = 221 mm on
-      block_size: 9
+      mode: sgbm  # semi-global aggregation along 5 directions in one pass (hh: 8 in two passes, 2.4x slower)
+      num_disparities: 128  # the search range, px: depth from f b / 128 = 250 mm on (datasheet min-Z
+                            # at 1280x720: 280 mm)
+      block_size: 13
       p1: 8  # smoothness penalties, per block pixel (OpenCV's suggested 8 and 32)
       p2: 32
       uniqueness_ratio: 10
@@ -138,7 +151,9 @@ simulate:
       speckle_range: 1  # ... varying less than this inside (px) are dropped: isolated false matches
       pre_filter_cap: 31
       texture_threshold: 2.0  # minimum IR standard deviation in the block, 10-bit DN (the D4's texture threshold in spirit)
-      refine_samples: 4  # sub-pixel refinement at 9 shifts within ±0.5 px
+      refine_samples: 4  # sub-pixel refinement at 9 shifts within ±0.5 px ...
+      subpixel_locking_px: 0.03  # ... then pulled towards whole pixels by up to this, as the D4's default
+                                 # estimator is (assumed size; Intel: its A-factor tuning is 3-5x more linear)
       subpixel_step: 0.03125  # the D4's 1/32 px disparity step
     depth_unit_mm: 1.0  # z16 depth unit
   additive:  # the first version's D435 model, error terms added to the true depth (sensors.py);

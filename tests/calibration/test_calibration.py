@@ -47,11 +47,13 @@ def test_board_pose_meets_the_bar_on_ten_rendered_captures(rendered):
     assert set(result.per_frame_rmse_mm) == {frame_id for frame_id, _ in captures}
 
 
-def test_depth_points_is_close_but_carries_the_lq_depth_noise(rendered):
+def test_depth_points_carries_the_lq_depths_bias_into_the_extrinsic(rendered):
+    """The default unit reads 1.5 % near: at the board's 0.55-0.85 m, 8-13 mm that the paper's
+    method, fitting the corners' depths, puts into the translation; board_pose does not."""
     rig, captures, params = rendered
     result = calibrate_with(captures, rig, params, method="depth_points")
     rotation, translation = errors(rig, result.T_lq_from_hq)
-    assert rotation < 0.5 and translation < 5.0
+    assert rotation < 0.5 and 5.0 < translation < 20.0
     assert result.rmse_mm < params["inlier_threshold_mm"] and result.num_points > 100
 
 
@@ -68,13 +70,19 @@ def test_icp_is_kept_only_when_it_lowers_the_corner_residual(rendered):
         assert not np.array_equal(with_icp.T_lq_from_hq, plain.T_lq_from_hq)
 
 
-def test_icp_pulls_a_perturbed_extrinsic_towards_the_truth(rendered):
+def test_icp_pulls_a_perturbed_extrinsic_sideways_towards_the_truth(rendered):
+    """Sideways: along the optical axis ICP follows the LQ depth, which the default unit reads
+    1.5 % near."""
     rig, captures, params = rendered
     start = rig.T_lq_from_hq.copy()
     start[:3, 3] += [0.01, -0.005, 0.0]
     refined = refine_icp(start, [pair for _, pair in captures], rig.lq, rig.hq,
                          CalibrationParams.from_params(params).icp)
-    assert errors(rig, refined)[1] < errors(rig, start)[1]
+
+    def sideways_mm(T: np.ndarray) -> float:
+        return float(np.linalg.norm((T[:3, 3] - rig.T_lq_from_hq[:3, 3])[:2]) * 1000)
+
+    assert sideways_mm(refined) < sideways_mm(start) / 2
 
 
 def test_captures_without_enough_corners_are_skipped_and_none_usable_is_an_error(rendered):

@@ -3,39 +3,47 @@ semi-global matcher, so its errors come out of the measuring process instead of 
 
 Per frame:
 
-1. the scene is ray cast from the left and right IR imagers (rectified, `baseline_m` apart) and
-   tested for visibility from the projector between them;
+1. the scene is ray cast from the left and right IR imagers and tested for visibility from the
+   projector between them; the right imager is posed and aimed as the unit really is
+   (`UnitCalibration`: a baseline, a principal point and a row that differ from what its factory
+   calibration says), while the matcher assumes the nominal, rectified pair `baseline_m` apart;
 2. each imager's IR image: the projector's static pseudo-random dot pattern (its dots, field and
    position: `Projector`) lands on the surfaces it reaches, falling off with the squared distance
-   and the incidence cosine, plus ambient IR; the surface reflects it by its material's IR
-   reflectance times the texture's luminance; a specular material mirrors part of the dots away,
-   a translucent one spreads them under its surface; auto exposure, shot and read noise and a
-   10-bit ADC make the pixel values;
-3. OpenCV's `StereoSGBM` matches the pair (semi-global aggregation, parabolic subpixel
-   refinement in 1/16 px, a left-right check, a uniqueness ratio and a speckle filter), a texture
-   threshold drops matches on blank patches as the D4's does, and depth = f b / d in z16 units;
-4. the depth is resampled into the color camera as the SDK's `align` does.
+   and the incidence cosine, plus ambient IR; the surface reflects it diffusely by its material's
+   IR reflectance times the label's luminance, and a glossy material mirrors part of it into a
+   Blinn-Phong lobe around the direction to each imager, so the two imagers see its highlights at
+   different places; a translucent material shows the dots deeper along each imager's ray
+   (subsurface scattering) and spread; auto exposure, shot and read noise and a 10-bit ADC make
+   the pixel values;
+3. OpenCV's `StereoSGBM` matches the pair (semi-global aggregation, a left-right check, a
+   uniqueness ratio and a speckle filter), a texture threshold drops matches on blank patches as
+   the D4's does, a sub-pixel estimator with the shipped default's pull towards whole pixels
+   refines it to 1/32 px, and depth = f b / d in z16 units with the nominal f b;
+4. the depth is forward-mapped into the color camera as the SDK's `align` does
+   (`sensors.align_to_color`), through the factory depth-to-color extrinsic while the unit's
+   true one differs by its calibration error.
 
-Noise growing with z², fattened edges and flying pixels, the shadows of the projector and of the
-second imager, the invalid band on the left, failures at grazing angles and on dark or shiny
-surfaces all emerge from these steps; no error term is added to the depth. Sources and
+Noise growing with z², an absolute bias growing with z², fattened edges and flying pixels, the
+shadows of the projector and of the second imager, the invalid band on the left, holes behind
+edges in the color view, failures at grazing angles, on dark and on shiny surfaces all emerge
+from these steps; no error term is added to the depth. Sources and
 assumptions of the parameters: conf/base/parameters_simulate.yml (`simulate.active_stereo`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
-from functools import lru_cache
+from dataclasses import dataclass, replace
+from functools import cached_property, lru_cache
 
 import cv2
 import numpy as np
 
 from depth_denoise.errors import InputError
-from depth_denoise.geometry import Camera, translation
+from depth_denoise.geometry import Camera, look_at, rotation_xyz, translation
 from depth_denoise.params import Section, check_choice, number
 from depth_denoise.rig.scene import NOTHING, RayHits, Scene, surface_albedo
-from depth_denoise.rig.sensors import resample_to_color
+from depth_denoise.rig.sensors import align_to_color
 
 SGBM_MODES = {"sgbm": cv2.STEREO_SGBM_MODE_SGBM, "3way": cv2.STEREO_SGBM_MODE_SGBM_3WAY,
               "hh": cv2.STEREO_SGBM_MODE_HH, "hh4": cv2.STEREO_SGBM_MODE_HH4}
@@ -54,9 +62,57 @@ def intel_rms_mm(z_m: float, fx: float, baseline_m: float, subpixel: float = INT
 class IrMaterial:
     """How a surface class reflects the projector's 850 nm light."""
 
-    reflectance: float  # diffuse IR albedo, 0-1
-    specular: float  # share of the dots mirrored away from the imagers, 0-1
-    spread_px: float  # subsurface scattering: σ (native px) the dots are blurred over; 0: opaque
+    reflectance: float = number(minimum=0, maximum=1)  # diffuse IR albedo
+    specular: float = number(minimum=0, maximum=1)  # share of the light reflected in the glossy lobe
+    shininess: float = number(minimum=0)  # the lobe's Blinn-Phong exponent (larger: tighter highlights)
+    subsurface_mm: float = number(minimum=0)  # the dots seen this far below the surface (translucency)
+    spread_px: float = number(minimum=0)  # ... and blurred over this σ (native px); 0: opaque
+
+
+#: the draws of a unit whose calibration is left null: uniform within ± these (see UnitCalibration)
+UNIT_DRAW_BOUNDS = {"disparity_offset_px": 0.15, "baseline_scale": 0.01, "vertical_px": 0.5,
+                    "color_rotation_deg": 0.1, "color_translation_mm": 0.5}
+
+
+@dataclass(frozen=True)
+class UnitCalibration:
+    """`simulate.active_stereo.device`: how one unit's optics differ from its factory calibration,
+    which the matcher and the alignment assume. A null value is drawn once from `seed`, uniformly
+    within ± `UNIT_DRAW_BOUNDS`, which keep the bias within Intel's Z-accuracy (≤ 2 % to 2 m:
+    1 % of baseline scale plus 0.15 px at f b = 32 px m); the parameters' own ranges are physical.
+
+    A disparity offset δ biases depth by about -z² δ / (f b); a baseline scale s by z (1/s - 1); a
+    vertical misalignment moves the right image off the rows the matcher searches."""
+
+    seed: int
+    disparity_offset_px: float | None = number(minimum=-1.0, maximum=1.0)  # right principal point moved left
+    baseline_scale: float | None = number(minimum=0.95, maximum=1.05)  # true baseline / calibrated baseline
+    vertical_px: float | None = number(minimum=-2.0, maximum=2.0)  # right image moved down by this
+    color_rotation_deg: tuple[float, float, float] | None = number(minimum=-2.0, maximum=2.0)  # depth-to-color
+    color_translation_mm: tuple[float, float, float] | None = number(minimum=-10.0, maximum=10.0)  # extrinsic error
+
+    def resolved(self) -> UnitCalibration:
+        """Every null value drawn from `seed` (each value from its own stream, so setting one
+        leaves the others' draws as they were)."""
+        drawn = {}
+        for index, (name, bound) in enumerate(UNIT_DRAW_BOUNDS.items()):
+            if getattr(self, name) is None:
+                rng = np.random.default_rng([self.seed, index])
+                size = 3 if name.startswith("color_") else None
+                value = rng.uniform(-bound, bound, size) + (1.0 if name == "baseline_scale" else 0.0)
+                drawn[name] = tuple(float(x) for x in value) if size else float(value)
+        return replace(self, **drawn)
+
+    def color_error(self) -> np.ndarray:
+        """4x4 true-from-factory transform of the left imager in the color frame (metres)."""
+        T = np.eye(4)
+        T[:3, :3] = rotation_xyz(np.radians(self.color_rotation_deg))
+        T[:3, 3] = np.asarray(self.color_translation_mm) / 1000.0
+        return T
+
+    def right_imager(self, imager: Camera) -> Camera:
+        """The right imager as it really is: its principal point off by the offset and the row."""
+        return replace(imager, cx=imager.cx - self.disparity_offset_px, cy=imager.cy + self.vertical_px)
 
 
 @dataclass(frozen=True)
@@ -87,6 +143,7 @@ class Matcher:
     pre_filter_cap: int
     texture_threshold: float  # minimum IR standard deviation (DN, 10-bit) in the block
     refine_samples: int  # sub-pixel refinement: costs at 2 n + 1 shifts within ±0.5 px (0: SGBM's own)
+    subpixel_locking_px: float = number(minimum=0, maximum=0.25)  # the estimator's pull to whole pixels (peak)
     subpixel_step: float  # the disparity's output step, px
 
     def __post_init__(self) -> None:
@@ -113,7 +170,8 @@ class ActiveStereoModel(Section):
 
     imager: Camera  # each IR imager, native resolution (rectified pair)
     imager_offset_m: tuple[float, float, float]  # left imager origin in the color camera's frame
-    baseline_m: float = number(above=0)  # right imager at +x of the left
+    baseline_m: float = number(above=0)  # right imager at +x of the left, as calibrated
+    device: UnitCalibration  # how this unit differs from its calibration
     projector: Projector
     dot_irradiance: float = number(above=0)  # a spot's peak on a white surface 1 m away, in full scales of the ADC ...
     ambient: float  # ... and the ambient IR, in the same units
@@ -141,20 +199,42 @@ class ActiveStereoModel(Section):
         """Intel's depth RMS model at `z_m` metres for this pair (`intel_rms_mm`)."""
         return intel_rms_mm(z_m, self.imager.fx, self.baseline_m)
 
+    @cached_property
+    def unit(self) -> UnitCalibration:
+        """`device` with its null values drawn."""
+        return self.device.resolved()
+
+    def bias_mm(self, z_m: float) -> float:
+        """The depth bias (mm) the unit's calibration predicts on a surface `z_m` metres away:
+        f b / (f b s / z + δ) - z."""
+        fb = self.imager.fx * self.baseline_m
+        return 1000.0 * (z_m / (self.unit.baseline_scale + self.unit.disparity_offset_px * z_m / fb) - z_m)
+
     def depth_imagers(self, scale: float) -> list[Camera]:
         """The cameras it ray casts besides the color camera's (both IR imagers, always native)."""
-        return [self.imager, self.imager]
+        return [self.imager, self.unit.right_imager(self.imager)]
 
     # --- rendering -------------------------------------------------------------------------
 
-    def render(self, scene: Scene, color: RayHits, T_world_from_color: np.ndarray, scale: float,
+    def render(self, scene: Scene, color: Camera, T_world_from_color: np.ndarray, scale: float,
                rng: np.random.Generator) -> np.ndarray:
-        """Depth (H,W) float32 mm in the color camera's view (NaN: no depth), as the D435 streams
-        it aligned to color. `color`: the color camera's hits; `scale` is not used (the IR pair
+        """Depth (H,W) float32 mm in the `color` camera's view (NaN: no depth), as the D435 streams
+        it aligned to color: the left imager really sits at the factory pose moved by the unit's
+        extrinsic error, the alignment uses the factory pose. `scale` is not used (the IR pair
         always runs at its native `imager` resolution)."""
-        T_world_from_left = T_world_from_color @ translation(np.array(self.imager_offset_m))
-        depth, left = self.depth(scene, T_world_from_left, rng)
-        return resample_to_color(depth, left.depth, self.imager, color.points, T_world_from_left, T_world_from_color)
+        factory = translation(np.array(self.imager_offset_m))
+        depth, _ = self.depth(scene, T_world_from_color @ factory @ self.unit.color_error(), rng)
+        return align_to_color(depth, self.imager, factory, color)
+
+    def wall_depth(self, distance_m: float, yaw_deg: float, texture_frequency: float,
+                   rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """The depth stream (h,w) mm of a textured wall `distance_m` away along the left imager's
+        axis, turned `yaw_deg` from square, as Intel measures depth RMS; and its true depth."""
+        yaw = np.radians(yaw_deg)
+        eye = np.array([0.0, distance_m * (1.0 - np.cos(yaw)), 1.0])
+        pose = look_at(eye, eye + [np.sin(yaw), np.cos(yaw), 0.0])
+        depth, hits = self.depth(Scene([], distance_m, texture_frequency, table=False), pose, rng)
+        return depth, hits.depth
 
     def depth(self, scene: Scene, T_world_from_left: np.ndarray,
               rng: np.random.Generator) -> tuple[np.ndarray, RayHits]:
@@ -167,12 +247,15 @@ class ActiveStereoModel(Section):
 
     def ir_pair(self, scene: Scene, T_world_from_left: np.ndarray,
                 rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, RayHits]:
-        """The left and right IR images (h,w) uint16, `adc_bits` deep, and the left imager's hits."""
-        T_world_from_right = T_world_from_left @ translation(np.array([self.baseline_m, 0.0, 0.0]))
+        """The left and right IR images (h,w) uint16, `adc_bits` deep, and the left imager's hits;
+        the right imager posed and aimed as the unit really is."""
+        baseline = self.baseline_m * self.unit.baseline_scale
+        T_world_from_right = T_world_from_left @ translation(np.array([baseline, 0.0, 0.0]))
         projector = T_world_from_left @ translation(np.array(self.projector.offset_m))
         left = scene.cast(self.imager, T_world_from_left)
-        radiance = [self._radiance(scene, hits, projector, rng)
-                    for hits in (left, scene.cast(self.imager, T_world_from_right))]
+        right = scene.cast(self.unit.right_imager(self.imager), T_world_from_right)
+        radiance = [self._radiance(scene, hits, projector, pose[:3, 3], rng)
+                    for hits, pose in ((left, T_world_from_left), (right, T_world_from_right))]
         level = np.percentile(radiance[0], self.exposure_percentile)
         gain = min(self.max_gain, self.exposure_target / level) if level > 0 else self.max_gain
         full_scale = 2**self.adc_bits - 1
@@ -184,41 +267,60 @@ class ActiveStereoModel(Section):
             images.append(np.clip(digital, 0, full_scale).astype(np.uint16))
         return images[0], images[1], left
 
-    def _radiance(self, scene: Scene, hits: RayHits, T_world_from_projector: np.ndarray,
+    def _radiance(self, scene: Scene, hits: RayHits, T_world_from_projector: np.ndarray, eye: np.ndarray,
                   rng: np.random.Generator) -> np.ndarray:
-        """(h,w) float32 light each pixel receives, in ADC full scales at unit gain."""
+        """(h,w) float32 light the imager at `eye` (3,) receives per pixel, in ADC full scales at
+        unit gain: the dots and the ambient light reflected diffusely, the dots' glossy lobe."""
+        names = ["default", "table", "wall", "board"] + [self.object_materials.get(p.name, "default")
+                                                          for p in scene.placements]
+        optics = [self.materials[name] for name in names]
+        index = hits.labels.astype(np.intp) - NOTHING  # per label (NOTHING, TABLE, ...): its material
+
+        def per_pixel(field: str) -> np.ndarray:
+            return np.array([getattr(o, field) for o in optics], np.float32)[index]
+
         origin = T_world_from_projector[:3, 3].astype(np.float32)
-        local = (hits.points - origin) @ T_world_from_projector[:3, :3].astype(np.float32)
-        pattern, camera = _pattern(self.projector, self.imager.fx)
+        points, normals = hits.points, hits.normals
         with np.errstate(invalid="ignore", divide="ignore"):
+            towards = origin - points
+            distance2 = np.einsum("...i,...i->...", towards, towards)
+            towards /= np.sqrt(distance2)[..., None]
+            cos_projector = np.abs(np.einsum("...i,...i->...", normals, towards))
+            seen = points.copy()  # where each pixel sees the dots: below a translucent surface
+            below = per_pixel("subsurface_mm") > 0
+            view = _unit(points[below] - eye.astype(np.float32))
+            seen[below] += view * (per_pixel("subsurface_mm")[below] / np.float32(1000.0))[:, None]
+            local = (seen - origin) @ T_world_from_projector[:3, :3].astype(np.float32)
+            pattern, camera = _pattern(self.projector, self.imager.fx)
             u, v = camera.project(local)
-            distance2 = np.einsum("...i,...i->...", local, local)
-            towards = (origin - hits.points) / np.sqrt(distance2)[..., None]
-            cos_projector = np.abs(np.einsum("...i,...i->...", hits.normals, towards))
-        lit = scene.visible_from(hits.points, origin) & (local[..., 2] > 0)
+        lit = scene.visible_from(points, origin) & (local[..., 2] > 0)
         dots = cv2.remap(pattern, np.where(lit, u, -1).astype(np.float32), np.where(lit, v, -1).astype(np.float32),
                          cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0)
         irradiance = np.where(lit, dots * cos_projector / distance2, 0.0).astype(np.float32)
         if self.speckle_contrast > 0:  # the laser light's speckle, different in each imager's view
             grain = cv2.GaussianBlur(rng.standard_normal(irradiance.shape, dtype=np.float32), (0, 0), 0.7)
             irradiance *= np.clip(1.0 + np.float32(self.speckle_contrast / grain.std()) * grain, 0.0, None)
-
-        # per label (NOTHING, TABLE, WALL, BOARD, objects...): its material's optics
-        names = ["default", "table", "wall", "board"] + [self.object_materials.get(p.name, "default")
-                                                          for p in scene.placements]
-        optics = [self.materials[name] for name in names]
-        index = hits.labels.astype(np.intp) - NOTHING
-        irradiance *= np.array([1.0 - o.specular for o in optics], np.float32)[index]
         for spread in sorted({o.spread_px for o in optics} - {0.0}):
             spreading = np.array([o.spread_px == spread for o in optics])[index]
             irradiance = np.where(spreading, cv2.GaussianBlur(irradiance, (0, 0), spread), irradiance)
-        albedo = np.array([o.reflectance for o in optics], np.float32)[index] * surface_albedo(hits, scene)
-        value = albedo * (np.float32(self.dot_irradiance) * irradiance + np.float32(self.ambient))
+
+        dots_light = np.float32(self.dot_irradiance) * irradiance
+        specular = per_pixel("specular")
+        albedo = per_pixel("reflectance") * surface_albedo(hits, scene)
+        value = (1.0 - specular) * albedo * (dots_light + np.float32(self.ambient))
+        glossy = specular > 0  # the normalized Blinn-Phong lobe about the half vector, towards this imager
+        view = _unit(points[glossy] - eye.astype(np.float32))
+        normal = normals[glossy] * -np.sign(np.einsum("ij,ij->i", normals[glossy], view))[:, None]
+        cos_half = np.clip(np.einsum("ij,ij->i", normal, _unit(towards[glossy] - view)), 0.0, 1.0)
+        shininess = per_pixel("shininess")[glossy]
+        value[glossy] += specular[glossy] * (shininess + 8) / 8 * cos_half**shininess * dots_light[glossy]
         return np.where(hits.labels != NOTHING, value, 0.0).astype(np.float32)
 
     def disparity(self, left: np.ndarray, right: np.ndarray) -> np.ndarray:
         """Disparity (h,w) float32 native px of the left image in `matcher.subpixel_step` steps
-        (NaN: no match): SGBM on the 8 high bits, refined on the full-depth images."""
+        (NaN: no match): SGBM on the 8 high bits, refined on the full-depth images, then pulled
+        towards whole pixels by `matcher.subpixel_locking_px` sin(2π d) as the D4's default
+        estimator is (Intel's sub-pixel linearity paper: its tuning makes it 3-5x more linear)."""
         matcher = self.matcher
         shift = self.adc_bits - 8
         left8, right8 = (np.right_shift(image, shift).astype(np.uint8) for image in (left, right))
@@ -230,8 +332,14 @@ class ActiveStereoModel(Section):
         std = np.sqrt(np.maximum(cv2.boxFilter(image * image, -1, block) - mean * mean, 0.0))
         valid = (raw > 0) & (std >= matcher.texture_threshold)
         disparity = _refine(image, other, np.where(valid, disparity, 0.0), block, matcher.refine_samples)
+        disparity -= np.float32(matcher.subpixel_locking_px) * np.sin(np.float32(2 * np.pi) * disparity)
         step = np.float32(matcher.subpixel_step)
         return np.where(valid & (disparity > 0), np.round(disparity / step) * step, np.nan).astype(np.float32)
+
+
+def _unit(vectors: np.ndarray) -> np.ndarray:
+    """(N,3) float32 vectors scaled to unit length."""
+    return vectors / np.sqrt(np.einsum("ij,ij->i", vectors, vectors))[:, None]
 
 
 def _refine(left: np.ndarray, right: np.ndarray, disparity: np.ndarray, block: tuple[int, int],

@@ -62,9 +62,18 @@ def ycb_radius(name: str, resting: int = 0) -> float:
     return float(np.hypot(vertices[:, 0], vertices[:, 1]).max())
 
 
-def base_color(name: str) -> np.ndarray:
-    """A fixed RGB color in [0, 1] per object name."""
-    return np.random.default_rng(zlib.crc32(name.encode())).uniform(0.15, 0.95, 3)
+LABEL_BAND_M = 0.03  # height of a band of an object's printed label (assumed)
+
+
+def label_colors(name: str) -> np.ndarray:
+    """(3,3) RGB in [0, 1]: the three colors of the named object's printed label, fixed per name;
+    every other object's third is a black print (low visible and IR albedo), so neither its
+    color nor its brightness names its material."""
+    rng = np.random.default_rng(zlib.crc32(name.encode()))
+    colors = rng.uniform(0.15, 0.95, (3, 3))
+    if rng.random() < 0.5:
+        colors[2] = rng.uniform(0.02, 0.06, 3)
+    return colors
 
 
 @dataclass(frozen=True)
@@ -199,7 +208,7 @@ def shade(hits: RayHits, scene: Scene, light: np.ndarray) -> np.ndarray:
     hit = hits.labels != NOTHING
     lambert = np.abs(hits.normals @ (light / np.linalg.norm(light)).astype(np.float32))
     intensity = _texture(hits, scene.texture_frequency) * (np.float32(0.3) + np.float32(0.7) * lambert)
-    albedo = _palette(scene)[np.maximum(hits.labels, 0)]
+    albedo = _colors(hits, scene)
     board = hits.labels == BOARD
     if scene.board is not None and board.any():
         albedo[board] = _board_albedo(hits, scene.board, board)[:, None]
@@ -211,18 +220,25 @@ def shade(hits: RayHits, scene: Scene, light: np.ndarray) -> np.ndarray:
 def surface_albedo(hits: RayHits, scene: Scene) -> np.ndarray:
     """(H,W) float32 grey albedo in [0, 1] of what each pixel sees (`shade`'s colors and texture
     without the light; 0 where nothing is hit): what an IR imager sees of the surface."""
-    luminance = _palette(scene) @ np.array([0.299, 0.587, 0.114], np.float32)
-    albedo = luminance[np.maximum(hits.labels, 0)] * _texture(hits, scene.texture_frequency)
+    luminance = _colors(hits, scene) @ np.array([0.299, 0.587, 0.114], np.float32)
+    albedo = luminance * _texture(hits, scene.texture_frequency)
     board = hits.labels == BOARD
     if scene.board is not None and board.any():
         albedo[board] = _board_albedo(hits, scene.board, board)
     return np.where(hits.labels != NOTHING, albedo, np.float32(0.0))
 
 
-def _palette(scene: Scene) -> np.ndarray:
-    """(labels, 3) float32 RGB in [0, 1]: table, wall, board, then each placed object's color."""
-    return np.vstack([[0.55, 0.45, 0.35], [0.8, 0.8, 0.78], [1.0, 1.0, 1.0]]
-                     + [base_color(p.name) for p in scene.placements]).astype(np.float32)
+def _colors(hits: RayHits, scene: Scene) -> np.ndarray:
+    """(H,W,3) float32 RGB in [0, 1] of each pixel's surface: table, wall and board one color
+    each, an object the band of its label at that height (bands `LABEL_BAND_M` high, wavy)."""
+    palette = np.vstack([[[0.55, 0.45, 0.35]] * 3, [[0.8, 0.8, 0.78]] * 3, [[1.0, 1.0, 1.0]] * 3]
+                        + [label_colors(p.name) for p in scene.placements]).astype(np.float32)
+    index = 3 * np.maximum(hits.labels, 0).astype(np.intp)
+    on_object = hits.labels >= FIRST_OBJECT
+    x, y, z = hits.points[on_object].T
+    band = np.floor(z / np.float32(LABEL_BAND_M) + np.float32(0.3) * np.sin(np.float32(40.0) * (x + y)))
+    index[on_object] += band.astype(np.intp) % 3
+    return palette[index]
 
 
 def _texture(hits: RayHits, texture_frequency: float) -> np.ndarray:

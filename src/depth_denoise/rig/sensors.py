@@ -4,8 +4,8 @@ measurement itself, is in `active_stereo.py`) and the structured-light HQ camera
 
 Additive LQ (Intel RealSense D435), the first version's model, kept selectable for comparison:
 its per-material offsets and multipath band are sized by assumption, not measurement. Depth
-arises at the depth imager (the left IR camera, 1280x720, f ≈ 640 px) and is then resampled into
-the color camera's view, as the SDK's `align` does:
+arises at the depth imager (the left IR camera, 1280x720, f ≈ 640 px) and is then forward-mapped
+into the color camera's view, as the SDK's `align` does (`align_to_color`):
 
 - disparity d = f b / z with baseline b = 50 mm; Gaussian matching noise of σ_subpixel px
   (Intel, "Tuning depth cameras for best performance": RMS error = z² σ_subpixel / (f b),
@@ -124,11 +124,10 @@ class AdditiveStereoModel(Section):
         """The cameras it ray casts besides the color camera's (the depth imager, scaled)."""
         return [self.depth_imager.scaled(scale)]
 
-    def render(self, scene: Scene, color: RayHits, T_world_from_color: np.ndarray, scale: float,
+    def render(self, scene: Scene, color: Camera, T_world_from_color: np.ndarray, scale: float,
                rng: np.random.Generator) -> np.ndarray:
-        """Depth (H,W) float32 mm in the color camera's view (NaN: no depth), as the D435 streams
-        it aligned to color. `color`: the color camera's hits (its view of the scene); `scale`:
-        the simulated resolution relative to native."""
+        """Depth (H,W) float32 mm in the `color` camera's view (NaN: no depth), as the D435 streams
+        it aligned to color. `scale`: the simulated resolution relative to native."""
         imager = self.depth_imager.scaled(scale)
         T_world_from_depth = T_world_from_color @ translation(np.array(self.depth_imager_offset_m))
         hits = scene.cast(imager, T_world_from_depth)
@@ -169,34 +168,43 @@ class AdditiveStereoModel(Section):
         lost = _grazing(hits.cos_incidence, *self.grazing_deg, rng) | (rng.random(imager.shape) < self.dropout)
         invalid = ~hit | ~seen_twice | shadowed | lost | ~(measured > 0)
         depth = np.where(invalid, np.nan, depth).astype(np.float32)
-        return resample_to_color(depth, hits.depth, imager, color.points, T_world_from_depth, T_world_from_color)
+        return align_to_color(depth, imager, translation(np.array(self.depth_imager_offset_m)), color)
 
 
-def resample_to_color(measured: np.ndarray, true_depth: np.ndarray, imager: Camera, points: np.ndarray,
-                      T_world_from_depth: np.ndarray, T_world_from_color: np.ndarray) -> np.ndarray:
-    """The depth imager's measured depth (h,w) mm in the color camera's view, as the SDK's
-    `align` maps each depth pixel onto the color pixels it covers.
+#: the most color pixels one depth pixel's footprint spans along each axis (grazing surfaces)
+MAX_FOOTPRINT_PX = 8
 
-    Each color pixel takes the measurement of the depth pixel that sees its surface point
-    (`points` (H,W,3): world points the color camera sees), moved into the color frame; a color
-    pixel whose surface the depth imager does not see (`true_depth` there is nearer) gets none.
-    """
-    T_depth_from_world = np.linalg.inv(T_world_from_depth)
-    with np.errstate(divide="ignore", invalid="ignore"):  # NaN points: where the color camera sees nothing
-        local = points.reshape(-1, 3) @ T_depth_from_world[:3, :3].T.astype(np.float32)
-        local += T_depth_from_world[:3, 3].astype(np.float32)
-        z = local[:, 2]
-        u, v = np.rint(imager.project(local))
-        inside = (z > 0) & (u >= 0) & (u < imager.width) & (v >= 0) & (v < imager.height)
-        index = np.where(inside, v * imager.width + u, 0).astype(np.intp)
-        depth = measured.reshape(-1)[index]
-        surface_mm = z * np.float32(1000.0)
-        seen = inside & (np.abs(true_depth.reshape(-1)[index] - surface_mm) < 0.01 * surface_mm + 3.0)
-    # the measured point on depth pixel (u, v)'s ray, in the color frame
-    T_color_from_depth = np.linalg.inv(T_world_from_color) @ T_world_from_depth
-    ray_z = imager.lift(u, v, 1.0) @ T_color_from_depth[2, :3]
-    color_depth = ray_z * depth + np.float32(1000.0 * T_color_from_depth[2, 3])
-    return np.where(seen, color_depth, np.nan).astype(np.float32).reshape(points.shape[:2])
+
+def align_to_color(depth: np.ndarray, imager: Camera, T_color_from_depth: np.ndarray, color: Camera) -> np.ndarray:
+    """The depth imager's depth (h,w) mm in the `color` camera's view (H,W) mm (NaN: none), as
+    librealsense's `align` forward-maps it: the two corners of each valid depth pixel, lifted at
+    its measured depth and moved through `T_color_from_depth` (4x4, metres: the factory
+    extrinsic), bound the color pixels it fills with its value; where several land on one pixel
+    the nearest wins (a z-buffer), and color pixels no depth pixel reaches stay holes (behind
+    edges, where the color camera sees what the depth imager does not)."""
+    v, u = np.nonzero(np.isfinite(depth))
+    z = depth[v, u]
+    bounds = []
+    for corner in (-0.5, 0.5):
+        local = imager.lift(u + corner, v + corner, z / np.float32(1000.0)) @ T_color_from_depth[:3, :3].T
+        local += T_color_from_depth[:3, 3]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            bounds.append([np.floor(c + 0.5) for c in color.project(local)])
+    (x0, y0), (x1, y1) = bounds
+    low_x, high_x = np.minimum(x0, x1), np.maximum(x0, x1)
+    low_y, high_y = np.minimum(y0, y1), np.maximum(y0, y1)
+    inside = (local[:, 2] > 0) & (high_x >= 0) & (low_x < color.width) & (high_y >= 0) & (low_y < color.height)
+    low_x, high_x = np.clip(low_x[inside], 0, color.width - 1), np.clip(high_x[inside], 0, color.width - 1)
+    low_y, high_y = np.clip(low_y[inside], 0, color.height - 1), np.clip(high_y[inside], 0, color.height - 1)
+    span_x = np.minimum(high_x - low_x, MAX_FOOTPRINT_PX - 1).astype(np.intp)
+    span_y = np.minimum(high_y - low_y, MAX_FOOTPRINT_PX - 1).astype(np.intp)
+    start, z = (low_y * color.width + low_x).astype(np.intp), z[inside]
+    nearest = np.full(color.width * color.height, np.inf, np.float32)
+    for dy in range(int(span_y.max(initial=0)) + 1):
+        for dx in range(int(span_x.max(initial=0)) + 1):
+            covers = (dx <= span_x) & (dy <= span_y)
+            np.minimum.at(nearest, start[covers] + dy * color.width + dx, z[covers])
+    return np.where(np.isfinite(nearest), nearest, np.nan).astype(np.float32).reshape(color.shape)
 
 
 @dataclass(frozen=True)

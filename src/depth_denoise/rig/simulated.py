@@ -272,7 +272,7 @@ class SimulatedRig:
                  supersampling: int) -> tuple[np.ndarray, np.ndarray]:
         hits = scene.cast(self.lq, view.lq)
         rgb = self._color(scene, view, self.lq, view.lq, hits, supersampling)
-        return rgb, self.stereo.render(scene, hits, view.lq, self.params.resolution_scale, rng)
+        return rgb, self.stereo.render(scene, self.lq, view.lq, self.params.resolution_scale, rng)
 
     def _hq_view(self, scene: Scene, view: RigPose, rng: np.random.Generator,
                  supersampling: int) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,25 @@
+"""The edge band: within 2 px of a depth edge of the aligned HQ or of the mask's border."""
+
+import numpy as np
+
+from depth_denoise.evaluation.regions import edge_band
+
+
+def test_the_band_follows_the_masks_border_two_pixels_each_side():
+    depth = np.full((40, 40), 800.0, np.float32)
+    mask = np.zeros((40, 40), bool)
+    mask[10:30, 10:30] = True
+    band = edge_band(depth, mask)
+    assert band[20, 8:12].all() and not band[20, 7] and not band[20, 12]  # columns 8-9 out, 10-11 in
+    assert not band[15:25, 15:25].any()  # the interior
+
+
+def test_a_depth_step_is_an_edge_and_a_slope_is_not():
+    columns = np.arange(40, dtype=np.float32)
+    depth = np.tile(800.0 + 5.0 * columns, (40, 1))  # 5 mm per pixel: a slanted surface
+    depth[:, 20:] += 50.0  # a step of 50 mm between columns 19 and 20
+    depth[5, 5] = np.nan  # a pixel without depth
+    band = edge_band(depth, np.ones((40, 40), bool))
+    assert band[20, 18:22].all() and not band[20, 17] and not band[20, 22]
+    assert band[5, 3:8].all() and not band[5, 9]
+    assert not band[30, 6:16].any()
