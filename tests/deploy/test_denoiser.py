@@ -3,14 +3,18 @@
 import numpy as np
 import pytest
 import pytorch_lightning as pl
+import torch
 
 from depth_denoise.deploy import Denoiser
 from depth_denoise.errors import InputError
 from depth_denoise.model.module import DenoiseModule
 
 
-def checkpoint(tmp_path, **hparams):
+def checkpoint(tmp_path, correction_bias: float = 0.0, **hparams):
+    """A checkpoint of an untrained model (a residual one's correction is zero), its output
+    layer's bias set to `correction_bias` (metres)."""
     model = DenoiseModule(channels=4, **hparams)
+    torch.nn.init.constant_(model.net.out.bias, correction_bias)
     trainer = pl.Trainer(max_epochs=1, logger=False, enable_checkpointing=False, enable_progress_bar=False)
     trainer.strategy.connect(model)
     trainer.save_checkpoint(tmp_path / "model.ckpt")
@@ -68,3 +72,20 @@ def test_an_absolute_model_predicts_every_object_pixel(tmp_path, scale):
     rgb, depth, mask = frame()
     out = Denoiser(checkpoint(tmp_path, residual=False, relu_output=False), image_scale=scale)(rgb, depth, mask)
     assert out.shape == depth.shape and np.isfinite(out[mask]).all() and np.isnan(out[~mask]).all()
+
+
+def test_the_ablations_take_the_network_or_the_fine_band_away(tmp_path):
+    """`fine_band_only` is the chain with the network's correction zero: the same bytes as a
+    model whose output layer gives 0; `network_no_band` leaves the fine band out."""
+    rgb, depth, mask = frame()
+    corrected = Denoiser(checkpoint(tmp_path / "a", correction_bias=0.01, residual=True), 0.5, detail_threshold_mm=2.0)
+    zero = Denoiser(checkpoint(tmp_path / "b", residual=True), 0.5, detail_threshold_mm=2.0)
+    band_only = corrected(rgb, depth, mask, ablation="fine_band_only")
+    np.testing.assert_array_equal(band_only, zero(rgb, depth, mask))
+    inside = mask & np.isfinite(depth)
+    assert np.allclose(corrected(rgb, depth, mask)[inside] - band_only[inside], 10.0, atol=1e-3)  # +0.01 m
+    no_band = corrected(rgb, depth, mask, ablation="network_no_band")
+    assert np.allclose(no_band[inside], zero(rgb, depth, mask, ablation="network_no_band")[inside] + 10.0, atol=1e-3)
+    assert np.std(no_band[inside]) < 0.5 * np.std(corrected(rgb, depth, mask)[inside])  # no full-size noise
+    with pytest.raises(InputError, match="ablation fine_band_only needs a residual model"):
+        Denoiser(checkpoint(tmp_path / "c", residual=False), 0.5)(rgb, depth, mask, ablation="fine_band_only")

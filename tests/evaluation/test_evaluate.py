@@ -25,3 +25,54 @@ def test_the_ground_truth_is_cropped_like_the_frames_and_absent_for_real_capture
     assert ground_truth_views(NpzFolder(tmp_path / "none"), ["00001"], None, FULL) is None
     with pytest.raises(ValueError, match="does not hold the"):
         ground_truth_views(truth, ["00001"], FULL, FULL.cropped((2, 3, 8, 6)).scaled(2.0))("00001")
+
+
+def _scored_store(tmp_path, lq_offset_mm: float):
+    """A one-frame masked store (a box on a table, the HQ depth the truth, the LQ depth
+    `lq_offset_mm` off), a prediction folder holding the LQ depth as the only method, and the
+    evaluation's per-frame table with the truth as ground truth."""
+    from depth_denoise.evaluation.score import measure
+    from depth_denoise.frames import Frame, FrameStream, write_frame_store
+    from tests.helpers import CAMERA, box, render
+
+    frame, labels = render([box((0.1, 0.1, 0.1), (0.0, 0.0, 0.0))])
+    mask = labels == 1
+    frame = Frame(lq_rgb=frame.lq_rgb, lq_depth=frame.hq_depth + np.float32(lq_offset_mm), hq_rgb=frame.hq_rgb,
+                  hq_depth=frame.hq_depth, mask=mask)
+    write_frame_store(tmp_path / "masked.zarr", FrameStream(["a"], CAMERA, np.eye(4), iter([frame]), with_mask=True))
+    save_npz_atomic(tmp_path / "predictions" / "a.npz", {"prediction": frame.lq_depth})
+    from depth_denoise.frames import FrameStore
+
+    truth = {"a": (frame.hq_depth, mask)}
+    return measure(FrameStore(tmp_path / "masked.zarr"), {"test": ["a"]}, NpzFolder(tmp_path / "predictions"),
+                   truth.__getitem__)
+
+
+def test_the_floor_is_zero_when_the_target_is_the_truth(tmp_path):
+    from depth_denoise.evaluation.score import BootstrapParams, report
+
+    table = _scored_store(tmp_path, lq_offset_mm=5.0)
+    metrics = report(table, "best.ckpt", BootstrapParams(samples=50, seed=0))
+    floor = metrics["target_floor"]
+    assert floor["mse"]["mean"] == 0 and floor["l1"]["median"] == 0 and floor["it_ot_percent"] == 0
+    assert metrics["input_target"]["mse"]["mean"] == pytest.approx(25.0, abs=1e-3)  # the 5 mm offset
+    regions = metrics["regions"]  # the box's border and its depth edges, and the rest
+    assert regions["edge"]["pixel_share"] + regions["interior"]["pixel_share"] == pytest.approx(1.0)
+    assert 0 < regions["edge"]["pixel_share"] < 1
+
+
+def test_a_report_of_an_older_metrics_file_names_the_sections_it_lacks(tmp_path):
+    import json
+
+    from depth_denoise.evaluation.report import report_text
+    from depth_denoise.evaluation.score import BootstrapParams, report
+
+    metrics = report(_scored_store(tmp_path, lq_offset_mm=5.0), "best.ckpt", BootstrapParams(samples=50, seed=0))
+    reporting = tmp_path / "reporting"
+    reporting.mkdir()
+    (reporting / "metrics.json").write_text(json.dumps(metrics))
+    assert "has no ablations" in report_text(reporting)  # no deployed chain here: no ablations
+    old = {key: value for key, value in metrics.items() if key not in ("regions", "target_floor")}
+    (reporting / "metrics.json").write_text(json.dumps(old))
+    text = report_text(reporting)
+    assert "input" in text and "has no ablations, regions (written by an older version" in text

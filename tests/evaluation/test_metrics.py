@@ -85,4 +85,20 @@ def test_the_report_has_the_fixed_keys_and_a_headline():
     lines = headline(metrics).splitlines()
     assert lines[0].startswith("test: 3 frames") and any(line.startswith("unseen objects") for line in lines)
     assert [line.split()[0] for line in lines[2:5]] == ["input", "prediction", "bilateral"]
-    assert lines[3].split()[1] == "5.00" and lines[2].split()[7] == "-"
+    assert lines[3].split()[1] == "5.00" and lines[2].split()[8] == "-"  # the input has no IT/OT ...
+    assert lines[2].split()[7] == "300.00"  # ... and its mean MSE is beside the median
+
+
+def test_a_paired_difference_of_a_method_with_itself_is_zero_and_a_shift_is_its_size():
+    from depth_denoise.evaluation.metrics import paired_difference_ci95
+
+    rng = np.random.default_rng(0)
+    mse = rng.uniform(10, 100, 12)
+    table = pd.DataFrame({"frame_id": [f"{k}" for k in range(12)] * 2, "method": ["a"] * 12 + ["b"] * 12,
+                          "mse": np.concatenate([mse, mse + 3.0])})
+    assert paired_difference_ci95(table, "a", "a", "mse", 200, 0) == (0.0, [0.0, 0.0])
+    mean, (low, high) = paired_difference_ci95(table, "b", "a", "mse", 200, 0)
+    assert mean == pytest.approx(3.0) and low == pytest.approx(3.0) and high == pytest.approx(3.0)
+    noisy = table.assign(mse=np.concatenate([mse, mse + 3.0 + rng.normal(0, 2, 12)]))
+    mean, (low, high) = paired_difference_ci95(noisy, "b", "a", "mse", 500, 0)
+    assert low < mean < high and low > 0  # far from 0 against frame-to-frame spreads of 10-100

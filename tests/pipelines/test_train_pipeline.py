@@ -60,11 +60,22 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
     assert METRIC_MAP <= set(deployed["prediction_target"]) and deployed["it_ot_percent"] > 0
     assert 0 < deployed["mask_iou"]["mean"] <= 1 and 0 < deployed["mask_iou_ground_truth"]["mean"] <= 1
     assert "l1" in deployed["ground_truth"] and "deployed" in metrics["unseen"]
+    for section in (metrics, metrics["unseen"]):  # what learning adds, and what no denoiser can remove
+        assert set(section["ablations"]) == {"fine_band_only", "network_no_band"}
+        assert set(section["deployed"]["vs"]) == {"bilateral", "realsense", "fine_band_only", "network_no_band"}
+        assert all(low <= values["mse_diff_mean"] <= high
+                   for values in section["deployed"]["vs"].values() for low, high in [values["mse_diff_ci95"]])
+        assert 0 <= section["target_floor"]["it_ot_percent"] < 100
+        regions = section["regions"]
+        assert regions["edge"]["pixel_share"] + regions["interior"]["pixel_share"] == pytest.approx(1.0)
+        shares = regions["edge"]["input_squared_error_share"] + regions["interior"]["input_squared_error_share"]
+        assert shares == pytest.approx(1.0)
     # the whole true mask holds at least the pixels of the HQ-derived one
     full, hq_mask = metrics["ground_truth_full_mask"]["input"]["l1"], metrics["ground_truth"]["input"]["l1"]
     assert full["mean"] > 0 and hq_mask["mean"] > 0
     predictions = np.load(project / "data" / "07_model_output" / "predictions" / f"{split['test'][0]}.npz")
-    assert set(predictions.files) == {"prediction", "deployed", "bilateral", "realsense"}
+    assert set(predictions.files) == {"prediction", "deployed", "bilateral", "realsense", "fine_band_only",
+                                      "network_no_band"}
     figures = {p.relative_to(reporting).as_posix() for p in reporting.rglob("*.png")}
     assert {"sample.png", "box_plots/target.png", "box_plots/ground_truth.png",
             f"error_maps/{split['test'][0]}.png"} <= figures

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal, get_args
 
 import cv2
 import numpy as np
@@ -15,6 +15,9 @@ from depth_denoise.geometry import rescale
 from depth_denoise.model.inputs import network_input
 from depth_denoise.model.module import load_model
 from depth_denoise.params import check_choice, check_number
+
+Ablation = Literal["fine_band_only", "network_no_band"]
+ABLATIONS = get_args(Ablation)
 
 
 class Denoiser:
@@ -74,10 +77,17 @@ class Denoiser:
         return bool(self.module.hparams.get("mask_channel", True))
 
     @torch.no_grad()
-    def __call__(self, lq_rgb: np.ndarray, lq_depth: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
+    def __call__(self, lq_rgb: np.ndarray, lq_depth: np.ndarray, mask: np.ndarray | None = None,
+                 ablation: Ablation | None = None) -> np.ndarray:
         """(H,W,3) uint8 RGB, (H,W) depth mm (NaN missing), (H,W) bool objects → (H,W) float32
         denoised depth in mm inside the mask (holes filled), NaN outside; a model without a mask
-        channel denoises the whole frame (and `mask` is ignored)."""
+        channel denoises the whole frame (and `mask` is ignored). A residual model's `ablation`
+        takes a part away: `fine_band_only` the network's correction (its output is the LQ depth
+        at its scale), `network_no_band` the fine band."""
+        if ablation is not None:
+            check_choice(ablation, ABLATIONS, "ablation")
+            if not self.module.hparams.residual:
+                raise InputError(f"ablation {ablation} needs a residual model (train.model.residual true)")
         hparams, scale = self.module.hparams, self.image_scale
         if not self.needs_mask:
             mask = np.ones(lq_depth.shape, dtype=bool)
@@ -88,14 +98,17 @@ class Denoiser:
         channel = small_mask if self.needs_mask else None
         x = torch.from_numpy(network_input(rgb, depth, channel, hparams.depth_scale_mm, hparams.valid_channel))[None]
         x = x.to(self.module.device)
-        depth = self._forward(x)
+        if ablation == "fine_band_only":
+            depth = self.module.residual_base(x)[0, 0].float().cpu().numpy() * hparams.depth_scale_mm
+        else:
+            depth = self._forward(x)
         # each pixel outside the mask takes its nearest inside value before interpolating, so the
         # objects' border never mixes with background
         nearest = tuple(ndimage.distance_transform_edt(~small_mask, return_distances=False, return_indices=True)) \
             if small_mask.any() else slice(None)
         size = lq_depth.shape[::-1]
         full = _upsample(depth[nearest], size)
-        if hparams.residual:
+        if hparams.residual and ablation != "network_no_band":
             base = self.module.residual_base(x)[0, 0].float().cpu().numpy() * hparams.depth_scale_mm
             detail = _shrink(lq_depth - _upsample(base[nearest], size), self.detail_threshold_mm)
             full = np.where(np.isfinite(lq_depth), full + detail, full)

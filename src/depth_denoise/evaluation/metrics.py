@@ -90,5 +90,19 @@ def it_ot_ci95(table: pd.DataFrame, method: str, samples: int, seed: int,
     return _interval(ratios[np.isfinite(ratios)])
 
 
+def paired_difference_ci95(table: pd.DataFrame, method: str, other: str, metric: str, samples: int,
+                           seed: int) -> tuple[float | None, list[float] | None]:
+    """The mean over frames of `metric`(method) - `metric`(other) on the same frames, and the
+    bootstrap 95 % interval of that mean (frames resampled with `seed`, each frame's two values
+    kept together); (None, None) without a frame both have."""
+    both = _rows(table, method)[["frame_id", metric]].merge(_rows(table, other)[["frame_id", metric]],
+                                                              on="frame_id", suffixes=("", "_other")).dropna()
+    if both.empty:
+        return None, None
+    difference = both[metric].to_numpy() - both[f"{metric}_other"].to_numpy()
+    draws = np.random.default_rng(seed).integers(0, len(difference), (samples, len(difference)))
+    return float(difference.mean()), _interval(difference[draws].mean(axis=1))
+
+
 def _interval(estimates: np.ndarray) -> list[float] | None:
     return [float(x) for x in np.percentile(estimates, [2.5, 97.5])] if estimates.size else None

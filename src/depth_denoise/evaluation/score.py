@@ -5,6 +5,7 @@ from __future__ import annotations
 import logging
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -12,6 +13,7 @@ import pandas as pd
 from tqdm.auto import tqdm
 
 from depth_denoise.deploy.chain import deployed_depth
+from depth_denoise.deploy.denoiser import ABLATIONS
 from depth_denoise.errors import InputError
 from depth_denoise.evaluation.metrics import (
     METRICS,
@@ -20,8 +22,10 @@ from depth_denoise.evaluation.metrics import (
     it_ot_ci95,
     it_ot_percent,
     median_ci95,
+    paired_difference_ci95,
     summarize,
 )
+from depth_denoise.evaluation.regions import edge_band
 from depth_denoise.files import NpzStream
 from depth_denoise.frames import FrameStore, NpzFolder
 from depth_denoise.geometry import Camera
@@ -30,7 +34,10 @@ from depth_denoise.params import Section
 logger = logging.getLogger(__name__)
 
 INPUT, PREDICTION, DEPLOYED = "input", "prediction", "deployed"
+TRUTH = "truth"  # the simulated truth scored as a method against the aligned HQ: the floor
 TARGET, GROUND_TRUTH, GROUND_TRUTH_FULL = "target", "ground_truth", "ground_truth_full_mask"
+TARGET_EDGE, TARGET_INTERIOR = "target_edge", "target_interior"  # the evaluated pixels in and off the edge band
+NOT_BASELINES = (INPUT, PREDICTION, DEPLOYED, TRUTH, *ABLATIONS)
 TEST, TEST_UNSEEN = "test", "test_unseen"  # the split's lists the evaluation reports on
 
 
@@ -60,7 +67,9 @@ def run_methods_on_frames(store: FrameStore, frame_ids: list[str], denoiser: Cal
     """Per frame, lazily: `prediction` (the model's depth with the HQ-derived mask, as in the
     paper), `deployed` (the chain a D435 alone runs: the model with the LQ-only mask, or none,
     and the LQ depth unchanged where that mask leaves a pixel out) when the store has LQ masks,
-    and one (H,W) depth (mm) per baseline."""
+    with a residual model the deployed chain's `ABLATIONS` (`fine_band_only`: the network's
+    correction zero; `network_no_band`: no fine band), and one (H,W) depth (mm) per baseline."""
+    ablations = ABLATIONS if getattr(getattr(denoiser, "module", None), "hparams", {}).get("residual") else ()
 
     def items() -> Iterator[dict[str, np.ndarray]]:
         try:
@@ -69,6 +78,9 @@ def run_methods_on_frames(store: FrameStore, frame_ids: list[str], denoiser: Cal
                 estimates = {PREDICTION: denoiser(frame.lq_rgb, frame.lq_depth, frame.mask)}
                 if frame.lq_mask is not None:
                     estimates[DEPLOYED] = deployed_depth(denoiser, frame.lq_rgb, frame.lq_depth, frame.lq_mask)
+                    for ablation in ablations:
+                        estimates[ablation] = deployed_depth(partial(denoiser, ablation=ablation), frame.lq_rgb,
+                                                             frame.lq_depth, frame.lq_mask)
                 yield estimates | {name: method(frame.lq_depth) for name, method in methods.items()}
         finally:
             for method in methods.values():  # a method holding a device (the RealSense chain) closes it
@@ -104,21 +116,27 @@ def measure(store: FrameStore, sections: dict[str, list[str]], predictions: NpzF
             ground_truth: Callable[[str], tuple[np.ndarray, np.ndarray]] | None) -> pd.DataFrame:
     """One row per frame, reference and method (`input`, `prediction`, each baseline) with the
     `frame_metrics`, the pixel count and the frame's section (`test`, `test_unseen`). References:
-    `target` (the aligned HQ depth) and `ground_truth` (the noise-free depth) over the HQ-derived
-    mask; `ground_truth_full_mask` over the whole true object mask, where an estimate without
-    depth (outside its mask) counts as the input left unchanged."""
+    `target` (the aligned HQ depth) over the HQ-derived mask, and over its pixels in the edge band
+    (`target_edge`: `regions.edge_band`) and off it (`target_interior`); `ground_truth` (the
+    noise-free depth) over the HQ-derived mask, where the truth is also scored as the method
+    `truth` against the target (the floor); `ground_truth_full_mask` over the whole true object
+    mask, where an estimate without depth (outside its mask) counts as the input left unchanged."""
     rows = []
     frames = [(section, frame_id) for section, frame_ids in sections.items() for frame_id in frame_ids]
     for section, frame_id in tqdm(frames, desc="metrics", unit="frame"):
         frame = store.frame(frame_id)
         estimates = {INPUT: frame.lq_depth} | predictions.load(frame_id)
-        references = {TARGET: (frame.hq_depth, frame.mask, estimates)}
+        band = edge_band(frame.hq_depth, frame.mask)
+        references = {TARGET: (frame.hq_depth, frame.mask, estimates),
+                      TARGET_EDGE: (frame.hq_depth, frame.mask & band, estimates),
+                      TARGET_INTERIOR: (frame.hq_depth, frame.mask & ~band, estimates)}
         ious = {} if frame.lq_mask is None else {"mask_iou": _iou(frame.lq_mask, frame.mask)}
         if ground_truth:
             depth, true_mask = ground_truth(frame_id)
             ious |= {} if frame.lq_mask is None else {"mask_iou_ground_truth": _iou(frame.lq_mask, true_mask)}
             filled = {name: np.where(np.isfinite(e), e, frame.lq_depth) for name, e in estimates.items()}
-            references |= {GROUND_TRUTH: (depth, frame.mask, estimates), GROUND_TRUTH_FULL: (depth, true_mask, filled)}
+            references |= {TARGET: (frame.hq_depth, frame.mask, estimates | {TRUTH: depth}),
+                           GROUND_TRUTH: (depth, frame.mask, estimates), GROUND_TRUTH_FULL: (depth, true_mask, filled)}
         for reference_name, (reference, mask, methods) in references.items():
             pixels = int(compared_pixels(frame.lq_depth, reference, mask).sum())
             for method, estimate in methods.items():
@@ -154,7 +172,7 @@ def _with_it_ot(rows: pd.DataFrame, method: str, bootstrap: BootstrapParams) -> 
 
 def _section(table: pd.DataFrame, checkpoint: str, bootstrap: BootstrapParams) -> dict[str, Any]:
     """The metrics of one section's frames (see `report`)."""
-    methods = [m for m in table["method"].unique() if m not in (INPUT, PREDICTION, DEPLOYED)]
+    methods = [m for m in table["method"].unique() if m not in NOT_BASELINES]
     target = table[table["reference"] == TARGET]
     prediction = _with_it_ot(target, PREDICTION, bootstrap)
     result: dict[str, Any] = {
@@ -175,8 +193,45 @@ def _section(table: pd.DataFrame, checkpoint: str, bootstrap: BootstrapParams) -
                 "prediction": _with_it_ot(rows, PREDICTION, bootstrap),
                 "baselines": {m: _with_it_ot(rows, m, bootstrap) for m in methods},
             }
-    if (target["method"] == DEPLOYED).any():
+    present = set(target["method"])
+    if TRUTH in present:
+        result["target_floor"] = _with_it_ot(target, TRUTH, bootstrap)
+    if (table["reference"] == TARGET_EDGE).any():
+        result["regions"] = _regions(table, [m for m in (PREDICTION, DEPLOYED, *ABLATIONS, *methods) if m in present])
+    if DEPLOYED in present:
         result[DEPLOYED] = _deployed(table, bootstrap)
+        result["ablations"] = {a: _with_it_ot(target, a, bootstrap) for a in ABLATIONS if a in present}
+        result[DEPLOYED]["vs"] = {other: _paired(target, DEPLOYED, other, bootstrap)
+                                  for other in (*methods, *ABLATIONS) if other in present}
+    return result
+
+
+def _regions(table: pd.DataFrame, methods: list[str]) -> dict[str, Any]:
+    """Per region of the evaluated pixels (`edge`: the edge band, `interior`: the rest): its
+    share of the input's squared error and each method's IT/OT there."""
+    def squared_error(rows: pd.DataFrame) -> float:
+        inputs = rows[rows["method"] == INPUT]
+        return float((inputs["mse"].fillna(0) * inputs["pixels"]).sum())
+
+    total = squared_error(table[table["reference"] == TARGET])
+    result = {}
+    for name, reference in (("edge", TARGET_EDGE), ("interior", TARGET_INTERIOR)):
+        rows = table[table["reference"] == reference]
+        result[name] = {"input_squared_error_share": squared_error(rows) / total if total > 0 else None,
+                        "pixel_share": float(rows.loc[rows["method"] == INPUT, "pixels"].sum()
+                                             / max(table.loc[(table["reference"] == TARGET)
+                                                             & (table["method"] == INPUT), "pixels"].sum(), 1)),
+                        "it_ot_percent": {m: it_ot_percent(rows.dropna(subset=["mse"]), m) for m in methods}}
+    return result
+
+
+def _paired(rows: pd.DataFrame, method: str, other: str, bootstrap: BootstrapParams) -> dict[str, Any]:
+    """`method` - `other` per frame (MSE mm², L1 mm): the mean over frames and its paired
+    bootstrap 95 % interval (frames resampled together); an interval excluding 0 is a difference."""
+    result = {}
+    for metric in ("mse", "l1"):
+        mean, interval = paired_difference_ci95(rows, method, other, metric, bootstrap.samples, bootstrap.seed)
+        result |= {f"{metric}_diff_mean": mean, f"{metric}_diff_ci95": interval}
     return result
 
 
@@ -209,9 +264,11 @@ def report(table: pd.DataFrame, checkpoint: str, bootstrap: BootstrapParams) -> 
 
 
 def headline(metrics: dict[str, Any]) -> str:
-    """Tables of the median metrics (mm; MSE mm²) and IT/OT of each method, against the HQ depth
-    and (when measured) the ground truth, for the test split and (when there) the unseen objects;
-    the median L1 and IT/OT with their 95 % intervals."""
+    """Tables of the median metrics (mm; MSE mm², its mean too) and IT/OT of each method, against
+    the HQ depth (with the deployed chain's ablations and the truth's floor when there) and (when
+    measured) the ground truth, for the test split and (when there) the unseen objects; the
+    median L1 and IT/OT with their 95 % intervals; the edge band's share and IT/OT; the deployed
+    chain's paired differences."""
     lines = []
     for name, section in (("test", metrics), ("unseen objects", metrics.get("unseen"))):
         if section is None:
@@ -220,9 +277,11 @@ def headline(metrics: dict[str, Any]) -> str:
         deployed = section.get(DEPLOYED)
         chain = {} if deployed is None else {"deployed (LQ only)": deployed["prediction_target"] | {
             "it_ot_percent": deployed["it_ot_percent"], "it_ot_ci95": deployed["it_ot_ci95"]}}
+        extra = section.get("ablations", {}) | ({"truth (the floor)": section["target_floor"]}
+                                                  if "target_floor" in section else {})
         tables = [("vs HQ depth", section["input_target"], section["prediction_target"] | {
             "it_ot_percent": section["it_ot_percent"], "it_ot_ci95": section["it_ot_ci95"]},
-            chain | section["baselines"])]
+            chain | section["baselines"] | extra)]
         for reference, title in ((GROUND_TRUTH, "vs ground truth"), (GROUND_TRUTH_FULL, "vs truth, full mask")):
             if reference in section:
                 truth = section[reference]
@@ -234,12 +293,24 @@ def headline(metrics: dict[str, Any]) -> str:
                          + (f", {deployed['mask_iou_ground_truth']['mean']:.3f} vs the true mask"
                             if "mask_iou_ground_truth" in deployed else ""))
         for title, inputs, prediction, others in tables:
-            lines.append(f"  {'median ' + title:<26}" + "".join(f"{n:>10}" for n in (*METRICS, "IT/OT %"))
+            lines.append(f"  {'median ' + title:<26}" + "".join(f"{n:>10}" for n in (*METRICS, "mean mse", "IT/OT %"))
                          + f"{'L1 95 % CI':>16}{'IT/OT 95 % CI':>16}")
             for method, values in ({"input": inputs, "prediction": prediction} | others).items():
-                cells = [values[n]["median"] for n in METRICS] + [values.get("it_ot_percent")]
+                cells = [values[n]["median"] for n in METRICS] + [values["mse"]["mean"], values.get("it_ot_percent")]
                 intervals = [values["l1"].get("ci95"), values.get("it_ot_ci95")]
                 lines.append(f"  {method:<26}" + "".join(f"{'-':>10}" if c is None else f"{c:>10.2f}" for c in cells)
                              + "".join(f"{'-':>16}" if i is None else f"{f'{i[0]:.2f}-{i[1]:.2f}':>16}"
                                        for i in intervals))
+        for region, values in section.get("regions", {}).items():
+            share = values["input_squared_error_share"]
+            lines.append(f"  {region}: {values['pixel_share']:.1%} of the pixels, "
+                         + (f"{share:.1%} of the input's squared error; " if share is not None else "")
+                         + "IT/OT " + ", ".join(f"{m} {v:.1f} %" for m, v in values["it_ot_percent"].items()
+                                                if v is not None))
+        for other, values in (deployed or {}).get("vs", {}).items():
+            interval = values["mse_diff_ci95"]
+            if interval is not None:
+                lines.append(f"  deployed - {other}: MSE {values['mse_diff_mean']:+.2f} mm² "
+                             f"[{interval[0]:+.2f}, {interval[1]:+.2f}], L1 {values['l1_diff_mean']:+.2f} mm "
+                             f"[{values['l1_diff_ci95'][0]:+.2f}, {values['l1_diff_ci95'][1]:+.2f}]")
     return "\n".join(lines)
