@@ -66,6 +66,8 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
         assert all(low <= values["mse_diff_mean"] <= high
                    for values in section["deployed"]["vs"].values() for low, high in [values["mse_diff_ci95"]])
         assert 0 <= section["target_floor"]["it_ot_percent"] < 100
+        paper = section["paper_protocol"]  # the same, all at 0.5: fewer pixels
+        assert paper["scale"] == 0.5 and 0 < paper["prediction"]["it_ot_percent"]
         regions = section["regions"]
         assert regions["edge"]["pixel_share"] + regions["interior"]["pixel_share"] == pytest.approx(1.0)
         shares = regions["edge"]["input_squared_error_share"] + regions["interior"]["input_squared_error_share"]

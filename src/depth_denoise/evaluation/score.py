@@ -28,7 +28,7 @@ from depth_denoise.evaluation.metrics import (
 from depth_denoise.evaluation.regions import edge_band
 from depth_denoise.files import NpzStream
 from depth_denoise.frames import FrameStore, NpzFolder
-from depth_denoise.geometry import Camera
+from depth_denoise.geometry import Camera, rescale
 from depth_denoise.params import Section
 
 logger = logging.getLogger(__name__)
@@ -37,6 +37,7 @@ INPUT, PREDICTION, DEPLOYED = "input", "prediction", "deployed"
 TRUTH = "truth"  # the simulated truth scored as a method against the aligned HQ: the floor
 TARGET, GROUND_TRUTH, GROUND_TRUTH_FULL = "target", "ground_truth", "ground_truth_full_mask"
 TARGET_EDGE, TARGET_INTERIOR = "target_edge", "target_interior"  # the evaluated pixels in and off the edge band
+PAPER_PROTOCOL, PAPER_SCALE = "paper_protocol", 0.5  # input, prediction and target resized as the paper scored
 NOT_BASELINES = (INPUT, PREDICTION, DEPLOYED, TRUTH, *ABLATIONS)
 TEST, TEST_UNSEEN = "test", "test_unseen"  # the split's lists the evaluation reports on
 
@@ -117,7 +118,9 @@ def measure(store: FrameStore, sections: dict[str, list[str]], predictions: NpzF
     """One row per frame, reference and method (`input`, `prediction`, each baseline) with the
     `frame_metrics`, the pixel count and the frame's section (`test`, `test_unseen`). References:
     `target` (the aligned HQ depth) over the HQ-derived mask, and over its pixels in the edge band
-    (`target_edge`: `regions.edge_band`) and off it (`target_interior`); `ground_truth` (the
+    (`target_edge`: `regions.edge_band`) and off it (`target_interior`), and the input and the
+    prediction against it all area-resized to 0.5 (`paper_protocol`, the original evaluation's
+    scale); `ground_truth` (the
     noise-free depth) over the HQ-derived mask, where the truth is also scored as the method
     `truth` against the target (the floor); `ground_truth_full_mask` over the whole true object
     mask, where an estimate without depth (outside its mask) counts as the input left unchanged."""
@@ -128,6 +131,7 @@ def measure(store: FrameStore, sections: dict[str, list[str]], predictions: NpzF
         estimates = {INPUT: frame.lq_depth} | predictions.load(frame_id)
         band = edge_band(frame.hq_depth, frame.mask)
         references = {TARGET: (frame.hq_depth, frame.mask, estimates),
+                      PAPER_PROTOCOL: (frame.hq_depth, frame.mask, estimates),
                       TARGET_EDGE: (frame.hq_depth, frame.mask & band, estimates),
                       TARGET_INTERIOR: (frame.hq_depth, frame.mask & ~band, estimates)}
         ious = {} if frame.lq_mask is None else {"mask_iou": _iou(frame.lq_mask, frame.mask)}
@@ -138,10 +142,14 @@ def measure(store: FrameStore, sections: dict[str, list[str]], predictions: NpzF
             references |= {TARGET: (frame.hq_depth, frame.mask, estimates | {TRUTH: depth}),
                            GROUND_TRUTH: (depth, frame.mask, estimates), GROUND_TRUTH_FULL: (depth, true_mask, filled)}
         for reference_name, (reference, mask, methods) in references.items():
-            pixels = int(compared_pixels(frame.lq_depth, reference, mask).sum())
+            lq_depth = frame.lq_depth
+            if reference_name == PAPER_PROTOCOL:  # the original evaluation's: everything at the network's 0.5
+                lq_depth, reference, mask = (rescale(image, PAPER_SCALE) for image in (lq_depth, reference, mask))
+                methods = {name: rescale(methods[name], PAPER_SCALE) for name in (INPUT, PREDICTION)}
+            pixels = int(compared_pixels(lq_depth, reference, mask).sum())
             for method, estimate in methods.items():
                 try:
-                    values = frame_metrics(estimate, frame.lq_depth, reference, mask)
+                    values = frame_metrics(estimate, lq_depth, reference, mask)
                 except ValueError as error:
                     raise InputError(f"frame {frame_id}, {method} against the {reference_name}: {error}") from None
                 rows.append({"section": section, "frame_id": frame_id, "reference": reference_name, "method": method,
@@ -193,6 +201,10 @@ def _section(table: pd.DataFrame, checkpoint: str, bootstrap: BootstrapParams) -
                 "prediction": _with_it_ot(rows, PREDICTION, bootstrap),
                 "baselines": {m: _with_it_ot(rows, m, bootstrap) for m in methods},
             }
+    paper = table[table["reference"] == PAPER_PROTOCOL]
+    if not paper.empty:
+        result[PAPER_PROTOCOL] = {"scale": PAPER_SCALE, "input": _summary(paper, INPUT, bootstrap),
+                                  "prediction": _with_it_ot(paper, PREDICTION, bootstrap)}
     present = set(target["method"])
     if TRUTH in present:
         result["target_floor"] = _with_it_ot(target, TRUTH, bootstrap)
@@ -301,6 +313,12 @@ def headline(metrics: dict[str, Any]) -> str:
                 lines.append(f"  {method:<26}" + "".join(f"{'-':>10}" if c is None else f"{c:>10.2f}" for c in cells)
                              + "".join(f"{'-':>16}" if i is None else f"{f'{i[0]:.2f}-{i[1]:.2f}':>16}"
                                        for i in intervals))
+        if PAPER_PROTOCOL in section:
+            paper = section[PAPER_PROTOCOL]
+            lines.append(f"  the paper's protocol (all at {paper['scale']}): input MSE "
+                         f"{paper['input']['mse']['mean']:.2f} mm² (mean) -> prediction "
+                         f"{paper['prediction']['mse']['mean']:.2f}, IT/OT {paper['prediction']['it_ot_percent']:.1f} % "
+                         "[the paper: 261.17 -> 103.74, 39.72 %]")
         for region, values in section.get("regions", {}).items():
             share = values["input_squared_error_share"]
             lines.append(f"  {region}: {values['pixel_share']:.1%} of the pixels, "
