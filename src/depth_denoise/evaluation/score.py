@@ -317,7 +317,8 @@ def headline(metrics: dict[str, Any]) -> str:
             paper = section[PAPER_PROTOCOL]
             lines.append(f"  the paper's protocol (all at {paper['scale']}): input MSE "
                          f"{paper['input']['mse']['mean']:.2f} mm² (mean) -> prediction "
-                         f"{paper['prediction']['mse']['mean']:.2f}, IT/OT {paper['prediction']['it_ot_percent']:.1f} % "
+                         f"{paper['prediction']['mse']['mean']:.2f}, IT/OT "
+                         f"{paper['prediction']['it_ot_percent']:.1f} % "
                          "[the paper: 261.17 -> 103.74, 39.72 %]")
         for region, values in section.get("regions", {}).items():
             share = values["input_squared_error_share"]
