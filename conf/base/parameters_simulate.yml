@@ -74,8 +74,8 @@ simulate:
       disparity_offset_px: 0.05  # the right image's principal point off by this (bias -z² δ / (f b): -1.6 mm at 1 m)
       baseline_scale: 1.015  # true baseline / calibrated: depth 1.5 % too near (calvert.ch measured a D435
                              # 1.9 % near at 1 m, 980.70 mm; Intel's datasheet allows 2 %)
-      vertical_px: 0.1  # vertical misalignment of the right image (assumed: 0.3 px already puts the
-                        # flat-wall RMS 40 % above Intel's model, which a unit in spec meets)
+      vertical_px: 0.05  # vertical misalignment of the right image (assumed: 0.3 px already puts the
+                         # flat-wall RMS 40 % above Intel's model, which a unit in spec meets)
       color_rotation_deg: [0.05, -0.08, 0.03]  # the depth-to-color extrinsic's error about x, y, z (assumed)
       color_translation_mm: [0.4, -0.3, 0.2]  # ... and along x, y, z (assumed)
     projector:
@@ -90,7 +90,8 @@ simulate:
     speckle_contrast: 0.0  # laser speckle on the spots, per imager (assumed; 0: off)
     exposure_percentile: 99.0  # auto exposure puts this percentile of the left image ...
     exposure_target: 0.8  # ... at this fraction of full scale (assumed)
-    max_gain: 1000.0
+    max_gain: 1.0  # the most auto exposure may amplify, in full scales per unit of light (assumed: keeps a
+                   # white wall at 3 m filled, while a black one, IR reflectance 0.03, loses depth at 1 m)
     full_well_e: 10000.0  # electrons at full scale (assumed, of the order of a 3 µm global-shutter pixel)
     read_noise_e: 5.0  # assumed
     adc_bits: 10  # the imagers' 10-bit output (Y10)
@@ -152,7 +153,7 @@ simulate:
       pre_filter_cap: 31
       texture_threshold: 2.0  # minimum IR standard deviation in the block, 10-bit DN (the D4's texture threshold in spirit)
       refine_samples: 4  # sub-pixel refinement at 9 shifts within ±0.5 px ...
-      subpixel_locking_px: 0.03  # ... then pulled towards whole pixels by up to this, as the D4's default
+      subpixel_locking_px: 0.02  # ... then pulled towards whole pixels by up to this, as the D4's default
                                  # estimator is (assumed size; Intel: its A-factor tuning is 3-5x more linear)
       subpixel_step: 0.03125  # the D4's 1/32 px disparity step
     depth_unit_mm: 1.0  # z16 depth unit
