@@ -47,7 +47,7 @@ from depth_denoise.evaluation.regions import edge_band  # noqa: E402
 from depth_denoise.frames import FrameStore, NpzFolder  # noqa: E402
 from depth_denoise.frames.align import Alignment  # noqa: E402
 from depth_denoise.geometry import look_at  # noqa: E402
-from depth_denoise.rig.active_stereo import ActiveStereoModel, intel_rms_mm  # noqa: E402
+from depth_denoise.rig.active_stereo import ActiveStereoModel, intel_rms_mm, plane_residual_rms  # noqa: E402
 from depth_denoise.rig.scene import BOARD, Board, Scene  # noqa: E402
 from depth_denoise.rig.simulated import LQ_MODELS, SimulatedRig  # noqa: E402
 
@@ -135,20 +135,12 @@ def wall_error(rig: SimulatedRig, distance: float, yaw_deg: float = 5.0) -> np.n
     return (depth - truth)[h // 4 : 3 * h // 4, w // 4 : 3 * w // 4]
 
 
-def plane_rms(error: np.ndarray) -> float:
-    """RMS (mm) of `error` after the best plane through its finite pixels."""
-    v, u = np.nonzero(np.isfinite(error))
-    design = np.column_stack([u, v, np.ones_like(u)]).astype(float)
-    coefficients, *_ = np.linalg.lstsq(design, error[v, u], rcond=None)
-    return float(np.sqrt(np.mean((error[v, u] - design @ coefficients) ** 2)))
-
-
 def flat_wall(rig: SimulatedRig, simulate: dict, rig_params: dict) -> None:
     ratios, cells, biases = [], [], []
     model = rig.stereo
     for distance in DISTANCES:
         error = wall_error(rig, distance)
-        rms = plane_rms(error)
+        rms = plane_residual_rms(error)
         intel = intel_rms_mm(distance, model.depth_imagers(1.0)[0].fx, model.baseline_m)
         ratios.append(rms / intel - 1)
         cells.append(f"{distance} m {rms:.2f} [{intel:.2f}]")
@@ -169,9 +161,9 @@ def flat_wall(rig: SimulatedRig, simulate: dict, rig_params: dict) -> None:
     print(f"    black wall (IR reflectance 0.03) at 1 m: fill {np.isfinite(wall_error(black, 1.0)).mean():.1%}")
     linear = SimulatedRig.from_params({**simulate, "active_stereo": {
         **stereo, "matcher": {**stereo["matcher"], "subpixel_locking_px": 0.0}}}, rig_params)
-    print(f"    wall turned 30° at 1 m, RMS after a plane fit: {plane_rms(wall_error(rig, 1.0, 30.0)):.2f} mm with the "
-          f"estimator's pull of {model.matcher.subpixel_locking_px} px (assumed), "
-          f"{plane_rms(wall_error(linear, 1.0, 30.0)):.2f} mm without")
+    pulled, straight = (plane_residual_rms(wall_error(r, 1.0, 30.0)) for r in (rig, linear))
+    print(f"    wall turned 30° at 1 m, RMS after a plane fit: {pulled:.2f} mm with the estimator's pull of "
+          f"{model.matcher.subpixel_locking_px} px (assumed), {straight:.2f} mm without")
 
 
 def depth_step(rig: SimulatedRig) -> None:

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from depth_denoise.geometry import look_at, translation
-from depth_denoise.rig.active_stereo import ActiveStereoModel
+from depth_denoise.rig.active_stereo import ActiveStereoModel, plane_residual_rms
 from depth_denoise.rig.scene import BOARD, WALL, Scene
 from depth_denoise.rig.sensors import align_to_color
 from tests.helpers import parameters
@@ -31,14 +31,6 @@ def simulate_params() -> dict:
 @pytest.fixture
 def model(simulate_params) -> ActiveStereoModel:
     return ActiveStereoModel.from_params(with_unit(simulate_params)["active_stereo"])
-
-
-def plane_residual_rms(error: np.ndarray) -> float:
-    """RMS (mm) of a depth error image after the best plane through it, over its finite pixels."""
-    v, u = np.nonzero(np.isfinite(error))
-    design = np.column_stack([u, v, np.ones_like(u)]).astype(float)
-    coefficients, *_ = np.linalg.lstsq(design, error[v, u], rcond=None)
-    return float(np.sqrt(np.mean((error[v, u] - design @ coefficients) ** 2)))
 
 
 def wall_error(model: ActiveStereoModel, distance_m: float, yaw_deg: float = 5.0) -> np.ndarray:

@@ -72,6 +72,11 @@ class Denoiser:
         return denoiser
 
     @property
+    def ablations(self) -> tuple[str, ...]:
+        """The `ABLATIONS` this model has parts for: both for a residual model, none otherwise."""
+        return ABLATIONS if self.module.hparams.residual else ()
+
+    @property
     def needs_mask(self) -> bool:
         """Whether the model was trained with a mask channel (train.input_mask hq or lq)."""
         return bool(self.module.hparams.get("mask_channel", True))
@@ -86,7 +91,7 @@ class Denoiser:
         at its scale), `network_no_band` the fine band."""
         if ablation is not None:
             check_choice(ablation, ABLATIONS, "ablation")
-            if not self.module.hparams.residual:
+            if ablation not in self.ablations:
                 raise InputError(f"ablation {ablation} needs a residual model (train.model.residual true)")
         hparams, scale = self.module.hparams, self.image_scale
         if not self.needs_mask:

@@ -70,7 +70,7 @@ def run_methods_on_frames(store: FrameStore, frame_ids: list[str], denoiser: Cal
     and the LQ depth unchanged where that mask leaves a pixel out) when the store has LQ masks,
     with a residual model the deployed chain's `ABLATIONS` (`fine_band_only`: the network's
     correction zero; `network_no_band`: no fine band), and one (H,W) depth (mm) per baseline."""
-    ablations = ABLATIONS if getattr(getattr(denoiser, "module", None), "hparams", {}).get("residual") else ()
+    ablations = getattr(denoiser, "ablations", ())  # a plain function as the denoiser has none
 
     def items() -> Iterator[dict[str, np.ndarray]]:
         try:
@@ -130,22 +130,21 @@ def measure(store: FrameStore, sections: dict[str, list[str]], predictions: NpzF
         frame = store.frame(frame_id)
         estimates = {INPUT: frame.lq_depth} | predictions.load(frame_id)
         band = edge_band(frame.hq_depth, frame.mask)
-        references = {TARGET: (frame.hq_depth, frame.mask, estimates),
-                      PAPER_PROTOCOL: (frame.hq_depth, frame.mask, estimates),
-                      TARGET_EDGE: (frame.hq_depth, frame.mask & band, estimates),
-                      TARGET_INTERIOR: (frame.hq_depth, frame.mask & ~band, estimates)}
+        small = {name: rescale(estimates[name], PAPER_SCALE) for name in (INPUT, PREDICTION)}  # the paper's scale
+        lq, hq = frame.lq_depth, frame.hq_depth
+        references = {TARGET: (lq, hq, frame.mask, estimates),
+                      PAPER_PROTOCOL: (small[INPUT], rescale(hq, PAPER_SCALE), rescale(frame.mask, PAPER_SCALE), small),
+                      TARGET_EDGE: (lq, hq, frame.mask & band, estimates),
+                      TARGET_INTERIOR: (lq, hq, frame.mask & ~band, estimates)}
         ious = {} if frame.lq_mask is None else {"mask_iou": _iou(frame.lq_mask, frame.mask)}
         if ground_truth:
             depth, true_mask = ground_truth(frame_id)
             ious |= {} if frame.lq_mask is None else {"mask_iou_ground_truth": _iou(frame.lq_mask, true_mask)}
-            filled = {name: np.where(np.isfinite(e), e, frame.lq_depth) for name, e in estimates.items()}
-            references |= {TARGET: (frame.hq_depth, frame.mask, estimates | {TRUTH: depth}),
-                           GROUND_TRUTH: (depth, frame.mask, estimates), GROUND_TRUTH_FULL: (depth, true_mask, filled)}
-        for reference_name, (reference, mask, methods) in references.items():
-            lq_depth = frame.lq_depth
-            if reference_name == PAPER_PROTOCOL:  # the original evaluation's: everything at the network's 0.5
-                lq_depth, reference, mask = (rescale(image, PAPER_SCALE) for image in (lq_depth, reference, mask))
-                methods = {name: rescale(methods[name], PAPER_SCALE) for name in (INPUT, PREDICTION)}
+            filled = {name: np.where(np.isfinite(e), e, lq) for name, e in estimates.items()}
+            references |= {TARGET: (lq, hq, frame.mask, estimates | {TRUTH: depth}),
+                           GROUND_TRUTH: (lq, depth, frame.mask, estimates),
+                           GROUND_TRUTH_FULL: (lq, depth, true_mask, filled)}
+        for reference_name, (lq_depth, reference, mask, methods) in references.items():
             pixels = int(compared_pixels(lq_depth, reference, mask).sum())
             for method, estimate in methods.items():
                 try:

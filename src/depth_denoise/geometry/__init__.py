@@ -15,6 +15,7 @@ from depth_denoise.geometry.projection import (
 from depth_denoise.geometry.resize import check_image_scale, rescale, resize
 from depth_denoise.geometry.rigid import (
     axis_rotation,
+    facing_wall,
     fit_rigid,
     fit_rigid_robust,
     look_at,
@@ -29,6 +30,7 @@ __all__ = [
     "Camera",
     "axis_rotation",
     "check_image_scale",
+    "facing_wall",
     "fit_rigid",
     "fit_rigid_robust",
     "look_at",

@@ -119,3 +119,11 @@ def look_at(eye: np.ndarray, target: np.ndarray) -> np.ndarray:
     pose[:3, :3] = np.column_stack([right, down, forward])
     pose[:3, 3] = eye
     return pose
+
+
+def facing_wall(distance_m: float, yaw_deg: float) -> tuple[np.ndarray, np.ndarray]:
+    """Eye and target (3,) metres of a view 1 m above the floor along +y towards a wall
+    `distance_m` away, turned `yaw_deg` from square (a real wall is never quite square)."""
+    yaw = np.radians(yaw_deg)
+    eye = np.array([0.0, distance_m * (1.0 - np.cos(yaw)), 1.0])
+    return eye, eye + [np.sin(yaw), np.cos(yaw), 0.0]

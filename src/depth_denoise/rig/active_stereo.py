@@ -40,7 +40,7 @@ import cv2
 import numpy as np
 
 from depth_denoise.errors import InputError
-from depth_denoise.geometry import Camera, look_at, rotation_xyz, translation
+from depth_denoise.geometry import Camera, facing_wall, look_at, rotation_xyz, translation
 from depth_denoise.params import Section, check_choice, number
 from depth_denoise.rig.scene import NOTHING, RayHits, Scene, surface_albedo
 from depth_denoise.rig.sensors import align_to_color
@@ -56,6 +56,15 @@ def intel_rms_mm(z_m: float, fx: float, baseline_m: float, subpixel: float = INT
     """Intel's depth RMS model (mm) of a stereo pair (focal `fx` px, `baseline_m`) at `z_m`
     metres: z² subpixel / (f b)."""
     return 1000.0 * z_m**2 * subpixel / (fx * baseline_m)
+
+
+def plane_residual_rms(error: np.ndarray) -> float:
+    """RMS (mm) of a depth error image (h,w) mm after the best plane through it, over its finite
+    pixels: how Intel measures depth RMS on a flat wall."""
+    v, u = np.nonzero(np.isfinite(error))
+    design = np.column_stack([u, v, np.ones_like(u)]).astype(float)
+    coefficients, *_ = np.linalg.lstsq(design, error[v, u], rcond=None)
+    return float(np.sqrt(np.mean((error[v, u] - design @ coefficients) ** 2)))
 
 
 @dataclass(frozen=True)
@@ -230,9 +239,7 @@ class ActiveStereoModel(Section):
                    rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         """The depth stream (h,w) mm of a textured wall `distance_m` away along the left imager's
         axis, turned `yaw_deg` from square, as Intel measures depth RMS; and its true depth."""
-        yaw = np.radians(yaw_deg)
-        eye = np.array([0.0, distance_m * (1.0 - np.cos(yaw)), 1.0])
-        pose = look_at(eye, eye + [np.sin(yaw), np.cos(yaw), 0.0])
+        pose = look_at(*facing_wall(distance_m, yaw_deg))
         depth, hits = self.depth(Scene([], distance_m, texture_frequency, table=False), pose, rng)
         return depth, hits.depth
 
@@ -286,10 +293,11 @@ class ActiveStereoModel(Section):
             distance2 = np.einsum("...i,...i->...", towards, towards)
             towards /= np.sqrt(distance2)[..., None]
             cos_projector = np.abs(np.einsum("...i,...i->...", normals, towards))
+            eye = eye.astype(np.float32)
             seen = points.copy()  # where each pixel sees the dots: below a translucent surface
-            below = per_pixel("subsurface_mm") > 0
-            view = _unit(points[below] - eye.astype(np.float32))
-            seen[below] += view * (per_pixel("subsurface_mm")[below] / np.float32(1000.0))[:, None]
+            subsurface = per_pixel("subsurface_mm")
+            below = subsurface > 0
+            seen[below] += _unit(points[below] - eye) * (subsurface[below] / np.float32(1000.0))[:, None]
             local = (seen - origin) @ T_world_from_projector[:3, :3].astype(np.float32)
             pattern, camera = _pattern(self.projector, self.imager.fx)
             u, v = camera.project(local)
@@ -309,7 +317,7 @@ class ActiveStereoModel(Section):
         albedo = per_pixel("reflectance") * surface_albedo(hits, scene)
         value = (1.0 - specular) * albedo * (dots_light + np.float32(self.ambient))
         glossy = specular > 0  # the normalized Blinn-Phong lobe about the half vector, towards this imager
-        view = _unit(points[glossy] - eye.astype(np.float32))
+        view = _unit(points[glossy] - eye)
         normal = normals[glossy] * -np.sign(np.einsum("ij,ij->i", normals[glossy], view))[:, None]
         cos_half = np.clip(np.einsum("ij,ij->i", normal, _unit(towards[glossy] - view)), 0.0, 1.0)
         shininess = per_pixel("shininess")[glossy]

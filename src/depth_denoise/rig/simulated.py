@@ -23,7 +23,7 @@ from depth_denoise.calibration.charuco import BoardParams, charuco_board
 from depth_denoise.errors import InputError
 from depth_denoise.frames import RawPair
 from depth_denoise.frames.raw import UNSEEN_PREFIX
-from depth_denoise.geometry import Camera, axis_rotation, look_at, validate_extrinsic
+from depth_denoise.geometry import Camera, axis_rotation, facing_wall, look_at, validate_extrinsic
 from depth_denoise.params import Section, number
 from depth_denoise.rig.active_stereo import ActiveStereoModel
 from depth_denoise.rig.scene import FIRST_OBJECT, Board, Placement, RayHits, Scene, shade, ycb_mesh
@@ -334,8 +334,7 @@ class SimulatedRig:
         """The rig facing a flat wall `distance_m` away along its axis, turned `yaw_deg` from
         square (a real wall is never quite square to the camera), as Intel measures depth RMS:
         the raw pair and the true LQ and HQ depth (mm) of that wall."""
-        eye = np.array([0.0, distance_m * (1.0 - np.cos(np.radians(yaw_deg))), 1.0])
-        target = eye + [np.sin(np.radians(yaw_deg)), np.cos(np.radians(yaw_deg)), 0.0]
+        eye, target = facing_wall(distance_m, yaw_deg)
         lq = look_at(eye, target) @ np.linalg.inv(self._midpoint())
         view = RigPose(lq=lq, hq=lq @ self.T_lq_from_hq, eye=eye, target=target)
         scene = Scene([], distance_m, self.params.texture_frequency, table=False)
