@@ -4,10 +4,9 @@ import cv2
 import numpy as np
 import pytest
 
-from depth_denoise.geometry import look_at, translation
+from depth_denoise.geometry import align_to_color, look_at, translation
 from depth_denoise.rig.active_stereo import ActiveStereoModel, plane_residual_rms
 from depth_denoise.rig.scene import BOARD, WALL, Scene
-from depth_denoise.rig.sensors import align_to_color
 from tests.helpers import parameters
 from tests.rig.test_sensors import occluder_scene
 

@@ -1,4 +1,4 @@
-"""Pure-numpy camera geometry: pinhole cameras, unproject / transform / reproject, rigid fits."""
+"""Pure-numpy camera geometry: pinhole cameras, unproject / transform / reproject, rigid fits, depth registration."""
 
 from depth_denoise.geometry.boxes import objects_box
 from depth_denoise.geometry.camera import Camera
@@ -12,6 +12,7 @@ from depth_denoise.geometry.projection import (
     warp,
     warp_within,
 )
+from depth_denoise.geometry.registration import align_to_color
 from depth_denoise.geometry.resize import check_image_scale, rescale, resize
 from depth_denoise.geometry.rigid import (
     axis_rotation,
@@ -28,6 +29,7 @@ from depth_denoise.geometry.rigid import (
 
 __all__ = [
     "Camera",
+    "align_to_color",
     "axis_rotation",
     "check_image_scale",
     "facing_wall",

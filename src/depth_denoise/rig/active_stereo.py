@@ -20,7 +20,7 @@ Per frame:
    the D4's does, a sub-pixel estimator with the shipped default's pull towards whole pixels
    refines it to 1/32 px, and depth = f b / d in z16 units with the nominal f b;
 4. the depth is forward-mapped into the color camera as the SDK's `align` does
-   (`sensors.align_to_color`), through the factory depth-to-color extrinsic while the unit's
+   (`geometry.align_to_color`), through the factory depth-to-color extrinsic while the unit's
    true one differs by its calibration error.
 
 Noise growing with z², an absolute bias growing with z², fattened edges and flying pixels, the
@@ -40,10 +40,9 @@ import cv2
 import numpy as np
 
 from depth_denoise.errors import InputError
-from depth_denoise.geometry import Camera, facing_wall, look_at, rotation_xyz, translation
+from depth_denoise.geometry import Camera, align_to_color, facing_wall, look_at, rotation_xyz, translation
 from depth_denoise.params import Section, check_choice, number
 from depth_denoise.rig.scene import NOTHING, RayHits, Scene, surface_albedo
-from depth_denoise.rig.sensors import align_to_color
 
 SGBM_MODES = {"sgbm": cv2.STEREO_SGBM_MODE_SGBM, "3way": cv2.STEREO_SGBM_MODE_SGBM_3WAY,
               "hh": cv2.STEREO_SGBM_MODE_HH, "hh4": cv2.STEREO_SGBM_MODE_HH4}

@@ -5,7 +5,7 @@ measurement itself, is in `active_stereo.py`) and the structured-light HQ camera
 Additive LQ (Intel RealSense D435), the first version's model, kept selectable for comparison:
 its per-material offsets and multipath band are sized by assumption, not measurement. Depth
 arises at the depth imager (the left IR camera, 1280x720, f ≈ 640 px) and is then forward-mapped
-into the color camera's view, as the SDK's `align` does (`align_to_color`):
+into the color camera's view, as the SDK's `align` does (`geometry.align_to_color`):
 
 - disparity d = f b / z with baseline b = 50 mm; Gaussian matching noise of σ_subpixel px
   (Intel, "Tuning depth cameras for best performance": RMS error = z² σ_subpixel / (f b),
@@ -47,7 +47,7 @@ import cv2
 import numpy as np
 
 from depth_denoise.errors import InputError
-from depth_denoise.geometry import Camera, translation
+from depth_denoise.geometry import Camera, align_to_color, translation
 from depth_denoise.params import Section, number
 from depth_denoise.rig.scene import FIRST_OBJECT, RayHits, Scene
 
@@ -169,42 +169,6 @@ class AdditiveStereoModel(Section):
         invalid = ~hit | ~seen_twice | shadowed | lost | ~(measured > 0)
         depth = np.where(invalid, np.nan, depth).astype(np.float32)
         return align_to_color(depth, imager, translation(np.array(self.depth_imager_offset_m)), color)
-
-
-#: the most color pixels one depth pixel's footprint spans along each axis (grazing surfaces)
-MAX_FOOTPRINT_PX = 8
-
-
-def align_to_color(depth: np.ndarray, imager: Camera, T_color_from_depth: np.ndarray, color: Camera) -> np.ndarray:
-    """The depth imager's depth (h,w) mm in the `color` camera's view (H,W) mm (NaN: none), as
-    librealsense's `align` forward-maps it: the two corners of each valid depth pixel, lifted at
-    its measured depth and moved through `T_color_from_depth` (4x4, metres: the factory
-    extrinsic), bound the color pixels it fills with its value; where several land on one pixel
-    the nearest wins (a z-buffer), and color pixels no depth pixel reaches stay holes (behind
-    edges, where the color camera sees what the depth imager does not)."""
-    v, u = np.nonzero(np.isfinite(depth))
-    z = depth[v, u]
-    bounds = []
-    for corner in (-0.5, 0.5):
-        local = imager.lift(u + corner, v + corner, z / np.float32(1000.0)) @ T_color_from_depth[:3, :3].T
-        local += T_color_from_depth[:3, 3]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            bounds.append([np.floor(c + 0.5) for c in color.project(local)])
-    (x0, y0), (x1, y1) = bounds
-    low_x, high_x = np.minimum(x0, x1), np.maximum(x0, x1)
-    low_y, high_y = np.minimum(y0, y1), np.maximum(y0, y1)
-    inside = (local[:, 2] > 0) & (high_x >= 0) & (low_x < color.width) & (high_y >= 0) & (low_y < color.height)
-    low_x, high_x = np.clip(low_x[inside], 0, color.width - 1), np.clip(high_x[inside], 0, color.width - 1)
-    low_y, high_y = np.clip(low_y[inside], 0, color.height - 1), np.clip(high_y[inside], 0, color.height - 1)
-    span_x = np.minimum(high_x - low_x, MAX_FOOTPRINT_PX - 1).astype(np.intp)
-    span_y = np.minimum(high_y - low_y, MAX_FOOTPRINT_PX - 1).astype(np.intp)
-    start, z = (low_y * color.width + low_x).astype(np.intp), z[inside]
-    nearest = np.full(color.width * color.height, np.inf, np.float32)
-    for dy in range(int(span_y.max(initial=0)) + 1):
-        for dx in range(int(span_x.max(initial=0)) + 1):
-            covers = (dx <= span_x) & (dy <= span_y)
-            np.minimum.at(nearest, start[covers] + dy * color.width + dx, z[covers])
-    return np.where(np.isfinite(nearest), nearest, np.nan).astype(np.float32).reshape(color.shape)
 
 
 @dataclass(frozen=True)
