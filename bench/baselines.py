@@ -1,14 +1,16 @@
 """Tuning and timing of the evaluation's baselines on the data `kedro run` left in data/.
 
-The parameters are searched on every masked frame the evaluation does not report on (neither the
-test split nor the unseen objects' frames; a filter learns nothing, so training and validation
-frames are fair to tune on): for each grid point, the median over frames of the masked L1
-against the aligned HQ depth, beside the input's. The best go into
-conf/base/parameters_evaluate.yml. When data/06_models holds a trained model, its fine-band
-threshold (`train.detail_threshold_mm`) is searched the same way on the validation frames only
-(the model trained on the others), the chain run as deployed: with the LQ-only mask, the LQ depth
-where the mask leaves a compared pixel out. Then the time per frame of each baseline (and of the
-model) at the store's resolution on one core.
+Each baseline's parameters are searched on the validation frames (a filter learns nothing; the
+test and unseen-object frames, which the evaluation reports on, are never used): for each grid
+point the mean over frames of the per-frame MSE against the aligned HQ depth on the evaluated
+pixels (the HQ-derived mask, both depths valid), which is the denominator-matched figure IT/OT
+compares, beside the median over frames of the L1. The best by mean MSE goes into
+conf/base/parameters_evaluate.yml; the median-L1 best is printed too where it differs. The
+RealSense chain is searched on the depth registered to color (`realsense`) and, where the frames
+carry it, on the D435's own depth frame before the registration (`realsense_native`). When
+data/06_models holds a trained model, its fine-band threshold (`train.detail_threshold_mm`) is
+searched the same way, the chain run as deployed (LQ-only mask). Then the time per frame of each
+baseline (and of the model) at the store's resolution on one core.
 Usage: python bench/baselines.py
 """
 
@@ -17,6 +19,7 @@ from __future__ import annotations
 import itertools
 import json
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -24,8 +27,8 @@ import torch
 
 from common import one_core, parameters
 from depth_denoise.deploy import Denoiser, deployed_depth
-from depth_denoise.evaluation import RealSenseChain, bilateral, frame_metrics
-from depth_denoise.frames import FrameStore
+from depth_denoise.evaluation import baselines, frame_metrics
+from depth_denoise.frames import Frame, FrameStore
 
 ROOT = Path(__file__).resolve().parents[1]
 BILATERAL = {"diameter_px": [5, 9, 15, 25, 41], "sigma_depth_mm": [2.5, 5.0, 10.0, 20.0, 40.0],
@@ -35,20 +38,28 @@ SPATIAL = {"filter_magnitude": [1, 2, 3, 5], "filter_smooth_alpha": [0.25, 0.5, 
            "filter_smooth_delta": [4, 8, 20, 50]}
 
 
-def median_l1(frames: list, estimate) -> float:
-    """The median over `frames` of the masked L1 of `estimate(frame)` against the aligned HQ depth."""
-    return float(np.median([frame_metrics(estimate(f), f.lq_depth, f.hq_depth, f.mask)["l1"] for f in frames]))
+def scores(frames: list[Frame], estimate: Callable[[Frame], np.ndarray]) -> tuple[float, float]:
+    """(mean over frames of the MSE mm², median over frames of the L1 mm) of `estimate` against
+    the aligned HQ depth on each frame's evaluated pixels."""
+    rows = [frame_metrics(estimate(f), f.lq_depth, f.hq_depth, f.mask) for f in frames]
+    return float(np.nanmean([r["mse"] for r in rows])), float(np.nanmedian([r["l1"] for r in rows]))
 
 
-def search_detail_threshold(store: FrameStore, split: dict, summary: dict) -> None:
-    """The deployed chain's median L1 on the validation frames for each fine-band threshold."""
-    frames = [store.frame(i) for i in split["val"]]
-    print(f"train.detail_threshold_mm on {len(frames)} validation frames, the deployed chain's median L1 "
-          f"(input {median_l1(frames, lambda f: f.lq_depth):.3f} mm):")
-    for threshold in DETAIL_THRESHOLDS_MM:
-        denoiser = Denoiser.from_summary({**summary, "detail_threshold_mm": threshold}, ROOT / "data/06_models")
-        l1 = median_l1(frames, lambda f, d=denoiser: deployed_depth(d, f.lq_rgb, f.lq_depth, f.lq_mask))
-        print(f"  {threshold:5.1f} mm: {l1:.3f} mm")
+def search(name: str, frames: list[Frame], points: list[dict], method: Callable[[dict], Callable]) -> dict:
+    """Score `method(point)` for every point; print the best five by mean MSE and the median-L1
+    best where it differs; return the best point by mean MSE."""
+    rows = []
+    for point in points:
+        estimate = method(point)
+        rows.append((*scores(frames, estimate), point))
+        getattr(estimate, "close", lambda: None)()
+    by_mse = sorted(rows, key=lambda row: row[0])
+    print(f"{name}, best five by mean MSE:",
+          *(f"  {mse:8.2f} mm² (median L1 {l1:.3f} mm)  {p}" for mse, l1, p in by_mse[:5]), sep="\n")
+    by_l1 = min(rows, key=lambda row: row[1])
+    if by_l1[2] != by_mse[0][2]:
+        print(f"  tuned for median L1 instead: {by_l1[1]:.3f} mm (mean MSE {by_l1[0]:.2f} mm²)  {by_l1[2]}")
+    return by_mse[0][2]
 
 
 def grid(space: dict) -> list[dict]:
@@ -60,33 +71,35 @@ def main() -> None:
     torch.set_num_threads(1)  # more threads than cores would spin against each other
     store = FrameStore(ROOT / "data/03_masked/frames.zarr")
     split = json.loads((ROOT / "data/05_model_input/split.json").read_text())
-    evaluated = {*split["test"], *split.get("test_unseen", [])}
-    frames = [store.frame(i) for i in store.usable_frame_ids if i not in evaluated]
-    print(f"{len(frames)} tuning frames at {store.lq_camera.width}x{store.lq_camera.height}; "
-          f"input median L1 {median_l1(frames, lambda f: f.lq_depth):.3f} mm")
-    results = sorted((median_l1(frames, lambda f, p=p: bilateral(f.lq_depth, **p)), p) for p in grid(BILATERAL))
-    print("bilateral, best five:", *(f"  {l1:.3f} mm  {p}" for l1, p in results[:5]), sep="\n")
+    frames = [store.frame(i) for i in split["val"] if i not in store.empty_frames]
+    mse, l1 = scores(frames, lambda f: f.lq_depth)
+    print(f"{len(frames)} validation frames at {store.lq_camera.width}x{store.lq_camera.height}; input mean MSE "
+          f"{mse:.2f} mm², median L1 {l1:.3f} mm")
     configured = parameters("evaluate")["baselines"]
-    chain_params = configured["realsense"]
-    rows = []
-    for p in grid(SPATIAL):
-        chain = RealSenseChain(store.lq_camera, chain_params["stereo_baseline_mm"], p | {"holes_fill": 0},
-                               chain_params["hole_filling"])
-        rows.append((median_l1(frames, lambda f, c=chain: c(f.lq_depth)), p))
-        chain.close()
-    rows.sort(key=lambda row: row[0])
-    print("realsense spatial filter, best five:", *(f"  {l1:.3f} mm  {p}" for l1, p in rows[:5]), sep="\n")
+    camera, stream = store.lq_camera, store.lq_depth
 
-    chain = RealSenseChain(store.lq_camera, **chain_params)
-    timed = {"bilateral": lambda f: bilateral(f.lq_depth, **configured["bilateral"]),
-             "realsense": lambda f: chain(f.lq_depth)}
+    def one(name: str, params: dict) -> Callable[[Frame], np.ndarray]:
+        return baselines(camera, {name: params}, stream)[name]
+
+    search("bilateral", frames, grid(BILATERAL), lambda p: one("bilateral", p))
+    names = ["realsense"] + (["realsense_native"] if stream is not None else [])
+    for name in names:
+        chain = configured[name]
+        search(f"{name} spatial filter", frames, grid(SPATIAL),
+               lambda p, c=chain, n=name: one(n, c | {"spatial": p | {"holes_fill": 0}}))
+
+    methods = baselines(camera, configured, stream)
     model = ROOT / "data/06_models/model.json"
     if model.exists():
         summary = json.loads(model.read_text())
-        search_detail_threshold(store, split, summary)
+        print(f"train.detail_threshold_mm, the deployed chain on {len(frames)} validation frames:")
+        for threshold in DETAIL_THRESHOLDS_MM:
+            denoiser = Denoiser.from_summary({**summary, "detail_threshold_mm": threshold}, model.parent)
+            mse, l1 = scores(frames, lambda f, d=denoiser: deployed_depth(d, f.lq_rgb, f.lq_depth, f.lq_mask))
+            print(f"  {threshold:5.1f} mm: mean MSE {mse:8.2f} mm², median L1 {l1:.3f} mm")
         denoiser = Denoiser.from_summary(summary, model.parent)
-        timed["model (CPU)"] = lambda f: denoiser(f.lq_rgb, f.lq_depth, f.mask)
-    for name, run in timed.items():
+        methods["model (CPU)"] = lambda f: denoiser(f.lq_rgb, f.lq_depth, f.mask)
+    for name, run in methods.items():
         run(frames[0])
         seconds = []
         for frame in frames:

@@ -20,3 +20,12 @@ evaluate:
         filter_smooth_delta: 20
         holes_fill: 0
       hole_filling: 1  # 0: fill from the left, 1: farthest around, 2: nearest around
+    realsense_native:  # the same chain on the D435's own depth frame, then registered to color as
+      # rs.align does (Intel's advice); left out, with a warning, where frames carry no native depth
+      stereo_baseline_mm: 50.0
+      spatial:
+        filter_magnitude: 3
+        filter_smooth_alpha: 0.75
+        filter_smooth_delta: 20
+        holes_fill: 0
+      hole_filling: 1

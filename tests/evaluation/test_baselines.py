@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from depth_denoise.evaluation import RealSenseChain, baselines, bilateral
-from depth_denoise.geometry import Camera
+from depth_denoise.frames import Frame
+from depth_denoise.geometry import Camera, DepthStream, translation
 
 CAMERA = Camera(width=160, height=120, fx=140.0, fy=140.0, cx=80.0, cy=60.0)
 
@@ -62,4 +63,34 @@ def test_bad_baseline_parameters_are_named():
                                          "hole_filling": 1}})
     with pytest.raises(ValueError, match=r"a \(10, 10\) depth frame"):
         baselines(CAMERA, {"realsense": {"stereo_baseline_mm": 50.0, "spatial": {}, "hole_filling": 1}})[
-            "realsense"](np.ones((10, 10), np.float32))
+            "realsense"](frame_of(np.ones((10, 10), np.float32)))
+
+
+CHAIN = {"stereo_baseline_mm": 50.0, "spatial": {"filter_magnitude": 2, "filter_smooth_alpha": 0.5,
+                                                 "filter_smooth_delta": 20}, "hole_filling": 1}
+NATIVE = DepthStream(Camera(width=200, height=150, fx=175.0, fy=175.0, cx=100.0, cy=75.0),
+                     translation(np.array([0.015, 0.0, 0.0])))  # the depth imager 15 mm beside the color camera
+
+
+def frame_of(depth: np.ndarray, native: np.ndarray | None = None) -> Frame:
+    rgb = np.zeros((*depth.shape, 3), np.uint8)
+    return Frame(lq_rgb=rgb, lq_depth=depth, hq_rgb=rgb, hq_depth=depth, lq_depth_native=native)
+
+
+def test_the_native_chain_filters_the_depth_streams_frame_then_registers_it_to_color(caplog):
+    """A 600 mm plane seen by a depth imager of another size and pose: the chain filters its own
+    frame and registers the result into the color view, closer to the plane than the frame was."""
+    rng = np.random.default_rng(0)
+    native = (600.0 + rng.normal(0.0, 2.0, NATIVE.camera.shape)).astype(np.float32)
+    methods = baselines(CAMERA, {"realsense_native": CHAIN}, NATIVE)
+    try:
+        out = methods["realsense_native"](frame_of(np.full(CAMERA.shape, np.nan, np.float32), native))
+    finally:
+        methods["realsense_native"].close()
+    registered = NATIVE.registered(native, CAMERA)
+    inside = np.isfinite(registered)
+    assert out.shape == CAMERA.shape and inside.mean() > 0.9 and (np.isfinite(out) == inside).all()
+    assert np.abs(out - 600.0)[inside].mean() < 0.8 * np.abs(registered - 600.0)[inside].mean()
+    with caplog.at_level("WARNING"):
+        assert baselines(CAMERA, {"realsense_native": CHAIN}, None) == {}  # frames without native depth
+    assert "realsense_native left out: the frames carry no native LQ depth" in caplog.text

@@ -15,7 +15,7 @@ from kedro.framework.session import KedroSession
 from kedro.framework.startup import bootstrap_project
 
 from depth_denoise.frames import FrameStore, RawFrames
-from depth_denoise.geometry import Camera, overlap_box
+from depth_denoise.geometry import Camera, DepthStream, overlap_box
 from tests.helpers import NOISE_FREE, TINY, run
 
 
@@ -43,6 +43,11 @@ def test_simulate_then_dataset_aligns_hq_onto_lq(project):
     store = aligned(project)
     assert store.frame_ids == ["00000", "00001", "00002"]
     assert store.lq_camera == Camera.from_dict(recorded["lq"])
+    # the D435's depth before its registration travels with the frames, with its stream
+    assert masked.lq_depth == store.lq_depth == DepthStream.from_dict(recorded["lq_depth"], "rig.yml")
+    native = masked[0].lq_depth_native
+    assert native.shape == masked.lq_depth.camera.shape and np.isfinite(native).mean() > 0.5
+    np.testing.assert_array_equal(masked.lq_depth.registered(native, masked.lq_camera), masked[0].lq_depth)
     errors = []
     for frame in store:
         both = np.isfinite(frame.lq_depth) & np.isfinite(frame.hq_depth)
@@ -161,6 +166,15 @@ def test_bad_parameters_name_the_parameter(tiny_project, params, message):
 def test_frames_that_disagree_with_the_rig_name_the_file(tiny_project):
     (tiny_project / "data" / "01_raw" / "rig.yml").unlink()  # full-size rig parameters, tiny frames
     with pytest.raises(Exception, match=r"00000.npz: lq_rgb is 192x108 but rig.lq is 1920x1080"):
+        run(tiny_project, "dataset", {"dataset": {"workers": 1}})
+    assert not (tiny_project / "data" / "02_aligned" / "frames.zarr").exists()
+
+
+def test_a_frame_without_the_native_depth_the_rig_records_names_the_file(tiny_project):
+    path = tiny_project / "data" / "01_raw" / "frames" / "00001.npz"
+    arrays = dict(np.load(path))
+    np.savez(path, **{key: values for key, values in arrays.items() if key != "lq_depth_native"})
+    with pytest.raises(Exception, match=r"00001.npz: no lq_depth_native, but the rig records the LQ depth stream"):
         run(tiny_project, "dataset", {"dataset": {"workers": 1}})
     assert not (tiny_project / "data" / "02_aligned" / "frames.zarr").exists()
 

@@ -41,7 +41,7 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
     metrics = json.loads((reporting / "metrics.json").read_text())
     split = json.loads((project / "data" / "05_model_input" / "split.json").read_text())
     assert metrics["test_frames"] == sorted(split["test"]) and metrics["compared_pixels"] > 0
-    assert metrics["it_ot_percent"] > 0 and set(metrics["baselines"]) == {"bilateral", "realsense"}
+    assert metrics["it_ot_percent"] > 0 and set(metrics["baselines"]) == {"bilateral", "realsense", "realsense_native"}
     maps = [metrics["input_target"], metrics["prediction_target"], *metrics["baselines"].values(),
             metrics["ground_truth"]["input"], metrics["ground_truth"]["prediction"]]
     for values in maps:
@@ -62,7 +62,8 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
     assert "l1" in deployed["ground_truth"] and "deployed" in metrics["unseen"]
     for section in (metrics, metrics["unseen"]):  # what learning adds, and what no denoiser can remove
         assert set(section["ablations"]) == {"fine_band_only", "network_no_band"}
-        assert set(section["deployed"]["vs"]) == {"bilateral", "realsense", "fine_band_only", "network_no_band"}
+        assert set(section["deployed"]["vs"]) == {"bilateral", "realsense", "realsense_native", "fine_band_only",
+                                                   "network_no_band"}
         assert all(low <= values["mse_diff_mean"] <= high
                    for values in section["deployed"]["vs"].values() for low, high in [values["mse_diff_ci95"]])
         assert 0 <= section["target_floor"]["it_ot_percent"] < 100
@@ -76,8 +77,8 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
     full, hq_mask = metrics["ground_truth_full_mask"]["input"]["l1"], metrics["ground_truth"]["input"]["l1"]
     assert full["mean"] > 0 and hq_mask["mean"] > 0
     predictions = np.load(project / "data" / "07_model_output" / "predictions" / f"{split['test'][0]}.npz")
-    assert set(predictions.files) == {"prediction", "deployed", "bilateral", "realsense", "fine_band_only",
-                                      "network_no_band"}
+    assert set(predictions.files) == {"prediction", "deployed", "bilateral", "realsense", "realsense_native",
+                                      "fine_band_only", "network_no_band"}
     figures = {p.relative_to(reporting).as_posix() for p in reporting.rglob("*.png")}
     assert {"sample.png", "box_plots/target.png", "box_plots/ground_truth.png",
             f"error_maps/{split['test'][0]}.png"} <= figures

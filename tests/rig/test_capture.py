@@ -16,6 +16,7 @@ import yaml
 from depth_denoise.frames import RawFrames
 from depth_denoise.geometry import Camera
 from depth_denoise.rig.capture import CaptureError, capture_pairs, next_ids
+from depth_denoise.rig.device import Shot
 from depth_denoise.rig.realsense import RealSenseCamera, intrinsics_of
 from depth_denoise.rig.zivid import ZividCamera, point_cloud_rgbd
 from tests.helpers import lq_png_pair, run, trained_project
@@ -85,7 +86,7 @@ class FakeZivid:
     """Stands in for the Zivid camera (hardware and SDK that cannot be here)."""
 
     def __init__(self) -> None:
-        self.camera = None
+        self.camera = self.depth_stream = None
 
     def open(self) -> None:
         pass
@@ -94,7 +95,7 @@ class FakeZivid:
         self.camera = Camera(width=64, height=40, fx=90.0, fy=90.0, cx=32.0, cy=20.0)
         depth = np.full((40, 64), 790.0, dtype=np.float32)
         depth[0, 0] = np.nan
-        return np.full((40, 64, 3), 50, dtype=np.uint8), depth
+        return Shot(np.full((40, 64, 3), 50, dtype=np.uint8), depth)
 
     def close(self) -> None:
         pass
@@ -118,8 +119,13 @@ def test_realsense_frames_travel_through_the_adapter_into_a_valid_pair(recording
     assert np.nanmedian(right) == pytest.approx(800.0, abs=1.0) and np.isfinite(right).mean() > 0.99
     assert np.isnan(pair.lq_depth[100:1000, 20:900]).all()  # no depth stays missing
     assert np.isnan(pair.hq_depth[0, 0]) and pair.hq_depth[5, 5] == 790.0
+    native = pair.lq_depth_native  # the depth stream's own frame, before the SDK aligned it
+    assert native.shape == DEPTH_SIZE[::-1] and np.isnan(native[:, :600]).all() and (native[:, 700:] == 800.0).all()
     rig = yaml.safe_load((tmp_path / "rig.yml").read_text())
     assert rig["lq"] == {"width": 1920, "height": 1080, **COLOR_INTRINSICS} and rig["hq"]["width"] == 64
+    depth_camera = Camera(*COLOR_SIZE, **COLOR_INTRINSICS).scaled(DEPTH_SIZE[0] / COLOR_SIZE[0])
+    assert rig["lq_depth"]["camera"] == pytest.approx(depth_camera.to_dict(), rel=1e-6)  # float32 in librealsense
+    assert rig["lq_depth"]["T_color_from_depth"] == np.eye(4).tolist()
     assert (tmp_path / "frames" / "previews" / "00000.png").stat().st_size > 0
 
 

@@ -53,7 +53,7 @@ def test_stereo_occlusion_band_lies_on_the_side_away_from_the_second_imager(rig,
     stereo = AdditiveStereoModel.from_params(quiet)
     scene, pose = occluder_scene()
     hits = scene.cast(rig.lq, pose)
-    depth = stereo.render(scene, rig.lq, pose, 0.25, np.random.default_rng(0))
+    depth = stereo.depth_stream(0.25).registered(stereo.render(scene, pose, 0.25, np.random.default_rng(0)), rig.lq)
     left, right = band_sides(depth, hits.labels, width=25)
     assert left > 100 and right < left / 10  # the second imager is at +x: the band is on the left
 

@@ -17,7 +17,7 @@ import numpy as np
 
 from depth_denoise.errors import InputError
 from depth_denoise.frames.provenance import check_made_from, check_split_of, split_digest
-from depth_denoise.frames.store import Frame, FrameStore, FrameStream, FrameTasks
+from depth_denoise.frames.store import NATIVE_KEY, Frame, FrameStore, FrameStream, FrameTasks
 from depth_denoise.geometry import (
     Camera,
     check_image_scale,
@@ -97,8 +97,9 @@ class Source:
 
 
 def scale_frame(frame: Frame, scale: float) -> Frame:
-    """Every array of `frame` resized by `scale` as the network's input is (`rescale`)."""
-    return Frame(**{key: rescale(values, scale) for key, values in frame.arrays().items()})
+    """Every array of `frame` in the LQ view resized by `scale` as the network's input is
+    (`rescale`); the native LQ depth, of the depth imager's view, is left out."""
+    return Frame(**{key: rescale(values, scale) for key, values in frame.arrays().items() if key != NATIVE_KEY})
 
 
 def prepare_source(frame: Frame, camera: Camera, scale: float = 1.0, context_px: int | None = None) -> Source:

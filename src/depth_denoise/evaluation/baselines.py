@@ -1,9 +1,12 @@
 """What a user would try before a network: OpenCV's bilateral filter and the RealSense SDK's
-own post-processing chain, both on (H,W) float32 depth in mm with NaN for missing."""
+own post-processing chain, on the depth registered to color or, as Intel advises, on the depth
+stream's own frames before it; all on float32 depth in mm with NaN for missing."""
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Callable
+from dataclasses import dataclass
 from functools import partial
 from typing import Any
 
@@ -12,8 +15,11 @@ import numpy as np
 import pyrealsense2 as rs
 
 from depth_denoise.errors import InputError
-from depth_denoise.geometry import Camera
+from depth_denoise.frames import Frame
+from depth_denoise.geometry import Camera, DepthStream
 from depth_denoise.rig.realsense import intrinsics_of
+
+logger = logging.getLogger(__name__)
 
 #: z16 depth units of the software sensor (0.1 mm: finer than the data, so no rounding is added)
 DEPTH_UNITS_M = 1e-4
@@ -83,15 +89,59 @@ class RealSenseChain:
         self._sensor.close()
 
 
-def baselines(camera: Camera, params: dict[str, dict[str, Any]]) -> dict[str, Callable[[np.ndarray], np.ndarray]]:
-    """The configured baselines by name (`evaluate.baselines`): depth (H,W) mm → filtered depth."""
-    known = {"bilateral", "realsense"}
+class NativeRealSenseChain:
+    """The RealSense chain as Intel advises running it: on the depth stream's own frames, before
+    their registration to color (librealsense #10078), then registered into the color view."""
+
+    def __init__(self, stream: DepthStream, color: Camera, **chain: Any) -> None:
+        self.stream, self.color = stream, color
+        self.chain = RealSenseChain(stream.camera, **chain)
+
+    def __call__(self, native: np.ndarray) -> np.ndarray:
+        """The filtered (H,W) depth (mm, NaN missing) in the `color` view of an (h,w) native frame."""
+        return self.stream.registered(self.chain(native), self.color)
+
+    def close(self) -> None:
+        self.chain.close()
+
+
+#: a method of the evaluation: one frame → its (H,W) depth estimate in mm
+Method = Callable[[Frame], np.ndarray]
+
+
+def baselines(camera: Camera, params: dict[str, dict[str, Any]],
+              lq_depth: DepthStream | None = None) -> dict[str, Method]:
+    """The configured baselines by name (`evaluate.baselines`), each taking a frame of `camera`:
+    `bilateral` and `realsense` filter its LQ depth; `realsense_native` filters its native LQ depth
+    (of the stream `lq_depth`), left out with a warning when the frames carry none."""
+    known = {"bilateral", "realsense", "realsense_native"}
     unknown = sorted(set(params) - known)
     if unknown:
         raise InputError(f"parameter evaluate.baselines: unknown baseline(s) {unknown}; known: {sorted(known)}")
-    methods: dict[str, Callable[[np.ndarray], np.ndarray]] = {}
+    methods: dict[str, Method] = {}
     if "bilateral" in params:
-        methods["bilateral"] = partial(bilateral, **params["bilateral"])
+        methods["bilateral"] = _FrameMethod(partial(bilateral, **params["bilateral"]), "lq_depth")
     if "realsense" in params:
-        methods["realsense"] = RealSenseChain(camera, **params["realsense"])
+        methods["realsense"] = _FrameMethod(RealSenseChain(camera, **params["realsense"]), "lq_depth")
+    if "realsense_native" in params and lq_depth is None:
+        logger.warning("evaluate.baselines.realsense_native left out: the frames carry no native LQ depth "
+                       "(lq_depth_native, with the rig's lq_depth stream)")
+    elif "realsense_native" in params:
+        chain = NativeRealSenseChain(lq_depth, camera, **params["realsense_native"])
+        methods["realsense_native"] = _FrameMethod(chain, "lq_depth_native")
     return methods
+
+
+@dataclass(frozen=True)
+class _FrameMethod:
+    """A filter applied to one depth array of a frame; `close` passes to the filter."""
+
+    filter: Callable[[np.ndarray], np.ndarray]
+    key: str
+
+    def __call__(self, frame: Frame) -> np.ndarray:
+        return self.filter(getattr(frame, self.key))
+
+    def close(self) -> None:
+        getattr(self.filter, "close", lambda: None)()
+

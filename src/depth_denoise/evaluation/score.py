@@ -15,6 +15,7 @@ from tqdm.auto import tqdm
 from depth_denoise.deploy.chain import deployed_depth
 from depth_denoise.deploy.denoiser import ABLATIONS
 from depth_denoise.errors import InputError
+from depth_denoise.evaluation.baselines import Method
 from depth_denoise.evaluation.metrics import (
     METRICS,
     compared_pixels,
@@ -64,12 +65,12 @@ class EvaluateParams(Section):
 
 
 def run_methods_on_frames(store: FrameStore, frame_ids: list[str], denoiser: Callable[..., np.ndarray],
-                   methods: dict[str, Callable[[np.ndarray], np.ndarray]]) -> NpzStream:
+                   methods: dict[str, Method]) -> NpzStream:
     """Per frame, lazily: `prediction` (the model's depth with the HQ-derived mask, as in the
     paper), `deployed` (the chain a D435 alone runs: the model with the LQ-only mask, or none,
     and the LQ depth unchanged where that mask leaves a pixel out) when the store has LQ masks,
     with a residual model the deployed chain's `ABLATIONS` (`fine_band_only`: the network's
-    correction zero; `network_no_band`: no fine band), and one (H,W) depth (mm) per baseline."""
+    correction zero; `network_no_band`: no fine band), and one (H,W) depth (mm) per baseline (each given the frame)."""
     ablations = getattr(denoiser, "ablations", ())  # a plain function as the denoiser has none
 
     def items() -> Iterator[dict[str, np.ndarray]]:
@@ -82,7 +83,7 @@ def run_methods_on_frames(store: FrameStore, frame_ids: list[str], denoiser: Cal
                     for ablation in ablations:
                         estimates[ablation] = deployed_depth(partial(denoiser, ablation=ablation), frame.lq_rgb,
                                                              frame.lq_depth, frame.lq_mask)
-                yield estimates | {name: method(frame.lq_depth) for name, method in methods.items()}
+                yield estimates | {name: method(frame) for name, method in methods.items()}
         finally:
             for method in methods.values():  # a method holding a device (the RealSense chain) closes it
                 getattr(method, "close", lambda: None)()

@@ -11,7 +11,7 @@ import numpy as np
 from depth_denoise.errors import InputError
 from depth_denoise.frames.raw import RawFrames, RawPair, check_depth_range, load_raw_pair
 from depth_denoise.frames.store import Frame, FrameStream, FrameTasks
-from depth_denoise.geometry import Camera, overlap_box, warp
+from depth_denoise.geometry import Camera, DepthStream, overlap_box, warp
 from depth_denoise.parallel import Parallel
 from depth_denoise.params import Section
 
@@ -32,19 +32,23 @@ class AlignParams(Section):
 @dataclass(frozen=True)
 class Alignment:
     """How to align pairs: cameras, the HQ → LQ extrinsic (4x4, metres) and the output crop
-    `box = (u0, v0, width, height)` in LQ pixels (the full image when None)."""
+    `box = (u0, v0, width, height)` in LQ pixels (the full image when None); with the LQ depth
+    stream `lq_depth` recorded, each pair's native LQ depth is kept as it is."""
 
     lq: Camera
     hq: Camera
     T_lq_from_hq: np.ndarray
     box: tuple[int, int, int, int] | None = None
     depth_range_m: tuple[float, float] = (0.1, 10.0)  # plausible median depth of a raw frame
+    lq_depth: DepthStream | None = None
 
     @classmethod
-    def from_params(cls, lq: Camera, hq: Camera, T_lq_from_hq: np.ndarray, params: AlignParams) -> Alignment:
+    def from_params(cls, lq: Camera, hq: Camera, T_lq_from_hq: np.ndarray, params: AlignParams,
+                    lq_depth: DepthStream | None = None) -> Alignment:
         """The alignment of `params.output`: the full LQ image, or its box both cameras see."""
         box = overlap_box(hq, lq, T_lq_from_hq, params.overlap_depth_range_m) if params.output == "overlap" else None
-        return cls(lq=lq, hq=hq, T_lq_from_hq=T_lq_from_hq, box=box, depth_range_m=params.depth_range_m)
+        return cls(lq=lq, hq=hq, T_lq_from_hq=T_lq_from_hq, box=box, depth_range_m=params.depth_range_m,
+                   lq_depth=lq_depth)
 
     @property
     def output_camera(self) -> Camera:
@@ -62,12 +66,13 @@ class Alignment:
             lq_depth=np.ascontiguousarray(pair.lq_depth[rows, cols]),
             hq_rgb=hq_rgb,
             hq_depth=hq_depth,
+            lq_depth_native=pair.lq_depth_native if self.lq_depth is not None else None,
         )
 
     def align_file(self, path: Path) -> Frame:
         """Load, check against the cameras, and align the raw pair at `path`."""
         pair = load_raw_pair(path)
-        pair.check_cameras(self.lq, self.hq, str(path))
+        pair.check_cameras(self.lq, self.hq, str(path), self.lq_depth)
         check_depth_range(pair, self.depth_range_m, str(path))
         return self.align(pair)
 
@@ -83,4 +88,5 @@ def align_store(raw_frames: RawFrames, alignment: Alignment, params: AlignParams
     made_from = {"raw_frames": raw_frames.digest(), "extrinsic": alignment.T_lq_from_hq.tolist(),
                  "align": asdict(params)}
     return FrameStream(frame_ids=frame_ids, lq_camera=alignment.output_camera, extrinsic=alignment.T_lq_from_hq,
-                       made_from=made_from, tasks=FrameTasks(alignment.align_file, paths, parallel))
+                       made_from=made_from, tasks=FrameTasks(alignment.align_file, paths, parallel),
+                       lq_depth=alignment.lq_depth)

@@ -11,7 +11,8 @@ import numpy as np
 from depth_denoise.errors import InputError
 from depth_denoise.files import npz_names, save_npz_atomic
 from depth_denoise.frames.provenance import digest
-from depth_denoise.geometry import Camera
+from depth_denoise.frames.store import NATIVE_KEY  # optional: the LQ depth before its registration to color
+from depth_denoise.geometry import Camera, DepthStream
 
 RAW_KEYS = ("lq_rgb", "lq_depth", "hq_rgb", "hq_depth")
 UNSEEN_PREFIX = "unseen_"  # frame ids of scenes made only of objects no other frame holds (split test_unseen)
@@ -20,19 +21,24 @@ ORIGINAL_KEYS = {"rs_rgb": "lq_rgb", "rs_depth": "lq_depth", "zv_rgb": "hq_rgb",
 
 @dataclass(frozen=True)
 class RawPair:
-    """One LQ/HQ capture: rgb (H,W,3) uint8, depth (H,W) float32 mm with NaN for invalid."""
+    """One LQ/HQ capture: rgb (H,W,3) uint8, depth (H,W) float32 mm with NaN for invalid, and
+    optionally the LQ depth as its depth imager streamed it, before the registration to color
+    (h,w) float32 mm."""
 
     lq_rgb: np.ndarray
     lq_depth: np.ndarray
     hq_rgb: np.ndarray
     hq_depth: np.ndarray
+    lq_depth_native: np.ndarray | None = None
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """The pair by data-contract key."""
-        return {key: getattr(self, key) for key in RAW_KEYS}
+        """The pair by data-contract key (`lq_depth_native` only when present)."""
+        native = {} if self.lq_depth_native is None else {NATIVE_KEY: self.lq_depth_native}
+        return {key: getattr(self, key) for key in RAW_KEYS} | native
 
-    def check_cameras(self, lq: Camera, hq: Camera, source: str) -> None:
-        """Raise naming `source` when an image's shape disagrees with its camera."""
+    def check_cameras(self, lq: Camera, hq: Camera, source: str, lq_depth: DepthStream | None = None) -> None:
+        """Raise naming `source` when an image's shape disagrees with its camera, or when the rig
+        records the LQ depth stream (`lq_depth`) and the pair lacks its native depth or disagrees."""
         for name, camera in (("lq", lq), ("hq", hq)):
             for kind in ("rgb", "depth"):
                 shape = getattr(self, f"{name}_{kind}").shape[:2]
@@ -41,6 +47,15 @@ class RawPair:
                         f"{source}: {name}_{kind} is {shape[1]}x{shape[0]} but rig.{name} is "
                         f"{camera.width}x{camera.height} (width x height)"
                     )
+        if lq_depth is None:
+            return
+        if self.lq_depth_native is None:
+            raise InputError(f"{source}: no {NATIVE_KEY}, but the rig records the LQ depth stream (rig.yml "
+                             "lq_depth): every pair needs it, or remove lq_depth from rig.yml")
+        height, width = self.lq_depth_native.shape
+        if (height, width) != lq_depth.camera.shape:
+            raise InputError(f"{source}: {NATIVE_KEY} is {width}x{height} but rig lq_depth.camera is "
+                             f"{lq_depth.camera.width}x{lq_depth.camera.height} (width x height)")
 
 
 def checked_depth_mm(depth: np.ndarray, source: str, key: str) -> np.ndarray:
@@ -87,6 +102,7 @@ def _checked_pair(arrays: dict[str, np.ndarray], source: str) -> RawPair:
         lq_depth=checked_depth_mm(arrays["lq_depth"], source, "lq_depth"),
         hq_rgb=checked_rgb(arrays["hq_rgb"], source, "hq_rgb"),
         hq_depth=checked_depth_mm(arrays["hq_depth"], source, "hq_depth"),
+        lq_depth_native=checked_depth_mm(arrays[NATIVE_KEY], source, NATIVE_KEY) if NATIVE_KEY in arrays else None,
     )
 
 

@@ -1,9 +1,11 @@
 """Frame stores: zarr v3 groups of aligned frame pairs, one chunk per frame (DESIGN.md).
 
 Arrays `lq_rgb (N,H,W,3) uint8`, `lq_depth (N,H,W) float32`, `hq_rgb`, `hq_depth` (HQ aligned into
-the LQ view, mm, NaN invalid) and optionally `mask (N,H,W) bool` and the LQ-only `lq_mask`; group
-attrs `frame_ids`, `lq_camera` and `extrinsic`, and with masks `empty_frames` (ids whose mask is
-all false: no object found, left out of training). A store is written under a temporary name and renamed when complete,
+the LQ view, mm, NaN invalid) and optionally `mask (N,H,W) bool`, the LQ-only `lq_mask` and
+`lq_depth_native (N,h,w) float32` (the LQ depth before its registration to color, with the attr
+`lq_depth`: its stream's camera and extrinsic); group attrs `frame_ids`, `lq_camera` and
+`extrinsic`, and with masks `empty_frames` (ids whose mask is all false: no object found, left
+out of training). A store is written under a temporary name and renamed when complete,
 so a killed run never leaves a store that looks finished.
 """
 
@@ -28,12 +30,13 @@ from zarr.core.sync import sync
 from depth_denoise.errors import InputError
 from depth_denoise.files import partial_folder, replace_folder
 from depth_denoise.frames.provenance import digest
-from depth_denoise.geometry import Camera
+from depth_denoise.geometry import Camera, DepthStream
 from depth_denoise.parallel import Parallel
 
 logger = logging.getLogger(__name__)
 
 DEPTH_KEYS = ("lq_depth", "hq_depth")
+NATIVE_KEY = "lq_depth_native"
 # Blosc Zstd level 2 with byte shuffle: a full-size masked frame in 2.8 MB where LZ4 took 4.4 MB,
 # an augmented 960x540 pair in 0.90 MB and 18 ms (level 3: 0.84 MB, 37 ms; LZ4: 1.8 MB); the
 # workers compress (FrameTasks), and at the paper's scale both bounds bind (bench/paper_scale.py)
@@ -54,14 +57,14 @@ class Frame:
     hq_depth: np.ndarray
     mask: np.ndarray | None = None
     lq_mask: np.ndarray | None = None  # the objects by the LQ frame alone (masking/lq_mask.py)
+    lq_depth_native: np.ndarray | None = None  # (h,w) mm: the LQ depth before its registration to color
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """The frame's arrays by store key (mask only when present)."""
+        """The frame's arrays by store key (the optional ones only when present)."""
         arrays = {key: getattr(self, key) for key in (*RGB_KEYS, *DEPTH_KEYS)}
-        if self.mask is not None:
-            arrays["mask"] = self.mask
-        if self.lq_mask is not None:
-            arrays["lq_mask"] = self.lq_mask
+        for key in ("mask", "lq_mask", NATIVE_KEY):
+            if getattr(self, key) is not None:
+                arrays[key] = getattr(self, key)
         return arrays
 
 
@@ -89,6 +92,7 @@ class FrameStream:
     with_lq_mask: bool = False
     made_from: dict[str, Any] = field(default_factory=dict)  # input ids and parameters (provenance)
     tasks: FrameTasks | None = None
+    lq_depth: DepthStream | None = None  # the store keeps each frame's `lq_depth_native` of this stream
 
     def __post_init__(self) -> None:
         if (self.frames is None) == (self.tasks is None):
@@ -112,6 +116,9 @@ def _check_frame(path: Path | str, frame_id: str, frame: Frame, shapes: dict[str
     if with_mask and frame.mask is None:
         raise InputError(f"{path}: frame {frame_id} has no mask for a masked store")
     arrays = frame.arrays()
+    if (NATIVE_KEY in arrays) != (NATIVE_KEY in shapes):
+        raise InputError(f"{path}: frame {frame_id} {'has' if NATIVE_KEY in arrays else 'lacks'} {NATIVE_KEY}, "
+                         f"the store {'does not keep' if NATIVE_KEY in arrays else 'keeps'} it")
     for key, values in arrays.items():
         if values.shape != shapes[key]:
             raise InputError(f"{path}: frame {frame_id} {key} has shape {values.shape}, the store expects "
@@ -164,15 +171,16 @@ async def _write_frame(path: Path | str, index: int, arrays: dict[str, np.ndarra
                                                                                    strict=True)))
 
 
-def _create_arrays(group: zarr.Group, count: int, camera: Camera, with_mask: bool,
-                   with_lq_mask: bool) -> dict[str, zarr.Array]:
-    height, width = camera.shape
+def _create_arrays(group: zarr.Group, count: int, stream: FrameStream) -> dict[str, zarr.Array]:
+    height, width = stream.lq_camera.shape
     specs = {key: ((count, height, width, 3), "uint8", 0) for key in RGB_KEYS}
     specs |= {key: ((count, height, width), "float32", np.nan) for key in DEPTH_KEYS}
-    if with_mask:
+    if stream.with_mask:
         specs["mask"] = ((count, height, width), "bool", False)
-    if with_lq_mask:
+    if stream.with_lq_mask:
         specs["lq_mask"] = ((count, height, width), "bool", False)
+    if stream.lq_depth is not None:
+        specs[NATIVE_KEY] = ((count, *stream.lq_depth.camera.shape), "float32", np.nan)
     return {
         key: group.create_array(key, shape=shape, chunks=(1, *shape[1:]), dtype=dtype, fill_value=fill,
                                 compressors=COMPRESSOR)
@@ -206,7 +214,7 @@ def write_frame_store(path: Path | str, stream: FrameStream) -> None:
     path = store_location(path)
     partial = path if is_url(path) else partial_folder(path)
     group = zarr.open_group(partial, mode="w", zarr_format=3)
-    arrays = _create_arrays(group, len(stream.frame_ids), stream.lq_camera, stream.with_mask, stream.with_lq_mask)
+    arrays = _create_arrays(group, len(stream.frame_ids), stream)
     shapes = {key: array.shape[1:] for key, array in arrays.items()}
     ids = stream.frame_ids
     if stream.tasks is not None:
@@ -232,6 +240,7 @@ def write_frame_store(path: Path | str, stream: FrameStream) -> None:
         "frame_ids": list(stream.frame_ids),
         "lq_camera": stream.lq_camera.to_dict(),
         "extrinsic": np.asarray(stream.extrinsic, dtype=float).tolist(),
+        **({} if stream.lq_depth is None else {"lq_depth": stream.lq_depth.to_dict()}),
         **({"empty_frames": empty} if stream.with_mask else {}),
         "made_from": stream.made_from,
         "store_id": digest({"frame_ids": list(stream.frame_ids), "made_from": stream.made_from}),
@@ -275,6 +284,8 @@ class FrameStore:
         self.extrinsic = np.asarray(attrs["extrinsic"], dtype=np.float64)
         self.has_mask = "mask" in self._group
         self.has_lq_mask = "lq_mask" in self._group
+        self.lq_depth = DepthStream.from_dict(attrs["lq_depth"], f"{self.path} lq_depth") \
+            if NATIVE_KEY in self._group else None  # the stream of each frame's lq_depth_native
         self.store_id: str | None = attrs.get("store_id")  # None: written before provenance was kept
         self.made_from: dict[str, Any] = dict(attrs.get("made_from", {}))
         self._identity = _identity(self.path)
@@ -318,10 +329,11 @@ class FrameStore:
         arrays = {key: self._read(key, index) for key in (*RGB_KEYS, *DEPTH_KEYS)}
         mask = self._read("mask", index) if self.has_mask else None
         lq_mask = self._read("lq_mask", index) if self.has_lq_mask else None
+        native = self._read(NATIVE_KEY, index) if self.lq_depth is not None else None
         if _identity(self.path) != self._identity:
             raise InputError(f"{self.path}: the store was replaced by another run while this one read it "
                              "(frames of two stores would mix): open it again")
-        return Frame(**arrays, mask=mask, lq_mask=lq_mask)
+        return Frame(**arrays, mask=mask, lq_mask=lq_mask, lq_depth_native=native)
 
     def _read(self, key: str, index: int) -> np.ndarray:
         """Frame `index` of the array `key`, whole or not at all: a missing chunk (which zarr would

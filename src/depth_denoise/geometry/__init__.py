@@ -12,7 +12,7 @@ from depth_denoise.geometry.projection import (
     warp,
     warp_within,
 )
-from depth_denoise.geometry.registration import align_to_color
+from depth_denoise.geometry.registration import DepthStream, align_to_color
 from depth_denoise.geometry.resize import check_image_scale, rescale, resize
 from depth_denoise.geometry.rigid import (
     axis_rotation,
@@ -29,6 +29,7 @@ from depth_denoise.geometry.rigid import (
 
 __all__ = [
     "Camera",
+    "DepthStream",
     "align_to_color",
     "axis_rotation",
     "check_image_scale",

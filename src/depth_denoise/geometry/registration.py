@@ -1,11 +1,17 @@
 """Depth registration: a depth imager's depth forward-mapped into a color camera's view, as
-librealsense's `align` does."""
+librealsense's `align` does, and the depth stream that carries what it needs."""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
 import numpy as np
 
+from depth_denoise.errors import InputError
 from depth_denoise.geometry.camera import Camera
+from depth_denoise.geometry.rigid import validate_extrinsic
 
 #: the most color pixels one depth pixel's footprint spans along each axis (grazing surfaces)
 MAX_FOOTPRINT_PX = 8
@@ -41,3 +47,34 @@ def align_to_color(depth: np.ndarray, imager: Camera, T_color_from_depth: np.nda
             covers = (dx <= span_x) & (dy <= span_y)
             np.minimum.at(nearest, start[covers] + dy * color.width + dx, z[covers])
     return np.where(np.isfinite(nearest), nearest, np.nan).astype(np.float32).reshape(color.shape)
+
+
+@dataclass(frozen=True, eq=False)
+class DepthStream:
+    """A depth camera's own stream before its registration to color (the D435's depth imager):
+    its pinhole `camera` and the factory extrinsic `T_color_from_depth` (4x4, metres)."""
+
+    camera: Camera
+    T_color_from_depth: np.ndarray
+
+    @classmethod
+    def from_dict(cls, values: Any, name: str) -> DepthStream:
+        """From `{camera: {width, height, fx, fy, cx, cy}, T_color_from_depth: 4x4}`; errors name `name`."""
+        if not isinstance(values, Mapping) or not {"camera", "T_color_from_depth"} <= set(values):
+            raise InputError(f"{name} needs camera (width, height, fx, fy, cx, cy) and T_color_from_depth (4x4)")
+        return cls(Camera.from_dict(values["camera"], f"{name}.camera"),
+                   validate_extrinsic(values["T_color_from_depth"], f"{name}.T_color_from_depth"))
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain numbers, for YAML and zarr attrs."""
+        return {"camera": self.camera.to_dict(), "T_color_from_depth": np.asarray(self.T_color_from_depth).tolist()}
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, DepthStream) and self.to_dict() == other.to_dict()
+
+    def __hash__(self) -> int:
+        return hash(repr(self.to_dict()))
+
+    def registered(self, depth: np.ndarray, color: Camera) -> np.ndarray:
+        """This stream's depth (h,w) mm in the `color` camera's view (H,W) mm (`align_to_color`)."""
+        return align_to_color(depth, self.camera, self.T_color_from_depth, color)

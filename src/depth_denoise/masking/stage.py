@@ -32,5 +32,6 @@ def mask_store(aligned: FrameStore, params: MaskParams, lq_params: LqMaskParams,
     masker, indices = FrameMasker(aligned, params, lq_params), list(range(len(aligned)))
     return FrameStream(frame_ids=aligned.frame_ids, lq_camera=aligned.lq_camera, extrinsic=aligned.extrinsic,
                        with_mask=True, with_lq_mask=True, tasks=FrameTasks(masker, indices, parallel),
+                       lq_depth=aligned.lq_depth,
                        made_from={"aligned_store": aligned.store_id, "mask": asdict(params),
                                   "lq_mask": asdict(lq_params)})

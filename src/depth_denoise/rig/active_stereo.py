@@ -40,7 +40,7 @@ import cv2
 import numpy as np
 
 from depth_denoise.errors import InputError
-from depth_denoise.geometry import Camera, align_to_color, facing_wall, look_at, rotation_xyz, translation
+from depth_denoise.geometry import Camera, DepthStream, facing_wall, look_at, rotation_xyz, translation
 from depth_denoise.params import Section, check_choice, number
 from depth_denoise.rig.scene import NOTHING, RayHits, Scene, surface_albedo
 
@@ -224,15 +224,18 @@ class ActiveStereoModel(Section):
 
     # --- rendering -------------------------------------------------------------------------
 
-    def render(self, scene: Scene, color: Camera, T_world_from_color: np.ndarray, scale: float,
+    def depth_stream(self, scale: float) -> DepthStream:
+        """The left imager and its factory pose in the color camera's frame, as the unit's
+        calibration records it (`scale` is not used: the IR pair runs at its native size)."""
+        return DepthStream(self.imager, translation(np.array(self.imager_offset_m)))
+
+    def render(self, scene: Scene, T_world_from_color: np.ndarray, scale: float,
                rng: np.random.Generator) -> np.ndarray:
-        """Depth (H,W) float32 mm in the `color` camera's view (NaN: no depth), as the D435 streams
-        it aligned to color: the left imager really sits at the factory pose moved by the unit's
-        extrinsic error, the alignment uses the factory pose. `scale` is not used (the IR pair
-        always runs at its native `imager` resolution)."""
-        factory = translation(np.array(self.imager_offset_m))
-        depth, _ = self.depth(scene, T_world_from_color @ factory @ self.unit.color_error(), rng)
-        return align_to_color(depth, self.imager, factory, color)
+        """Depth (h,w) float32 mm in the left imager's view (NaN: no depth), as the D435 streams
+        it before its registration to color (`depth_stream`): the left imager really sits at the
+        factory pose moved by the unit's extrinsic error. `scale` is not used."""
+        factory = self.depth_stream(scale).T_color_from_depth
+        return self.depth(scene, T_world_from_color @ factory @ self.unit.color_error(), rng)[0]
 
     def wall_depth(self, distance_m: float, yaw_deg: float, texture_frequency: float,
                    rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:

@@ -5,7 +5,6 @@ from __future__ import annotations
 import logging
 from collections.abc import Callable
 from pathlib import Path
-from typing import Protocol
 
 import cv2
 import numpy as np
@@ -15,26 +14,14 @@ from tqdm.auto import tqdm
 from depth_denoise.errors import CaptureError, InputError
 from depth_denoise.files import atomic_file, mark_written, npz_names
 from depth_denoise.frames import RawFrames, RawPair
-from depth_denoise.geometry import Camera
+from depth_denoise.geometry import Camera, DepthStream
+from depth_denoise.rig.device import Device
 from depth_denoise.rig.realsense import RealSenseCamera
 from depth_denoise.rig.zivid import ZividCamera
 
 logger = logging.getLogger(__name__)
 
 PREVIEW_WIDTH_PX = 320
-
-
-class Device(Protocol):
-    """A camera of the rig: `open()` connects, `capture()` gives (H,W,3) uint8 RGB and (H,W)
-    float32 depth in mm (NaN missing), `camera` its intrinsics (known once it has captured)."""
-
-    camera: Camera | None
-
-    def open(self) -> None: ...
-
-    def capture(self) -> tuple[np.ndarray, np.ndarray]: ...
-
-    def close(self) -> None: ...
 
 
 def next_ids(out: Path, count: int, calibration: bool) -> list[str]:
@@ -51,7 +38,7 @@ def capture_pairs(lq: Device, hq: Device, out: Path, count: int, calibration: bo
                   wait: Callable[[str], None] = input) -> list[str]:
     """Capture `count` pairs into `out/<id>.npz` (atomically, each as soon as it is taken) with a
     preview `out/previews/<id>.png`; before each shot `wait(prompt)` (Enter). The devices'
-    intrinsics go to `out.parent/rig.yml` after the first pair. A camera lost midway raises
+    intrinsics (and the LQ depth stream's) go to `out.parent/rig.yml` after the first pair. A camera lost midway raises
     CaptureError; the pairs taken so far stay. Returns the ids written."""
     frames, written = RawFrames(Path(out)), []
     ids = next_ids(frames.folder, count, calibration)
@@ -59,12 +46,13 @@ def capture_pairs(lq: Device, hq: Device, out: Path, count: int, calibration: bo
     try:
         for frame_id in tqdm(ids, desc="capture", unit="pair"):
             wait(f"[{frame_id}] arrange the scene and press Enter to capture (Ctrl-C ends the session) ")
-            hq_rgb, hq_depth = hq.capture()  # the slow, precise camera first, then the fast one
-            lq_rgb, lq_depth = lq.capture()
-            pair = RawPair(lq_rgb=lq_rgb, lq_depth=lq_depth, hq_rgb=hq_rgb, hq_depth=hq_depth)
-            pair.check_cameras(lq.camera, hq.camera, f"capture {frame_id}")
+            hq_shot = hq.capture()  # the slow, precise camera first, then the fast one
+            lq_shot = lq.capture()
+            pair = RawPair(lq_rgb=lq_shot.rgb, lq_depth=lq_shot.depth, hq_rgb=hq_shot.rgb, hq_depth=hq_shot.depth,
+                           lq_depth_native=lq_shot.native_depth)
+            pair.check_cameras(lq.camera, hq.camera, f"capture {frame_id}", lq.depth_stream)
             if not written:
-                write_rig(frames.folder.parent / "rig.yml", lq.camera, hq.camera, frames.folder)
+                write_rig(frames.folder.parent / "rig.yml", lq.camera, hq.camera, frames.folder, lq.depth_stream)
             frames.save(frame_id, pair)
             save_preview(frames.folder / "previews" / f"{frame_id}.png", pair)
             written.append(frame_id)
@@ -75,10 +63,12 @@ def capture_pairs(lq: Device, hq: Device, out: Path, count: int, calibration: bo
     return written
 
 
-def write_rig(path: Path, lq: Camera, hq: Camera, frames: Path) -> None:
-    """Write the recorded cameras to rig.yml, refusing when frames recorded with other cameras
-    already lie in `frames`."""
+def write_rig(path: Path, lq: Camera, hq: Camera, frames: Path, lq_depth: DepthStream | None = None) -> None:
+    """Write the recorded cameras (and the LQ depth stream, when it has one) to rig.yml, refusing
+    when frames recorded with other cameras already lie in `frames`."""
     recorded = {"lq": lq.to_dict(), "hq": hq.to_dict()}
+    if lq_depth is not None:
+        recorded["lq_depth"] = lq_depth.to_dict()
     if path.exists() and npz_names(frames):
         previous = yaml.safe_load(path.read_text())
         if previous != recorded:

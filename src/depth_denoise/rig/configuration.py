@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from depth_denoise.errors import InputError
-from depth_denoise.geometry import Camera, validate_extrinsic
+from depth_denoise.geometry import Camera, DepthStream, validate_extrinsic
 
 
 def rig_cameras(
@@ -21,6 +21,14 @@ def rig_cameras(
                 Camera.from_dict(_section(recorded, "hq", "data/01_raw/rig.yml"), "data/01_raw/rig.yml hq"))
     return (Camera.from_dict(_section(rig, "lq", "parameters rig"), "rig.lq"),
             Camera.from_dict(_section(rig, "hq", "parameters rig"), "rig.hq"))
+
+
+def rig_depth_stream(rig: Mapping[str, Any], recorded: Mapping[str, Any] | None = None) -> DepthStream | None:
+    """The LQ camera's depth stream before its registration to color (`lq_depth`: its imager and
+    the factory depth → color extrinsic), from the same source as `rig_cameras`; None when it
+    records none (frames then carry no `lq_depth_native`)."""
+    values, source = (recorded, "data/01_raw/rig.yml lq_depth") if recorded else (rig, "parameter rig.lq_depth")
+    return None if values.get("lq_depth") is None else DepthStream.from_dict(values["lq_depth"], source)
 
 
 def rig_extrinsic(rig: Mapping[str, Any], calibration: Mapping[str, Any] | None = None,

@@ -1,4 +1,5 @@
-"""The Intel RealSense D435 as the rig's LQ camera (pyrealsense2): depth aligned to color."""
+"""The Intel RealSense D435 as the rig's LQ camera (pyrealsense2): depth aligned to color, and
+as its depth imager streamed it."""
 
 from __future__ import annotations
 
@@ -9,7 +10,8 @@ import numpy as np
 import pyrealsense2 as rs
 
 from depth_denoise.errors import CaptureError
-from depth_denoise.geometry import Camera
+from depth_denoise.geometry import Camera, DepthStream
+from depth_denoise.rig.device import Shot
 
 
 def intrinsics_of(camera: Camera) -> rs.intrinsics:
@@ -19,6 +21,14 @@ def intrinsics_of(camera: Camera) -> rs.intrinsics:
     intrinsics.fx, intrinsics.fy, intrinsics.ppx, intrinsics.ppy = camera.fx, camera.fy, camera.cx, camera.cy
     intrinsics.model, intrinsics.coeffs = rs.distortion.none, [0.0] * 5
     return intrinsics
+
+
+def matrix_of(extrinsics: rs.extrinsics) -> np.ndarray:
+    """librealsense's extrinsics (rotation column-major, translation in metres) as a 4x4 matrix."""
+    T = np.eye(4)
+    T[:3, :3] = np.asarray(extrinsics.rotation, dtype=np.float64).reshape(3, 3).T
+    T[:3, 3] = extrinsics.translation
+    return T
 
 
 def camera_from_intrinsics(i: rs.intrinsics) -> Camera:
@@ -39,6 +49,7 @@ class RealSenseCamera:
         self.depth_size, self.color_size, self.fps = depth_size, color_size, fps
         self.warmup_frames, self.timeout_ms = warmup_frames, timeout_ms
         self.camera: Camera | None = None
+        self.depth_stream: DepthStream | None = None
         self._pipeline = rs.pipeline()
         self._align = rs.align(rs.stream.color)
         self._depth_scale_mm = 1.0
@@ -67,7 +78,10 @@ class RealSenseCamera:
             device.as_playback().set_real_time(False)  # every recorded frame, none dropped
         self._depth_scale_mm = device.first_depth_sensor().get_depth_scale() * 1000.0
         color = profile.get_stream(rs.stream.color).as_video_stream_profile()
+        depth = profile.get_stream(rs.stream.depth).as_video_stream_profile()
         self.camera = camera_from_intrinsics(color.get_intrinsics())
+        self.depth_stream = DepthStream(camera_from_intrinsics(depth.get_intrinsics()),
+                                        matrix_of(depth.get_extrinsics_to(color)))
 
     def _check_connected(self) -> None:
         devices = [(d.get_info(rs.camera_info.name), d.get_info(rs.camera_info.serial_number))
@@ -78,17 +92,30 @@ class RealSenseCamera:
             raise CaptureError(f"no RealSense camera {wanted} (devices found: {found}); plug the D435 into a USB 3 "
                                "port")
 
-    def capture(self) -> tuple[np.ndarray, np.ndarray]:
-        """One shot: (H,W,3) uint8 RGB and (H,W) float32 depth in mm (NaN missing), H,W of color."""
+    def capture(self) -> Shot:
+        """One shot: (H,W,3) uint8 RGB and (H,W) float32 depth in mm (NaN missing), H,W of color,
+        and the depth stream's own frame (h,w) mm before the SDK aligned it."""
         for _ in range(self.warmup_frames):
             self._wait()
-        frames = self._align.process(self._wait())
+        frames = self._wait()
+        native = frames.get_depth_frame()
+        if not native:
+            raise CaptureError("RealSense: a frame set without depth or color")
+        native_mm = self._millimetres(native)
+        rgb, depth_mm = self._aligned(self._align.process(frames), "RealSense")
+        return Shot(rgb, depth_mm, native_mm)
+
+    def _millimetres(self, depth: rs.depth_frame) -> np.ndarray:
+        """A z16 depth frame as (h,w) float32 mm, NaN where it has no depth."""
+        z16 = np.asanyarray(depth.get_data())
+        return np.where(z16 > 0, z16 * np.float32(self._depth_scale_mm), np.nan).astype(np.float32)
+
+    def _aligned(self, frames: rs.composite_frame, source: object) -> tuple[np.ndarray, np.ndarray]:
+        """(H,W,3) uint8 RGB and (H,W) float32 mm depth of an aligned frame set; raises naming `source`."""
         depth, color = frames.get_depth_frame(), frames.get_color_frame()
         if not depth or not color:
-            raise CaptureError("RealSense: a frame set without depth or color")
-        z16 = np.asanyarray(depth.get_data())
-        depth_mm = np.where(z16 > 0, z16 * np.float32(self._depth_scale_mm), np.nan).astype(np.float32)
-        return np.array(np.asanyarray(color.get_data()), dtype=np.uint8), depth_mm
+            raise CaptureError(f"{source}: a frame set without depth or color (the recording needs both streams)")
+        return np.array(np.asanyarray(color.get_data()), dtype=np.uint8), self._millimetres(depth)
 
     def stream(self) -> Iterator[tuple[np.ndarray, np.ndarray]]:
         """Every frame set from now on, as `capture` gives one (no warm-up): a recording's until
@@ -100,13 +127,7 @@ class RealSenseCamera:
                 if self.playback is not None:
                     return  # the recording ended
                 raise CaptureError(f"RealSense camera lost: no frames for {self.timeout_ms} ms") from None
-            depth, color = frames.get_depth_frame(), frames.get_color_frame()
-            if not depth or not color:
-                raise CaptureError(f"{self.playback or 'RealSense'}: a frame set without depth or color (the "
-                                   "recording needs both streams)")
-            z16 = np.asanyarray(depth.get_data())
-            depth_mm = np.where(z16 > 0, z16 * np.float32(self._depth_scale_mm), np.nan).astype(np.float32)
-            yield np.array(np.asanyarray(color.get_data()), dtype=np.uint8), depth_mm
+            yield self._aligned(frames, self.playback or "RealSense")
 
     def _wait(self) -> rs.composite_frame:
         try:

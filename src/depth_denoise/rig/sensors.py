@@ -47,7 +47,7 @@ import cv2
 import numpy as np
 
 from depth_denoise.errors import InputError
-from depth_denoise.geometry import Camera, align_to_color, translation
+from depth_denoise.geometry import Camera, DepthStream, translation
 from depth_denoise.params import Section, number
 from depth_denoise.rig.scene import FIRST_OBJECT, RayHits, Scene
 
@@ -124,10 +124,15 @@ class AdditiveStereoModel(Section):
         """The cameras it ray casts besides the color camera's (the depth imager, scaled)."""
         return [self.depth_imager.scaled(scale)]
 
-    def render(self, scene: Scene, color: Camera, T_world_from_color: np.ndarray, scale: float,
+    def depth_stream(self, scale: float) -> DepthStream:
+        """The depth imager (scaled) and its factory pose in the color camera's frame."""
+        return DepthStream(self.depth_imager.scaled(scale), translation(np.array(self.depth_imager_offset_m)))
+
+    def render(self, scene: Scene, T_world_from_color: np.ndarray, scale: float,
                rng: np.random.Generator) -> np.ndarray:
-        """Depth (H,W) float32 mm in the `color` camera's view (NaN: no depth), as the D435 streams
-        it aligned to color. `scale`: the simulated resolution relative to native."""
+        """Depth (h,w) float32 mm in the depth imager's view (NaN: no depth), as the D435 streams
+        it before its registration to color (`depth_stream`). `scale`: the simulated resolution
+        relative to native."""
         imager = self.depth_imager.scaled(scale)
         T_world_from_depth = T_world_from_color @ translation(np.array(self.depth_imager_offset_m))
         hits = scene.cast(imager, T_world_from_depth)
@@ -167,8 +172,7 @@ class AdditiveStereoModel(Section):
         shadowed = ~lit & (rng.random(imager.shape, dtype=np.float32) < self.projector_shadow_dropout)
         lost = _grazing(hits.cos_incidence, *self.grazing_deg, rng) | (rng.random(imager.shape) < self.dropout)
         invalid = ~hit | ~seen_twice | shadowed | lost | ~(measured > 0)
-        depth = np.where(invalid, np.nan, depth).astype(np.float32)
-        return align_to_color(depth, imager, translation(np.array(self.depth_imager_offset_m)), color)
+        return np.where(invalid, np.nan, depth).astype(np.float32)
 
 
 @dataclass(frozen=True)

@@ -23,7 +23,7 @@ from depth_denoise.calibration.charuco import BoardParams, charuco_board
 from depth_denoise.errors import InputError
 from depth_denoise.frames import RawPair
 from depth_denoise.frames.raw import UNSEEN_PREFIX
-from depth_denoise.geometry import Camera, axis_rotation, facing_wall, look_at, validate_extrinsic
+from depth_denoise.geometry import Camera, DepthStream, axis_rotation, facing_wall, look_at, validate_extrinsic
 from depth_denoise.params import Section, number
 from depth_denoise.rig.active_stereo import ActiveStereoModel
 from depth_denoise.rig.scene import FIRST_OBJECT, Board, Placement, RayHits, Scene, shade, ycb_mesh
@@ -184,9 +184,14 @@ class SimulatedRig:
     def calibration_ids(self) -> list[str]:
         return [f"calib_{index:03d}" for index in range(self.params.num_calibration_frames)]
 
+    @property
+    def depth_stream(self) -> DepthStream:
+        """The LQ camera's depth stream before its registration to color (factory calibration)."""
+        return self.stereo.depth_stream(self.params.resolution_scale)
+
     def recorded_rig(self) -> dict[str, Any]:
-        """What goes to `data/01_raw/rig.yml`: the cameras as simulated."""
-        return {"lq": self.lq.to_dict(), "hq": self.hq.to_dict()}
+        """What goes to `data/01_raw/rig.yml`: the cameras as simulated, and the LQ depth stream."""
+        return {"lq": self.lq.to_dict(), "hq": self.hq.to_dict(), "lq_depth": self.depth_stream.to_dict()}
 
     # --- scenes ----------------------------------------------------------------------------
 
@@ -269,10 +274,12 @@ class SimulatedRig:
         return cv2.resize(fine, (camera.width, camera.height), interpolation=cv2.INTER_AREA)
 
     def _lq_view(self, scene: Scene, view: RigPose, rng: np.random.Generator,
-                 supersampling: int) -> tuple[np.ndarray, np.ndarray]:
+                 supersampling: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """RGB, the depth registered to color and the depth stream's own (native) depth."""
         hits = scene.cast(self.lq, view.lq)
         rgb = self._color(scene, view, self.lq, view.lq, hits, supersampling)
-        return rgb, self.stereo.render(scene, self.lq, view.lq, self.params.resolution_scale, rng)
+        native = self.stereo.render(scene, view.lq, self.params.resolution_scale, rng)
+        return rgb, self.depth_stream.registered(native, self.lq), native
 
     def _hq_view(self, scene: Scene, view: RigPose, rng: np.random.Generator,
                  supersampling: int) -> tuple[np.ndarray, np.ndarray]:
@@ -286,8 +293,8 @@ class SimulatedRig:
         with ThreadPoolExecutor(max_workers=2) as pool:
             lq = pool.submit(self._lq_view, scene, view, np.random.default_rng([*key, 0]), supersampling)
             hq = pool.submit(self._hq_view, scene, view, np.random.default_rng([*key, 1]), supersampling)
-            (lq_rgb, lq_depth), (hq_rgb, hq_depth) = lq.result(), hq.result()
-        return RawPair(lq_rgb=lq_rgb, lq_depth=lq_depth, hq_rgb=hq_rgb, hq_depth=hq_depth)
+            (lq_rgb, lq_depth, native), (hq_rgb, hq_depth) = lq.result(), hq.result()
+        return RawPair(lq_rgb=lq_rgb, lq_depth=lq_depth, hq_rgb=hq_rgb, hq_depth=hq_depth, lq_depth_native=native)
 
     def render(self, index: int) -> RawPair:
         """Raw pair of frame `index`."""

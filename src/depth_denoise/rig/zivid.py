@@ -11,6 +11,7 @@ import numpy as np
 
 from depth_denoise.errors import CaptureError
 from depth_denoise.geometry import Camera
+from depth_denoise.rig.device import Shot
 
 INSTALL = ("install the Zivid SDK (https://www.zivid.com/downloads), then the Python package: "
            "pip install -e '.[zivid]'")
@@ -45,6 +46,7 @@ class ZividCamera:
     def __init__(self, settings_file: Path | None = None, max_capture_time_ms: int = 1200) -> None:
         self.settings_file, self.max_capture_time_ms = settings_file, max_capture_time_ms
         self.camera: Camera | None = None
+        self.depth_stream = None  # one imager: its depth is in the color's view already
         self._zivid: ModuleType | None = None
         self._application = self._device = self._settings = self._intrinsics = None
 
@@ -73,8 +75,8 @@ class ZividCamera:
                 max_capture_time=datetime.timedelta(milliseconds=self.max_capture_time_ms)))
         self._intrinsics = zivid.experimental.calibration.intrinsics(self._device).camera_matrix
 
-    def capture(self) -> tuple[np.ndarray, np.ndarray]:
-        """One shot: (H,W,3) uint8 RGB and (H,W) float32 depth in mm (NaN missing)."""
+    def capture(self) -> Shot:
+        """One shot: (H,W,3) uint8 RGB and (H,W) float32 depth in mm (NaN missing), one imager."""
         try:
             capture = getattr(self._device, "capture_2d_3d", None) or self._device.capture
             with capture(self._settings) as frame:
@@ -83,7 +85,7 @@ class ZividCamera:
             raise CaptureError(f"Zivid camera lost: {error}") from None
         m = self._intrinsics
         self.camera = Camera(width=depth.shape[1], height=depth.shape[0], fx=m.fx, fy=m.fy, cx=m.cx, cy=m.cy)
-        return rgb, depth
+        return Shot(rgb, depth)
 
     def close(self) -> None:
         """Disconnect."""

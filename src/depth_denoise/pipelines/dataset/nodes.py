@@ -24,7 +24,7 @@ from depth_denoise.masking import LqMaskParams, MaskParams, mask_store
 from depth_denoise.masking.plots import mask_figure
 from depth_denoise.model.params import TrainParams
 from depth_denoise.parallel import Parallel
-from depth_denoise.rig.configuration import rig_cameras, rig_extrinsic
+from depth_denoise.rig.configuration import rig_cameras, rig_depth_stream, rig_extrinsic
 
 logger = logging.getLogger(__name__)
 
@@ -56,7 +56,7 @@ def align_frames(raw_frames: RawFrames, extrinsic: dict[str, Any] | None, record
     T = rig_extrinsic(rig, extrinsic, CalibrationParams.from_params(calibration_params).max_rmse_mm)
     source = f"data/02_aligned/extrinsic.json ({extrinsic.get('method')})" if extrinsic else "parameter rig.extrinsic"
     logger.info("Aligning %d pairs with the extrinsic from %s", len(raw_frames.frame_ids), source)
-    alignment = Alignment.from_params(lq, hq, T, params)
+    alignment = Alignment.from_params(lq, hq, T, params, rig_depth_stream(rig, recorded_rig))
     return align_store(raw_frames, alignment, params, Parallel.from_params(workers, cluster))
 
 

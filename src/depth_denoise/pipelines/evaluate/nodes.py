@@ -39,7 +39,7 @@ def run_methods(masked_frames: FrameStore, split: dict[str, list[str]], model: d
     check_split_of(split, masked_frames)
     denoiser = Denoiser.from_summary(model, models_dir)
     return run_methods_on_frames(masked_frames, _evaluated(split), denoiser,
-                          baselines(masked_frames.lq_camera, params.baselines))
+                          baselines(masked_frames.lq_camera, params.baselines, masked_frames.lq_depth))
 
 
 def _evaluated(split: dict[str, list[str]]) -> list[str]:
