@@ -84,13 +84,22 @@ def test_the_native_chain_filters_the_depth_streams_frame_then_registers_it_to_c
     native = (600.0 + rng.normal(0.0, 2.0, NATIVE.camera.shape)).astype(np.float32)
     methods = baselines(CAMERA, {"realsense_native": CHAIN}, NATIVE)
     try:
-        out = methods["realsense_native"](frame_of(np.full(CAMERA.shape, np.nan, np.float32), native))
+        out = methods_out = methods["realsense_native"](frame_of(np.full(CAMERA.shape, np.nan, np.float32), native))
     finally:
         methods["realsense_native"].close()
     registered = NATIVE.registered(native, CAMERA)
     inside = np.isfinite(registered)
     assert out.shape == CAMERA.shape and inside.mean() > 0.9 and (np.isfinite(out) == inside).all()
     assert np.abs(out - 600.0)[inside].mean() < 0.8 * np.abs(registered - 600.0)[inside].mean()
+    # where the filtered frame, registered, leaves a pixel empty that the input fills (here the strip
+    # the imager does not see beside the color camera), the input's depth stands in
+    frame = frame_of(np.full(CAMERA.shape, 600.0, np.float32), native)
+    methods = baselines(CAMERA, {"realsense_native": CHAIN}, NATIVE)
+    try:
+        out = methods["realsense_native"](frame)
+    finally:
+        methods["realsense_native"].close()
+    assert (out[~inside] == 600.0).all() and (out[inside] == methods_out[inside]).all()
     with caplog.at_level("WARNING"):
         assert baselines(CAMERA, {"realsense_native": CHAIN}, None) == {}  # frames without native depth
     assert "realsense_native left out: the frames carry no native LQ depth" in caplog.text

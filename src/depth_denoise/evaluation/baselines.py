@@ -97,9 +97,12 @@ class NativeRealSenseChain:
         self.stream, self.color = stream, color
         self.chain = RealSenseChain(stream.camera, **chain)
 
-    def __call__(self, native: np.ndarray) -> np.ndarray:
-        """The filtered (H,W) depth (mm, NaN missing) in the `color` view of an (h,w) native frame."""
-        return self.stream.registered(self.chain(native), self.color)
+    def __call__(self, frame: Frame) -> np.ndarray:
+        """The frame's native depth filtered and registered: (H,W) mm in the `color` view. Where the
+        filtered depth, registered, leaves a pixel empty that the frame's registered depth fills
+        (a filled hole moves what lands where), that depth stands in, as for every method."""
+        registered = self.stream.registered(self.chain(frame.lq_depth_native), self.color)
+        return np.where(np.isfinite(registered), registered, frame.lq_depth).astype(np.float32)
 
     def close(self) -> None:
         self.chain.close()
@@ -120,27 +123,25 @@ def baselines(camera: Camera, params: dict[str, dict[str, Any]],
         raise InputError(f"parameter evaluate.baselines: unknown baseline(s) {unknown}; known: {sorted(known)}")
     methods: dict[str, Method] = {}
     if "bilateral" in params:
-        methods["bilateral"] = _FrameMethod(partial(bilateral, **params["bilateral"]), "lq_depth")
+        methods["bilateral"] = _OnLqDepth(partial(bilateral, **params["bilateral"]))
     if "realsense" in params:
-        methods["realsense"] = _FrameMethod(RealSenseChain(camera, **params["realsense"]), "lq_depth")
+        methods["realsense"] = _OnLqDepth(RealSenseChain(camera, **params["realsense"]))
     if "realsense_native" in params and lq_depth is None:
         logger.warning("evaluate.baselines.realsense_native left out: the frames carry no native LQ depth "
                        "(lq_depth_native, with the rig's lq_depth stream)")
     elif "realsense_native" in params:
-        chain = NativeRealSenseChain(lq_depth, camera, **params["realsense_native"])
-        methods["realsense_native"] = _FrameMethod(chain, "lq_depth_native")
+        methods["realsense_native"] = NativeRealSenseChain(lq_depth, camera, **params["realsense_native"])
     return methods
 
 
 @dataclass(frozen=True)
-class _FrameMethod:
-    """A filter applied to one depth array of a frame; `close` passes to the filter."""
+class _OnLqDepth:
+    """A filter of depth applied to a frame's LQ depth; `close` passes to the filter."""
 
     filter: Callable[[np.ndarray], np.ndarray]
-    key: str
 
     def __call__(self, frame: Frame) -> np.ndarray:
-        return self.filter(getattr(frame, self.key))
+        return self.filter(frame.lq_depth)
 
     def close(self) -> None:
         getattr(self.filter, "close", lambda: None)()
