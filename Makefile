@@ -27,6 +27,8 @@ demo: setup
 	@$(BIN)/depth-denoise report
 
 test: setup
+	@# the scale-out tests start a throwaway PostgreSQL server (Debian's package)
+	@ls /usr/lib/postgresql/*/bin/initdb >/dev/null 2>&1 || { $(SUDO) apt-get update -qq && $(SUDO) apt-get install -y -qq postgresql; }
 	$(BIN)/ruff check .
 	$(BIN)/python -m pytest -n auto --dist worksteal
 

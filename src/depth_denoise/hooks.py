@@ -1,6 +1,7 @@
-"""Kedro hooks of the project: one run at a time writes `data/` (a `DataLock` held for the run,
-stale partial stores cleaned first), the failing node is remembered for `cli.run`'s one-line
-error, and an error about a stage's input gets the command that remakes it."""
+"""Kedro hooks of the project: frame stores at URLs reachable before anything runs, one run at
+a time writes `data/` (a `DataLock` held for the run, stale partial stores cleaned first), the
+failing node is remembered for `cli.run`'s one-line error, and an error about a stage's input
+gets the command that remakes it."""
 
 from __future__ import annotations
 
@@ -11,6 +12,7 @@ from typing import Any
 from kedro.framework.hooks import hook_impl
 
 from depth_denoise.errors import InputError, StageInputError
+from depth_denoise.frames.store import check_reachable, is_url
 from depth_denoise.locks import DataLock, remove_stale_partials
 from depth_denoise.params import did_you_mean
 
@@ -58,6 +60,20 @@ class SectionHooks:
         for section in context.params:
             if section not in known:
                 raise InputError(f"parameter {section} is not known{did_you_mean(section, known)}")
+
+
+class RemoteStoreHooks:
+    """Before a run touches anything, checks that every frame store of its pipeline at an fsspec
+    URL (`s3://bucket/...`) can be reached with the credentials of the environment."""
+
+    @hook_impl
+    def before_pipeline_run(self, pipeline: Any, catalog: Any) -> None:
+        from depth_denoise.datasets import FrameStoreDataset
+
+        for name in sorted(pipeline.datasets()):
+            dataset = catalog.get(name)
+            if isinstance(dataset, FrameStoreDataset) and is_url(dataset.filepath):
+                check_reachable(str(dataset.filepath), name)
 
 
 class DataLockHooks:

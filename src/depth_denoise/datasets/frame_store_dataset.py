@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 from kedro.io import AbstractDataset
@@ -17,6 +18,11 @@ class FrameStoreDataset(AbstractDataset[FrameStream, FrameStore]):
     def __init__(self, filepath: str, metadata: dict[str, Any] | None = None) -> None:
         self._filepath = store_location(filepath)  # a local path or an fsspec URL (s3://...)
         self.metadata = metadata
+
+    @property
+    def filepath(self) -> Path | str:
+        """The store's local path or fsspec URL."""
+        return self._filepath
 
     def load(self) -> FrameStore:
         return FrameStore(self._filepath)

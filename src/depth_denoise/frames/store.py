@@ -144,7 +144,7 @@ class _FrameWriter:
         index, frame_id, item = task
         arrays, report = _check_frame(self.path, frame_id, self.function(item), self.shapes, self.with_mask,
                                       self.with_lq_mask)
-        asyncio.run(_write_frame(self.target, index, arrays))
+        sync(_write_frame(self.target, index, arrays))  # on zarr's own loop, where its filesystems live
         return report
 
 
@@ -204,6 +204,22 @@ def store_exists(location: Path | str) -> bool:
         return (Path(location) / "zarr.json").is_file()
     filesystem, root = fsspec.core.url_to_fs(str(location))
     return filesystem.exists(f"{root.rstrip('/')}/zarr.json")
+
+
+def check_reachable(url: str, name: str) -> None:
+    """Raise one line naming the catalog entry `name` and `url` when the object store behind an
+    fsspec URL cannot be reached or refuses the credentials (s3fs reads them from the
+    environment: AWS_ACCESS_KEY_ID, AWS_SECRET_ACCESS_KEY, AWS_ENDPOINT_URL, or ~/.aws)."""
+    try:
+        filesystem, root = fsspec.core.url_to_fs(url, skip_instance_cache=True)  # this environment's credentials
+        bucket = root.split("/", 1)[0]
+        if not filesystem.exists(bucket):
+            raise FileNotFoundError(f"no bucket {bucket!r}")
+        filesystem.ls(bucket, refresh=True)  # a listing needs the credentials an existence check may not
+    except Exception as error:  # botocore, aiohttp and OS errors alike: the store is out of reach
+        reason = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+        raise InputError(f"catalog {name}: cannot reach {url} ({reason}); check the filepath and the credentials "
+                         "in the environment (AWS_ACCESS_KEY_ID, AWS_SECRET_ACCESS_KEY, AWS_ENDPOINT_URL)") from None
 
 
 def write_frame_store(path: Path | str, stream: FrameStream) -> None:

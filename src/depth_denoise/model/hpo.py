@@ -6,6 +6,7 @@ import logging
 import os
 import socket
 import tempfile
+import time
 import zlib
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -13,7 +14,9 @@ from typing import Any, Literal
 
 import numpy as np
 import optuna
+import sqlalchemy
 
+from depth_denoise.errors import InputError
 from depth_denoise.frames import FrameStore
 from depth_denoise.model.params import TrainParams
 from depth_denoise.model.training import train
@@ -51,6 +54,10 @@ class HpoParams(Section):
 
 
 
+#: tries to open an RDB study storage whose tables another run is creating at the same moment
+SCHEMA_ATTEMPTS = 5
+
+
 def suggest(trial: optuna.Trial, space: SearchSpace) -> dict[str, Any]:
     """One point of the space: `train` overrides (`image_scale` and `model.*`)."""
     model = {
@@ -73,14 +80,28 @@ def with_overrides(params: TrainParams, overrides: dict[str, Any]) -> TrainParam
 
 def open_storage(storage: str | None, models_dir: Path) -> optuna.storages.BaseStorage | str:
     """The study's storage: `hpo.storage` None (SQLite in `models_dir`), "journal:PATH" (a
-    journal file, safe for processes on many machines sharing a filesystem) or an RDB URL."""
+    journal file, safe for processes on many machines sharing a filesystem) or an RDB URL
+    (`postgresql+psycopg://user@host/db`: `pip install -e '.[postgres]'`), opened here so that an
+    unreachable database is one line naming it (its password hidden)."""
     if storage is None:
         return f"sqlite:///{models_dir / 'hpo.db'}"
     if storage.startswith("journal:"):
         path = Path(storage.removeprefix("journal:")).expanduser()
         path.parent.mkdir(parents=True, exist_ok=True)
         return optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(path)))
-    return storage
+    failure: Exception | None = None
+    for _ in range(SCHEMA_ATTEMPTS):
+        try:
+            return optuna.storages.RDBStorage(storage, engine_kwargs={"pool_pre_ping": True})
+        except sqlalchemy.exc.IntegrityError as error:  # runs started together create its tables at once
+            failure = error
+            time.sleep(1.0)
+        except Exception as error:  # SQLAlchemy's and the driver's errors alike: the database is out of reach
+            failure = error
+            break
+    shown = sqlalchemy.engine.make_url(storage).render_as_string(hide_password=True) if "://" in storage else storage
+    reason = str(getattr(failure, "orig", None) or failure).strip().splitlines()[0]
+    raise InputError(f"parameter hpo.storage: cannot open the study's database {shown} ({reason})")
 
 
 def search(augmented: FrameStore, masked: FrameStore, split: dict[str, list[str]], params: TrainParams,
