@@ -35,7 +35,7 @@ BILATERAL = {"diameter_px": [5, 9, 15, 25, 41], "sigma_depth_mm": [2.5, 5.0, 10.
              "sigma_space_px": [2.0, 5.0, 10.0, 20.0]}
 DETAIL_THRESHOLDS_MM = [0.0, 1.0, 2.0, 4.0, 6.0, 8.0, 12.0, 16.0]
 SPATIAL = {"filter_magnitude": [1, 2, 3, 5], "filter_smooth_alpha": [0.25, 0.5, 0.75, 1.0],
-           "filter_smooth_delta": [4, 8, 20, 50, 100]}
+           "filter_smooth_delta": [4, 8, 20, 50]}  # librealsense's range ends at 50
 
 
 def scores(frames: list[Frame], estimate: Callable[[Frame], np.ndarray]) -> tuple[float, float]:

@@ -58,6 +58,9 @@ def test_the_realsense_chain_smooths_fills_holes_and_keeps_units():
 def test_bad_baseline_parameters_are_named():
     with pytest.raises(ValueError, match="evaluate.baselines: unknown baseline"):
         baselines(CAMERA, {"median": {}})
+    with pytest.raises(ValueError, match=r"realsense_native.spatial.filter_smooth_delta: 100 is outside "
+                                         r"librealsense's range \[1, 50\]"):
+        baselines(CAMERA, {"realsense_native": {**CHAIN, "spatial": {"filter_smooth_delta": 100}}}, NATIVE)
     with pytest.raises(ValueError, match="'magnitude' is not an option"):
         baselines(CAMERA, {"realsense": {"stereo_baseline_mm": 50.0, "spatial": {"magnitude": 2},
                                          "hole_filling": 1}})

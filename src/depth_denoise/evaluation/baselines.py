@@ -40,8 +40,20 @@ class RealSenseChain:
     intrinsics, depth units and stereo baseline (without `stereo_baseline` the disparity
     transform silently passes depth through) emits each frame into the filters."""
 
-    def __init__(self, camera: Camera, stereo_baseline_mm: float, spatial: dict[str, float], hole_filling: int) -> None:
+    def __init__(self, camera: Camera, stereo_baseline_mm: float, spatial: dict[str, float], hole_filling: int,
+                 section: str = "evaluate.baselines.realsense") -> None:
         self.camera = camera
+        smoothing = rs.spatial_filter()
+        for name, value in spatial.items():  # librealsense's own option names and ranges
+            option = getattr(rs.option, name, None)
+            if option not in smoothing.get_supported_options():
+                raise InputError(f"parameter {section}.spatial: {name!r} is not an option of librealsense's spatial "
+                                 "filter (e.g. filter_magnitude, filter_smooth_alpha, filter_smooth_delta, holes_fill)")
+            allowed = smoothing.get_option_range(option)
+            if not allowed.min <= value <= allowed.max:
+                raise InputError(f"parameter {section}.spatial.{name}: {value} is outside librealsense's range "
+                                 f"[{allowed.min:g}, {allowed.max:g}]")
+            smoothing.set_option(option, float(value))
         self._device = rs.software_device()
         sensor = self._device.add_sensor("Depth")
         stream = rs.video_stream()
@@ -55,13 +67,6 @@ class RealSenseChain:
         sensor.open(self._profile)
         sensor.start(self._queue)
         self._sensor, self._frame_number = sensor, 0
-        smoothing = rs.spatial_filter()
-        for name, value in spatial.items():  # librealsense's own option names
-            if getattr(rs.option, name, None) not in smoothing.get_supported_options():
-                raise InputError(f"parameter evaluate.baselines.realsense.spatial: {name!r} is not an option of "
-                                 "librealsense's spatial filter (e.g. filter_magnitude, filter_smooth_alpha, "
-                                 "filter_smooth_delta, holes_fill)")
-            smoothing.set_option(getattr(rs.option, name), float(value))
         self._filters = [rs.disparity_transform(True), smoothing, rs.disparity_transform(False),
                          rs.hole_filling_filter(hole_filling)]
 
@@ -95,7 +100,7 @@ class NativeRealSenseChain:
 
     def __init__(self, stream: DepthStream, color: Camera, **chain: Any) -> None:
         self.stream, self.color = stream, color
-        self.chain = RealSenseChain(stream.camera, **chain)
+        self.chain = RealSenseChain(stream.camera, **chain, section="evaluate.baselines.realsense_native")
 
     def __call__(self, frame: Frame) -> np.ndarray:
         """The frame's native depth filtered and registered: (H,W) mm in the `color` view. Where the
