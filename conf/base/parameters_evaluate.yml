@@ -1,6 +1,8 @@
-# The evaluation on the test split. The baselines' parameters are the best of a grid searched on
-# the 56 frames of conf/base's data that the evaluation does not report on (bench/baselines.py):
-# median L1 3.52 mm (bilateral) and 3.63 mm (realsense) against the input's 4.07 mm.
+# The evaluation on the test split. The baselines' parameters are the best, by the mean over the
+# 24 validation frames of conf/base's data of the per-frame MSE on the evaluated pixels (the
+# quantity IT/OT compares), of the grids in bench/baselines.py: input 370.3 mm²; bilateral 318.1,
+# realsense 342.8, realsense_native 356.5 mm² (tuned for median L1 instead: 25 px / 80 mm /
+# 10 px, magnitude 2 / alpha 0.25 / delta 20, magnitude 5 / alpha 0.25 / delta 50).
 evaluate:
   error_maps: 3  # error-map PNGs of the first test frames (sample.png shows the one with most object pixels)
   crop_margin_px: 16  # figures show the objects' bounding box grown by this
@@ -9,23 +11,23 @@ evaluate:
     seed: 0
   baselines:
     bilateral:  # cv2.bilateralFilter on float32 depth
-      diameter_px: 9
-      sigma_depth_mm: 10.0  # smaller than a depth step between surfaces, which stays sharp
-      sigma_space_px: 20.0
+      diameter_px: 41  # with sigma_space_px 5 the weights beyond ~15 px are negligible
+      sigma_depth_mm: 80.0  # larger than most steps at an object's border: they are smoothed too
+      sigma_space_px: 5.0
     realsense:  # librealsense: depth → disparity, spatial, disparity → depth, hole filling
       stereo_baseline_mm: 50.0  # the D435's
       spatial:  # librealsense's option names and ranges
-        filter_magnitude: 3
-        filter_smooth_alpha: 0.75
-        filter_smooth_delta: 20
+        filter_magnitude: 1
+        filter_smooth_alpha: 0.25
+        filter_smooth_delta: 50
         holes_fill: 0
       hole_filling: 1  # 0: fill from the left, 1: farthest around, 2: nearest around
     realsense_native:  # the same chain on the D435's own depth frame, then registered to color as
       # rs.align does (Intel's advice); left out, with a warning, where frames carry no native depth
       stereo_baseline_mm: 50.0
       spatial:
-        filter_magnitude: 3
-        filter_smooth_alpha: 0.75
-        filter_smooth_delta: 20
+        filter_magnitude: 2
+        filter_smooth_alpha: 0.25
+        filter_smooth_delta: 50
         holes_fill: 0
       hole_filling: 1
