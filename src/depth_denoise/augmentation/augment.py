@@ -17,7 +17,7 @@ import numpy as np
 
 from depth_denoise.errors import InputError
 from depth_denoise.frames.provenance import check_made_from, check_split_of, split_digest
-from depth_denoise.frames.store import NATIVE_KEY, Frame, FrameStore, FrameStream, FrameTasks
+from depth_denoise.frames.store import Frame, FrameStore, FrameStream, FrameTasks
 from depth_denoise.geometry import (
     Camera,
     check_image_scale,
@@ -97,9 +97,8 @@ class Source:
 
 
 def scale_frame(frame: Frame, scale: float) -> Frame:
-    """Every array of `frame` in the LQ view resized by `scale` as the network's input is
-    (`rescale`); the native LQ depth, of the depth imager's view, is left out."""
-    return Frame(**{key: rescale(values, scale) for key, values in frame.arrays().items() if key != NATIVE_KEY})
+    """Every array of `frame` resized by `scale` as the network's input is (`rescale`)."""
+    return Frame(**{key: rescale(values, scale) for key, values in frame.arrays().items()})
 
 
 def prepare_source(frame: Frame, camera: Camera, scale: float = 1.0, context_px: int | None = None) -> Source:
@@ -162,7 +161,7 @@ def objects_centre(frame: Frame, camera: Camera) -> np.ndarray:
 def _source(store: FrameStore, index: int, scale: float, context_px: int | None) -> Source:
     """Frame `index` of `store` prepared, cached: a process makes all the augmentations of a
     source it is given from one read (tasks come in source order)."""
-    return prepare_source(store[index], store.lq_camera, scale, context_px)
+    return prepare_source(store.read(index, native=False), store.lq_camera, scale, context_px)
 
 
 @dataclass(frozen=True)

@@ -128,7 +128,7 @@ def measure(store: FrameStore, sections: dict[str, list[str]], predictions: NpzF
     rows = []
     frames = [(section, frame_id) for section, frame_ids in sections.items() for frame_id in frame_ids]
     for section, frame_id in tqdm(frames, desc="metrics", unit="frame"):
-        frame = store.frame(frame_id)
+        frame = store.frame(frame_id, native=False)
         estimates = {INPUT: frame.lq_depth} | predictions.load(frame_id)
         band = edge_band(frame.hq_depth, frame.mask)
         small = {name: rescale(estimates[name], PAPER_SCALE) for name in (INPUT, PREDICTION)}  # the paper's scale

@@ -39,23 +39,18 @@ class RawPair:
     def check_cameras(self, lq: Camera, hq: Camera, source: str, lq_depth: DepthStream | None = None) -> None:
         """Raise naming `source` when an image's shape disagrees with its camera, or when the rig
         records the LQ depth stream (`lq_depth`) and the pair lacks its native depth or disagrees."""
-        for name, camera in (("lq", lq), ("hq", hq)):
-            for kind in ("rgb", "depth"):
-                shape = getattr(self, f"{name}_{kind}").shape[:2]
-                if shape != camera.shape:
-                    raise InputError(
-                        f"{source}: {name}_{kind} is {shape[1]}x{shape[0]} but rig.{name} is "
-                        f"{camera.width}x{camera.height} (width x height)"
-                    )
-        if lq_depth is None:
-            return
-        if self.lq_depth_native is None:
+        if lq_depth is not None and self.lq_depth_native is None:
             raise InputError(f"{source}: no {NATIVE_KEY}, but the rig records the LQ depth stream (rig.yml "
                              "lq_depth): every pair needs it, or remove lq_depth from rig.yml")
-        height, width = self.lq_depth_native.shape
-        if (height, width) != lq_depth.camera.shape:
-            raise InputError(f"{source}: {NATIVE_KEY} is {width}x{height} but rig lq_depth.camera is "
-                             f"{lq_depth.camera.width}x{lq_depth.camera.height} (width x height)")
+        expected = [("lq_rgb", lq, "rig.lq"), ("lq_depth", lq, "rig.lq"), ("hq_rgb", hq, "rig.hq"),
+                    ("hq_depth", hq, "rig.hq")]
+        if lq_depth is not None:
+            expected.append((NATIVE_KEY, lq_depth.camera, "rig lq_depth.camera"))
+        for key, camera, name in expected:
+            height, width = getattr(self, key).shape[:2]
+            if (height, width) != camera.shape:
+                raise InputError(f"{source}: {key} is {width}x{height} but {name} is {camera.width}x{camera.height} "
+                                 "(width x height)")
 
 
 def checked_depth_mm(depth: np.ndarray, source: str, key: str) -> np.ndarray:

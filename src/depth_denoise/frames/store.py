@@ -107,24 +107,21 @@ class FrameReport:
     empty_mask: bool
 
 
-def _check_frame(path: Path | str, frame_id: str, frame: Frame, shapes: dict[str, tuple[int, ...]], with_mask: bool,
-                 with_lq_mask: bool) -> tuple[dict[str, np.ndarray], FrameReport]:
+def _check_frame(path: Path | str, frame_id: str, frame: Frame,
+                 shapes: dict[str, tuple[int, ...]]) -> tuple[dict[str, np.ndarray], FrameReport]:
     """The arrays of `frame` for a store at `path` of per-frame `shapes` and its report; raises
     on a mismatch."""
-    if with_lq_mask and frame.lq_mask is None:
-        raise InputError(f"{path}: frame {frame_id} has no LQ mask for a store of LQ masks")
-    if with_mask and frame.mask is None:
-        raise InputError(f"{path}: frame {frame_id} has no mask for a masked store")
     arrays = frame.arrays()
-    if (NATIVE_KEY in arrays) != (NATIVE_KEY in shapes):
-        raise InputError(f"{path}: frame {frame_id} {'has' if NATIVE_KEY in arrays else 'lacks'} {NATIVE_KEY}, "
-                         f"the store {'does not keep' if NATIVE_KEY in arrays else 'keeps'} it")
+    if set(arrays) != set(shapes):
+        raise InputError(f"{path}: frame {frame_id} has {', '.join(sorted(set(arrays) - set(shapes))) or 'no'} "
+                         f"extra and lacks {', '.join(sorted(set(shapes) - set(arrays))) or 'no'} arrays of the "
+                         f"store's ({', '.join(shapes)})")
     for key, values in arrays.items():
         if values.shape != shapes[key]:
             raise InputError(f"{path}: frame {frame_id} {key} has shape {values.shape}, the store expects "
                              f"{shapes[key]}")
     invalid = tuple(key for key in DEPTH_KEYS if arrays[key].size and not np.isfinite(arrays[key]).any())
-    return arrays, FrameReport(invalid, with_mask and not frame.mask.any())
+    return arrays, FrameReport(invalid, "mask" in shapes and not frame.mask.any())
 
 
 @dataclass(frozen=True)
@@ -137,13 +134,10 @@ class _FrameWriter:
     path: Path | str
     target: Path | str
     shapes: dict[str, tuple[int, ...]]
-    with_mask: bool
-    with_lq_mask: bool
 
     def __call__(self, task: tuple[int, str, Any]) -> FrameReport:
         index, frame_id, item = task
-        arrays, report = _check_frame(self.path, frame_id, self.function(item), self.shapes, self.with_mask,
-                                      self.with_lq_mask)
+        arrays, report = _check_frame(self.path, frame_id, self.function(item), self.shapes)
         sync(_write_frame(self.target, index, arrays))  # on zarr's own loop, where its filesystems live
         return report
 
@@ -239,7 +233,7 @@ def write_frame_store(path: Path | str, stream: FrameStream) -> None:
         function, items, run = stream.tasks.function, stream.tasks.items, stream.tasks.parallel.map
     else:
         function, items, run = _as_is, stream.frames, map
-    writer = _FrameWriter(function, path, partial, shapes, stream.with_mask, stream.with_lq_mask)
+    writer = _FrameWriter(function, path, partial, shapes)
     reports = run(writer, _numbered(path, ids, items))
     written, empty = 0, []
     name = str(path).rstrip("/").rsplit("/", 1)[-1]  # frames.zarr, of a path or a URL
@@ -339,13 +333,18 @@ class FrameStore:
         return len(self.frame_ids)
 
     def __getitem__(self, index: int) -> Frame:
+        return self.read(index)
+
+    def read(self, index: int, native: bool = True) -> Frame:
+        """Frame `index`, whole; with `native` False without its native LQ depth (a larger array of
+        another camera, which the training and the augmentation never read)."""
         if not -len(self) <= index < len(self):
             raise IndexError(f"{self.path}: frame index {index} out of range for {len(self)} frames")
         index %= len(self)
         arrays = {key: self._read(key, index) for key in (*RGB_KEYS, *DEPTH_KEYS)}
         mask = self._read("mask", index) if self.has_mask else None
         lq_mask = self._read("lq_mask", index) if self.has_lq_mask else None
-        native = self._read(NATIVE_KEY, index) if self.lq_depth is not None else None
+        native = self._read(NATIVE_KEY, index) if native and self.lq_depth is not None else None
         if _identity(self.path) != self._identity:
             raise InputError(f"{self.path}: the store was replaced by another run while this one read it "
                              "(frames of two stores would mix): open it again")
@@ -377,9 +376,9 @@ class FrameStore:
     def __iter__(self) -> Iterator[Frame]:
         return (self[index] for index in range(len(self)))
 
-    def frame(self, frame_id: str) -> Frame:
-        """The frame named `frame_id`."""
-        return self[self.index(frame_id)]
+    def frame(self, frame_id: str, native: bool = True) -> Frame:
+        """The frame named `frame_id` (`read`)."""
+        return self.read(self.index(frame_id), native)
 
     def index(self, frame_id: str) -> int:
         """Position of `frame_id` in the store."""

@@ -44,7 +44,7 @@ class FrameDataset(Dataset):
 
     def frame(self, item: int) -> Frame:
         """Sample `item`'s frame, at the store's scale."""
-        return self.store[self.indices[item]]
+        return self.store.read(self.indices[item], native=False)
 
     def __getitem__(self, item: int) -> dict[str, torch.Tensor]:
         frame = self.frame(item)

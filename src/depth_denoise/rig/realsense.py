@@ -98,12 +98,8 @@ class RealSenseCamera:
         for _ in range(self.warmup_frames):
             self._wait()
         frames = self._wait()
-        native = frames.get_depth_frame()
-        if not native:
-            raise CaptureError("RealSense: a frame set without depth or color")
-        native_mm = self._millimetres(native)
         rgb, depth_mm = self._aligned(self._align.process(frames), "RealSense")
-        return Shot(rgb, depth_mm, native_mm)
+        return Shot(rgb, depth_mm, self._millimetres(frames.get_depth_frame()))
 
     def _millimetres(self, depth: rs.depth_frame) -> np.ndarray:
         """A z16 depth frame as (h,w) float32 mm, NaN where it has no depth."""
