@@ -54,15 +54,17 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
 
 
 def copy_project(root: Path) -> Path:
-    """`root`: a copy of the project (pyproject.toml, conf/, src/) with empty data folders."""
+    """`root`: a copy of the project (pyproject.toml, conf/, src/) with empty data folders, its
+    runs not tracked (conf/local/parameters_tracking.yml: tests/test_tracking.py turns it on)."""
     root.mkdir()
     shutil.copy(PROJECT / "pyproject.toml", root)
     shutil.copy(PROJECT / ".telemetry", root)
     shutil.copytree(PROJECT / "src", root / "src", ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
     shutil.copytree(PROJECT / "conf", root / "conf", ignore=shutil.ignore_patterns("local"))
     (root / "conf" / "local").mkdir()
+    (root / "conf" / "local" / "parameters_tracking.yml").write_text("tracking: {enabled: false}\n")
     for layer in ("01_raw", "02_aligned", "03_masked", "04_augmented", "05_model_input", "06_models",
-                  "07_model_output", "08_reporting"):
+                  "07_model_output", "08_reporting", "09_tracking"):
         (root / "data" / layer).mkdir(parents=True)
     return root
 

@@ -1,5 +1,5 @@
 """The `depth-denoise` command: the tools around the pipelines (import, capture, predict, live,
-export, report), each a thin call into the library; `kedro run` runs the pipelines (`cli.py`)."""
+export, report, runs), each a thin call into the library; `kedro run` runs the pipelines (`cli.py`)."""
 
 from __future__ import annotations
 
@@ -116,6 +116,14 @@ def report(reporting: Path) -> None:
     from depth_denoise.evaluation.report import report_text
 
     click.echo(report_text(reporting))
+
+
+@depth_denoise.command(help="list the tracked runs (MLflow) with their headline figures")
+@click.option("--limit", type=int, default=20, help="the newest runs shown (default 20)")
+def runs(limit: int) -> None:
+    from depth_denoise.tracking import TrackingParams, runs_table
+
+    click.echo(runs_table(TrackingParams.from_params(_parameters().get("tracking") or {}), Path("."), limit))
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -15,6 +15,7 @@ from depth_denoise.errors import InputError, StageInputError
 from depth_denoise.frames.store import check_reachable, is_url
 from depth_denoise.locks import DataLock, remove_stale_partials
 from depth_denoise.params import did_you_mean
+from depth_denoise.tracking import TrackingParams, end_run, flatten, git_commit, headline_figures, start_run
 
 _failed: list[str] = []
 
@@ -56,7 +57,7 @@ class SectionHooks:
         from kedro.framework.project import pipelines
 
         known = sorted({name.removeprefix("params:").split(".")[0] for pipeline in pipelines.values()
-                        for name in pipeline.all_inputs() if name.startswith("params:")})
+                        for name in pipeline.all_inputs() if name.startswith("params:")} | {TrackingParams.SECTION})
         for section in context.params:
             if section not in known:
                 raise InputError(f"parameter {section} is not known{did_you_mean(section, known)}")
@@ -102,3 +103,92 @@ class DataLockHooks:
         if self._lock is not None:
             self._lock.release()
             self._lock = None
+
+
+class TrackingHooks:
+    """A `kedro run` that trains, searches or evaluates (its pipeline saves `TRACKED`) is one
+    MLflow run (`tracking`): the parameters its pipeline reads (flattened), the commit, the ids of
+    the frame stores it read, the training's and evaluation's figures, and its reports, model
+    files and checkpoint as artifacts."""
+
+    #: outputs that make a run tracked: the training's summary, the search's best, the evaluation
+    TRACKED = frozenset({"model", "best_params", "metrics"})
+    #: the files of a run's outputs kept as artifacts (and the trained checkpoint)
+    ARTIFACTS = frozenset({".json", ".yml", ".csv", ".png"})
+
+    def __init__(self) -> None:
+        self._params = TrackingParams()
+        self._project = Path(".")
+        self._parameters: dict[str, Any] = {}
+        self._run: Any = None
+
+    @hook_impl
+    def after_context_created(self, context: Any) -> None:
+        self._parameters = dict(context.params)
+        self._params = TrackingParams.from_params(self._parameters.get(TrackingParams.SECTION) or {})
+        self._project = Path(context.project_path)
+
+    @hook_impl
+    def before_pipeline_run(self, run_params: dict[str, Any], pipeline: Any) -> None:
+        if not self._params.enabled or not self.TRACKED & set(pipeline.all_outputs()):
+            return
+        name = "+".join(run_params.get("pipeline_names") or ["__default__"])
+        tags = {"kedro.pipeline": name, "kedro.env": run_params.get("env") or "local",
+                "mlflow.source.name": " ".join(["kedro", *sys.argv[1:]]) if Path(sys.argv[0]).name == "kedro"
+                else "kedro run"}
+        commit = git_commit(self._project)
+        if commit:
+            tags["mlflow.source.git.commit"] = commit
+        self._run = start_run(self._params, self._project, name, tags)
+        if self._run is not None:
+            sections = sorted({input.removeprefix("params:").split(".")[0] for input in pipeline.all_inputs()
+                               if input.startswith("params:")})
+            self._run.log_params(flatten({section: self._parameters[section] for section in sections}))
+
+    @hook_impl
+    def after_node_run(self, inputs: dict[str, Any], outputs: dict[str, Any]) -> None:
+        if self._run is None:
+            return
+        from depth_denoise.frames import FrameStore
+
+        # provenance: the id of every frame store the run read or wrote
+        self._run.set_tags({f"store.{name}": value.store_id for name, value in {**inputs, **outputs}.items()
+                            if isinstance(value, FrameStore)})
+        if "model" in outputs:
+            summary = outputs["model"]
+            self._run.log_metrics({f"train/{key}": summary[key] for key in (
+                "best_val_loss", "val_l1_mm", "test_l1_mm", "test_input_l1_mm", "train_seconds", "samples_per_s")})
+            self._run.set_tags({"split": summary["split"]})
+            self._run.log_artifact(inputs["models_dir"] / summary["checkpoint"], "06_models")
+        if "best_params" in outputs:
+            best = outputs["best_params"]
+            self._run.log_metrics({"hpo/best_val_l1_mm": best["val_l1_mm"], "hpo/trials": best["trials"]})
+        if "metrics" in outputs:
+            self._run.log_metrics(headline_figures(outputs["metrics"]))
+
+    @hook_impl
+    def after_pipeline_run(self, pipeline: Any, catalog: Any) -> None:
+        if self._run is None:
+            return
+        data = (self._project / "data").resolve()
+        files: set[Path] = set()
+        for output in pipeline.all_outputs():
+            dataset = catalog.get(output)
+            described = dataset._describe() if dataset is not None else {}
+            where = described.get("filepath") or described.get("path")
+            path = Path(str(where)).resolve() if where else data
+            if path.is_relative_to(data) and path != data:
+                files.update([path] if path.is_file() else (file for file in path.glob("*") if file.is_file()))
+        for file in sorted(files):
+            if file.suffix in self.ARTIFACTS:
+                self._run.log_artifact(file, file.parent.relative_to(data).as_posix())
+        self._close("FINISHED")
+
+    @hook_impl
+    def on_pipeline_error(self) -> None:
+        if self._run is not None:
+            self._close("FAILED")
+
+    def _close(self, status: str) -> None:
+        end_run(status)
+        self._run = None

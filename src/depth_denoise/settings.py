@@ -12,7 +12,8 @@ CONFIG_LOADER_ARGS = {"base_env": "base", "default_run_env": "local", "merge_str
 # Kedro's to fix and says nothing about this project, so runs stay quiet about it.
 warnings.filterwarnings("ignore", message=r"register_new_resolver\(\) is deprecated", category=UserWarning)
 
-from depth_denoise.hooks import DataLockHooks, ErrorHooks, RemoteStoreHooks, SectionHooks  # noqa: E402
+from depth_denoise.hooks import DataLockHooks, ErrorHooks, RemoteStoreHooks, SectionHooks, TrackingHooks  # noqa: E402
 
-# pluggy calls the last registered first: remote stores are checked before the data lock is taken
-HOOKS = (SectionHooks(), DataLockHooks(), ErrorHooks(), RemoteStoreHooks())
+# pluggy calls the last registered first: remote stores are checked before the data lock is taken,
+# and a run is tracked only once both are
+HOOKS = (TrackingHooks(), SectionHooks(), DataLockHooks(), ErrorHooks(), RemoteStoreHooks())

@@ -22,6 +22,7 @@ from depth_denoise.frames.lq import NO_LQ_FRAMES, DenoisedFolder, LqFrames, save
 from depth_denoise.geometry import Camera
 from depth_denoise.masking import LqMaskParams
 from depth_denoise.rig.realsense import RealSenseCamera
+from depth_denoise.tracking import TrackingParams, attach
 
 logger = logging.getLogger(__name__)
 
@@ -141,9 +142,14 @@ def denoise_live(playback: Path | None, serial: str | None, checkpoint: Path | N
 
 def export_trained(kind: str, out: Path | None, checkpoint: Path | None, models: Path, params: dict[str, Any]) -> Path:
     """`deploy/export.py`'s export of the trained model for the LQ camera's frames, by default into
-    the models folder (data/06_models/denoiser.onnx or denoiser.pt)."""
+    the models folder (data/06_models/denoiser.onnx or denoiser.pt), also stored with the MLflow
+    run that trained model.json's checkpoint where that run was tracked."""
     denoiser, camera = trained_denoiser(checkpoint, models)
-    return export(denoiser.module, camera or _parameters_camera(params), denoiser.image_scale, out or models, kind)
+    exported = export(denoiser.module, camera or _parameters_camera(params), denoiser.image_scale, out or models, kind)
+    run_id = json.loads((models / "model.json").read_text()).get("tracking_run") if checkpoint is None else None
+    if run_id:  # model.json's checkpoint was trained in a tracked run: the export joins its artifacts
+        attach(TrackingParams.from_params(params.get("tracking") or {}), Path("."), run_id, exported, "06_models")
+    return exported
 
 
 def _parameters_camera(params: dict[str, Any]) -> Camera:

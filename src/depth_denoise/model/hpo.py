@@ -21,6 +21,7 @@ from depth_denoise.frames import FrameStore
 from depth_denoise.model.params import TrainParams
 from depth_denoise.model.training import train
 from depth_denoise.params import Section, number
+from depth_denoise.tracking import TrackedRun
 
 logger = logging.getLogger(__name__)
 
@@ -105,10 +106,11 @@ def open_storage(storage: str | None, models_dir: Path) -> optuna.storages.BaseS
 
 
 def search(augmented: FrameStore, masked: FrameStore, split: dict[str, list[str]], params: TrainParams,
-           hpo: HpoParams, models_dir: Path) -> dict[str, Any]:
+           hpo: HpoParams, models_dir: Path, tracked: TrackedRun | None = None) -> dict[str, Any]:
     """Run `hpo.trials` more trials of a resumable study (`open_storage`: a journal file or an RDB
-    lets runs on many machines share it), each a short training scored by its validation L1;
-    returns the best trial's `train` overrides and score.
+    lets runs on many machines share it), each a short training scored by its validation L1 (a
+    child of the MLflow run `tracked`, with the trial's parameters, losses and score); returns
+    the best trial's `train` overrides and score.
 
     The sampler is seeded by `hpo.seed` and the trials the study already has, so a resumed study
     draws new points; on a shared storage also by this host and process, so runs started together
@@ -124,8 +126,15 @@ def search(augmented: FrameStore, masked: FrameStore, split: dict[str, list[str]
 
     def objective(trial: optuna.Trial) -> float:
         trial_params = with_overrides(replace(params, max_epochs=hpo.max_epochs), suggest(trial, hpo.space))
+        child = tracked.child(f"trial {trial.number}") if tracked is not None else None
+        if child is not None:
+            child.log_params({"trial": trial.number, **{f"trial.{key}": value for key, value in trial.params.items()}})
         with tempfile.TemporaryDirectory() as tmp:
-            return train(augmented, masked, split, trial_params, Path(tmp)).summary["val_l1_mm"]
+            score = train(augmented, masked, split, trial_params, Path(tmp), child).summary["val_l1_mm"]
+        if child is not None:
+            child.log_metrics({"val_l1_mm": score})
+            child.finish()
+        return score
 
     study.optimize(objective, n_trials=hpo.trials)
     best = study.best_trial

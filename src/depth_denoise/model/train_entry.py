@@ -15,13 +15,15 @@ from depth_denoise.files import atomic_file
 from depth_denoise.frames import FrameStore
 from depth_denoise.model.params import TrainParams
 from depth_denoise.model.training import train
+from depth_denoise.tracking import TrackedRun
 
 
 def main(request_path: str) -> None:
     request_file = Path(request_path)
     request = json.loads(request_file.read_text())
     training = train(FrameStore(request["augmented"]), FrameStore(request["masked"]), request["split"],
-                     TrainParams.from_params(request["params"]), Path(request["models_dir"]))
+                     TrainParams.from_params(request["params"]), Path(request["models_dir"]),
+                     TrackedRun(**request["tracked"]) if request["tracked"] else None)
     if not torch.distributed.is_initialized() or torch.distributed.get_rank() == 0:
         with atomic_file(request_file.with_name("result.json")) as file:
             file.write(json.dumps({"summary": training.summary, "metrics_csv": str(training.metrics_csv)}).encode())

@@ -15,8 +15,8 @@ from typing import Any
 
 import pytorch_lightning as pl
 import torch
-from pytorch_lightning.callbacks import ModelCheckpoint
-from pytorch_lightning.loggers import CSVLogger
+from pytorch_lightning.callbacks import LearningRateMonitor, ModelCheckpoint
+from pytorch_lightning.loggers import CSVLogger, Logger, MLFlowLogger
 
 from depth_denoise.errors import InputError, StageInputError
 from depth_denoise.files import atomic_file
@@ -25,6 +25,7 @@ from depth_denoise.frames.provenance import check_made_from_split, check_split_o
 from depth_denoise.model.data import FrameDataModule
 from depth_denoise.model.module import DenoiseModule
 from depth_denoise.model.params import TrainParams
+from depth_denoise.tracking import TrackedRun
 
 logger = logging.getLogger(__name__)
 
@@ -40,12 +41,13 @@ class Training:
 
 
 def train(augmented: FrameStore, masked: FrameStore, split: dict[str, list[str]], params: TrainParams,
-          models_dir: Path) -> Training:
+          models_dir: Path, tracked: TrackedRun | None = None) -> Training:
     """Fit the model, keep the best checkpoint (validation loss) as `models_dir/best.ckpt`, test it
-    on the test split. With more than one process (`train.devices` × `train.num_nodes`) this
-    process does not fit: it starts them (`launch`) and waits."""
+    on the test split; the per-epoch losses and learning rate also go to the MLflow run `tracked`.
+    With more than one process (`train.devices` × `train.num_nodes`) this process does not fit:
+    it starts them (`launch`) and waits."""
     if params.processes > 1 and LAUNCHED not in os.environ:
-        return launch(augmented, masked, split, params, models_dir)
+        return launch(augmented, masked, split, params, models_dir, tracked)
     check_made_from_split(augmented.made_from, split, str(augmented.path), "augment")
     check_split_of(split, masked)
     if augmented.made_from.get("online", False) != params.online_augmentation:
@@ -61,10 +63,14 @@ def train(augmented: FrameStore, masked: FrameStore, split: dict[str, list[str]]
     checkpoint = ModelCheckpoint(dirpath=models_dir / "checkpoints", filename="epoch{epoch:03d}", monitor="val/loss",
                                  mode="min", save_top_k=1, auto_insert_metric_name=False)
     csv = CSVLogger(models_dir, name="logs", version=0)
+    loggers: list[Logger] = [csv]
+    if tracked is not None and not tracked.failed:
+        loggers.append(MLFlowLogger(tracking_uri=tracked.store, run_id=tracked.run_id))
     gpu = torch.cuda.is_available()
     trainer = pl.Trainer(max_epochs=params.max_epochs, accelerator="auto", devices=params.devices,
                          num_nodes=params.num_nodes, strategy=params.strategy, precision=str(params.precision),
-                         callbacks=[checkpoint], logger=csv, log_every_n_steps=1, deterministic=not gpu,
+                         callbacks=[checkpoint, LearningRateMonitor("epoch")], logger=loggers, log_every_n_steps=1,
+                         deterministic=not gpu,
                          enable_model_summary=False)
     start = time.perf_counter()
     trainer.fit(model, datamodule=data)
@@ -91,6 +97,7 @@ def train(augmented: FrameStore, masked: FrameStore, split: dict[str, list[str]]
         "test_l1_mm": tested["test/l1_mm"],
         "test_input_l1_mm": tested["test/input_l1_mm"],
         "hyperparameters": dict(model.hparams),
+        **({"tracking_run": tracked.run_id} if tracked is not None and not tracked.failed else {}),
     }
     logger.info("Best checkpoint %s: val loss %.3f; test L1 %.2f mm (input %.2f mm)", best,
                 summary["best_val_loss"], summary["test_l1_mm"], summary["test_input_l1_mm"])
@@ -98,7 +105,7 @@ def train(augmented: FrameStore, masked: FrameStore, split: dict[str, list[str]]
 
 
 def launch(augmented: FrameStore, masked: FrameStore, split: dict[str, list[str]], params: TrainParams,
-           models_dir: Path) -> Training:
+           models_dir: Path, tracked: TrackedRun | None) -> Training:
     """Train in `params.processes` processes of `depth_denoise.model.train_entry`, started by
     torchrun on this node or by srun across the nodes of a SLURM allocation, and wait for them;
     their rank 0 leaves the `Training` in `models_dir/launch/result.json`."""
@@ -108,7 +115,8 @@ def launch(augmented: FrameStore, masked: FrameStore, split: dict[str, list[str]
     result.unlink(missing_ok=True)
     with atomic_file(request) as file:
         file.write(json.dumps({"augmented": str(augmented.path), "masked": str(masked.path), "split": split,
-                               "params": asdict(params), "models_dir": str(models_dir)}).encode())
+                               "params": asdict(params), "models_dir": str(models_dir),
+                               "tracked": asdict(tracked) if tracked is not None else None}).encode())
     entry = ["-m", "depth_denoise.model.train_entry", str(request)]
     if params.launcher == "torchrun":
         command = [sys.executable, "-m", "torch.distributed.run", "--standalone",

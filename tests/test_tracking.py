@@ -1,0 +1,131 @@
+"""Experiment tracking: kedro runs read back from the MLflow store through `MlflowClient`."""
+
+import json
+import logging
+import shutil
+from pathlib import Path
+
+import pytest
+import yaml
+from mlflow import MlflowClient
+
+from depth_denoise.commands import main
+from depth_denoise.frames import FrameStore
+from depth_denoise.tracking import LOCAL_STORE
+from tests.helpers import run
+
+TRAIN = {"max_epochs": 2, "loader_workers": 0, "batch_size": 2, "model": {"channels": 4}}
+DATASET = {"workers": 1, "augment": {"num_augmentations": 0}, "split": {"fractions": [0.5, 0.17, 0.33]}}
+
+
+@pytest.fixture(scope="module")
+def prepared(tmp_path_factory, small_raw) -> Path:
+    """The small simulation's project after `kedro run --pipeline=dataset` (not tracked: it
+    neither trains nor evaluates), with tracking turned on; tests copy it."""
+    from tests.conftest import _with_raw, copy_project
+
+    project = _with_raw(copy_project(tmp_path_factory.mktemp("tracking") / "project"), small_raw)
+    (project / "conf" / "local" / "parameters_tracking.yml").unlink()
+    run(project, "dataset", {"dataset": DATASET})
+    assert not (project / LOCAL_STORE).exists()
+    return project
+
+
+@pytest.fixture
+def tracked_project(prepared, tmp_path) -> Path:
+    return Path(shutil.copytree(prepared, tmp_path / "project", symlinks=True))
+
+
+def _runs(project: Path) -> tuple[MlflowClient, list]:
+    client = MlflowClient(f"sqlite:///{project / LOCAL_STORE}")
+    experiment = client.get_experiment_by_name("depth_denoise")
+    return client, client.search_runs([experiment.experiment_id], order_by=["attributes.start_time ASC"])
+
+
+def _artifacts(client: MlflowClient, run_id: str, folder: str = "") -> set[str]:
+    files = set()
+    for entry in client.list_artifacts(run_id, folder or None):
+        files |= _artifacts(client, run_id, entry.path) if entry.is_dir else {entry.path}
+    return files
+
+
+@pytest.mark.slow
+def test_a_training_and_an_evaluation_are_runs_with_parameters_losses_figures_and_artifacts(tracked_project,
+                                                                                              capsys, monkeypatch):
+    project = tracked_project
+    run(project, "train", {"dataset": DATASET, "train": TRAIN})
+    run(project, "evaluate", {"dataset": DATASET, "train": TRAIN})
+    client, (trained, evaluated) = _runs(project)
+
+    assert trained.info.status == "FINISHED" and trained.data.tags["kedro.pipeline"] == "train"
+    assert trained.data.params["train.model.channels"] == "4" and trained.data.params["train.max_epochs"] == "2"
+    assert "evaluate.bootstrap.samples" not in trained.data.params  # only the sections its pipeline reads
+    for name, count in (("train/loss_epoch", 2), ("lr-Adam", 2), ("val/loss", 3)):  # per epoch; val/loss once
+        assert len(client.get_metric_history(trained.info.run_id, name)) == count, name  # more: the best checkpoint
+    summary = json.loads((project / "data" / "06_models" / "model.json").read_text())
+    assert summary["tracking_run"] == trained.info.run_id
+    assert trained.data.metrics["train/best_val_loss"] == pytest.approx(summary["best_val_loss"])
+    masked = FrameStore(project / "data" / "03_masked" / "frames.zarr")
+    assert trained.data.tags["store.masked_frames"] == masked.store_id
+    assert {"06_models/best.ckpt", "06_models/model.json", "08_reporting/loss_curve.png"} <= _artifacts(
+        client, trained.info.run_id)
+
+    metrics = json.loads((project / "data" / "08_reporting" / "metrics.json").read_text())
+    figures = evaluated.data.metrics
+    assert figures["test/deployed/it_ot_percent"] == pytest.approx(metrics["deployed"]["it_ot_percent"])
+    bilateral = "test/baselines/bilateral/it_ot_percent"
+    assert [figures[f"{bilateral}_low"], figures[f"{bilateral}_high"]] == pytest.approx(
+        metrics["baselines"]["bilateral"]["it_ot_ci95"])
+    assert "test/ablations/fine_band_only/it_ot_percent" in figures
+    assert evaluated.data.tags["store.masked_frames"] == masked.store_id
+    assert evaluated.data.params["evaluate.bootstrap.samples"] == str(
+        yaml.safe_load((project / "conf" / "base" / "parameters_evaluate.yml").read_text())["evaluate"]["bootstrap"][
+            "samples"])
+    assert {"08_reporting/metrics.json", "08_reporting/frame_metrics.csv", "08_reporting/box_plots/target.png",
+            "08_reporting/sample.png"} <= _artifacts(client, evaluated.info.run_id)
+
+    monkeypatch.chdir(project)  # the commands work in the project's folder
+    assert main(["export"]) == 0
+    assert "06_models/denoiser.onnx" in _artifacts(client, trained.info.run_id)
+    capsys.readouterr()
+    assert main(["runs"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].split()[:4] == ["run", "started", "pipeline", "status"] and len(lines) == 3
+    assert lines[1].startswith(evaluated.info.run_id[:8]) and f"{metrics['deployed']['it_ot_percent']:.2f}" in lines[1]
+    assert lines[2].startswith(trained.info.run_id[:8]) and f"{summary['best_val_loss']:.2f}" in lines[2]
+
+
+@pytest.mark.slow
+def test_a_search_is_a_parent_run_with_a_child_run_per_trial(tracked_project):
+    hpo = {"trials": 2, "max_epochs": 1, "space": {"channels": [4], "image_scale": [0.25]}}
+    run(tracked_project, "hpo", {"dataset": DATASET, "train": TRAIN, "hpo": hpo})
+    client, runs = _runs(tracked_project)
+    parents = [r for r in runs if "mlflow.parentRunId" not in r.data.tags]
+    children = [r for r in runs if r.data.tags.get("mlflow.parentRunId") == parents[0].info.run_id]
+    assert len(parents) == 1 and len(children) == 2 and len(runs) == 3
+    assert parents[0].data.params["hpo.trials"] == "2" and parents[0].data.metrics["hpo/trials"] == 2
+    assert sorted(child.data.params["trial"] for child in children) == ["0", "1"]
+    for child in children:
+        assert child.info.status == "FINISHED" and "trial.learning_rate" in child.data.params
+        assert child.data.metrics["val_l1_mm"] > 0  # the epoch's validation, then the best checkpoint's:
+        assert len(client.get_metric_history(child.info.run_id, "val/loss")) == 2
+    best = yaml.safe_load((tracked_project / "data" / "06_models" / "best_params.yml").read_text())
+    assert parents[0].data.metrics["hpo/best_val_l1_mm"] == pytest.approx(best["val_l1_mm"])
+
+
+@pytest.mark.slow
+def test_an_unreachable_tracking_server_is_one_warning_and_the_run_goes_on(tracked_project, caplog):
+    params = {"dataset": DATASET, "train": {**TRAIN, "max_epochs": 1},
+              "tracking": {"uri": "http://127.0.0.1:9"}}  # nothing listens on the discard port
+    with caplog.at_level(logging.WARNING):
+        run(tracked_project, "train", params)
+    warnings = [record for record in caplog.records if record.name.startswith("depth_denoise.tracking")]
+    assert len(warnings) == 1 and "http://127.0.0.1:9" in warnings[0].getMessage()
+    assert "not tracked" in warnings[0].getMessage() and "\n" not in warnings[0].getMessage()
+    summary = json.loads((tracked_project / "data" / "06_models" / "model.json").read_text())
+    assert summary["epochs"] == 1 and "tracking_run" not in summary
+    assert not (tracked_project / LOCAL_STORE).exists()
+
+    run(tracked_project, "train", {**params, "tracking": {"enabled": False}})  # off: no warning, no store
+    assert len([r for r in caplog.records if r.name.startswith("depth_denoise.tracking")]) == 1
+    assert not (tracked_project / LOCAL_STORE).exists()
