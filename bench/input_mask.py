@@ -1,57 +1,61 @@
 """The three `train.input_mask` modes side by side, on the data `make demo` left in data/.
 
-Each mode is trained (`kedro run --pipeline=train --params train.input_mask=<mode>`) and
-evaluated (`kedro run --pipeline=evaluate`) on the same split; the median L1 against the aligned
+Each mode is one tracked run, `kedro run --pipelines=train,evaluate --params
+train.input_mask=<mode>`, in the experiment `bench_input_mask` of the project's tracking store,
+on the same split; its figures are read back from that run: the median L1 against the aligned
 HQ depth (mm, 95 % interval) and IT/OT of the paper's chain (the HQ-derived mask) and of the
-deployed chain (the LQ-only mask) are printed for the test split and the unseen objects. The
-trained model and the reports `make demo` left are put back at the end.
+deployed chain (the LQ-only mask), on the test split and the unseen objects. The mode of the
+configuration runs last, so data/ ends with its model and reports, as `make demo` left them.
 Usage: python bench/input_mask.py
 """
 
 from __future__ import annotations
 
-import json
-import shutil
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
+
+from mlflow import MlflowClient
+
+from common import parameters
+from depth_denoise.tracking import TrackingParams
 
 ROOT = Path(__file__).resolve().parents[1]
 KEDRO = Path(sys.executable).parent / "kedro"
 MODES = ("hq", "lq", "none")
-KEPT = ("data/06_models", "data/07_model_output", "data/08_reporting")  # what the runs overwrite
+EXPERIMENT = "bench_input_mask"
+CELLS = ("test/prediction", "test/deployed", "unseen/prediction", "unseen/deployed")
 
 
-def kedro(*args: str) -> None:
-    subprocess.run([str(KEDRO), "run", *args], cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
+def tracked_run(mode: str, store: str) -> dict[str, float]:
+    """Train and evaluate with `train.input_mask` `mode`; the figures of its MLflow run."""
+    subprocess.run([str(KEDRO), "run", "--pipelines=train,evaluate",
+                    f"--params=train.input_mask={mode},tracking.experiment={EXPERIMENT}"],
+                   cwd=ROOT, check=True, stdout=subprocess.DEVNULL)
+    client = MlflowClient(store)
+    experiment = client.get_experiment_by_name(EXPERIMENT)
+    newest = client.search_runs([experiment.experiment_id], filter_string=f"params.`train.input_mask` = '{mode}'",
+                                order_by=["attributes.start_time DESC"], max_results=1)[0]
+    return newest.data.metrics
 
 
-def cell(section: dict) -> str:
-    l1 = section["prediction_target"]["l1"]
-    low, high = l1["ci95"]
-    return f"{l1['median']:.2f} [{low:.2f}, {high:.2f}], IT/OT {section['it_ot_percent']:.1f} %"
+def cell(figures: dict[str, float], name: str) -> str:
+    l1 = f"{name}/l1_median_mm"
+    return (f"{figures[l1]:.2f} [{figures[l1 + '_low']:.2f}, {figures[l1 + '_high']:.2f}], "
+            f"IT/OT {figures[name + '/it_ot_percent']:.1f} %")
 
 
 def main() -> None:
-    with tempfile.TemporaryDirectory() as saved:
-        for folder in KEPT:
-            shutil.copytree(ROOT / folder, Path(saved) / folder)
-        try:
-            rows = []
-            for mode in MODES:
-                kedro("--pipeline=train", f"--params=train.input_mask={mode}")
-                kedro("--pipeline=evaluate")
-                metrics = json.loads((ROOT / "data/08_reporting/metrics.json").read_text())
-                rows.append((mode, [cell(section) for section in (metrics, metrics["deployed"], metrics["unseen"],
-                                                                  metrics["unseen"]["deployed"])]))
-        finally:
-            for folder in KEPT:
-                shutil.rmtree(ROOT / folder)
-                shutil.copytree(Path(saved) / folder, ROOT / folder)
+    tracking = TrackingParams.from_params(parameters("tracking"))
+    if not tracking.enabled:
+        sys.exit("bench/input_mask.py reads its figures from the tracking store, and tracking.enabled is false")
+    configured = parameters("train")["input_mask"]
+    order = sorted(MODES, key=lambda mode: mode == configured)  # the configured mode last
+    figures = {mode: tracked_run(mode, tracking.store(ROOT)) for mode in order}
+    print(f"from the runs of experiment {EXPERIMENT} in {tracking.store(ROOT)}")
     print("train.input_mask: test paper chain (HQ mask) | test deployed | unseen paper chain | unseen deployed")
-    for mode, cells in rows:
-        print(f"  {mode:<5}", " | ".join(cells))
+    for mode in MODES:
+        print(f"  {mode:<5}", " | ".join(cell(figures[mode], name) for name in CELLS))
 
 
 if __name__ == "__main__":

@@ -240,9 +240,9 @@ def git_commit(folder: Path) -> str | None:
 
 def headline_figures(metrics: Mapping[str, Any]) -> dict[str, float]:
     """The evaluation's headline figures from metrics.json, by split (test, unseen): the input's
-    median L1 and mean MSE against the target, IT/OT (%) of the prediction, the deployed chain,
-    each baseline, ablation and the target's floor, the deployed chain's paired MSE differences,
-    each with its 95 % interval (`_low`, `_high`)."""
+    median L1 and mean MSE against the target; IT/OT (%) and median L1 (mm) of the prediction, the
+    deployed chain, each baseline, ablation and the target's floor; the deployed chain's paired
+    MSE differences; each with its 95 % interval (`_low`, `_high`)."""
     figures: dict[str, float] = {}
     for split, section in (("test", metrics), ("unseen", metrics.get("unseen"))):
         if not section:
@@ -251,6 +251,8 @@ def headline_figures(metrics: Mapping[str, Any]) -> dict[str, float]:
         figures[f"{split}/input/mse_mean_mm2"] = section["input_target"]["mse"]["mean"]
         for name, figure in _it_ot_sections(section):
             _with_interval(figures, f"{split}/{name}/it_ot_percent", figure["it_ot_percent"], figure["it_ot_ci95"])
+            l1 = (figure.get("l1") or figure["prediction_target"]["l1"])
+            _with_interval(figures, f"{split}/{name}/l1_median_mm", l1["median"], l1["ci95"])
         for name, paired in section.get("deployed", {}).get("vs", {}).items():
             _with_interval(figures, f"{split}/deployed/vs/{name}/mse_diff_mean_mm2", paired["mse_diff_mean"],
                            paired["mse_diff_ci95"])
