@@ -42,6 +42,7 @@ bench: setup
 	$(BIN)/python bench/predict.py
 	$(BIN)/python bench/train.py throughput  # "compare" and "seeds" need the data of a kedro run
 	$(BIN)/python bench/train.py loader
+	$(BIN)/python bench/report.py  # docs/benchmarks.md from bench/results/*.json
 
 clean:
 	rm -rf $(VENV)

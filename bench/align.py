@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from common import one_core, parameters, peak_memory_mb
+from common import Record, one_core, parameters, peak_memory_mb
 from depth_denoise.frames import RawFrames, write_frame_store
 from depth_denoise.frames.align import Alignment
 from depth_denoise.pipelines.dataset.nodes import align_frames
@@ -29,7 +29,7 @@ COUNTS = (5, 20)
 BIAS_FRAMES = 8
 
 
-def bias(rig) -> None:
+def bias(rig, record: Record) -> None:
     """Aligned HQ − true LQ-view depth over the objects of `BIAS_FRAMES` simulated frames."""
     alignment = Alignment(lq=rig.lq, hq=rig.hq, T_lq_from_hq=rig.T_lq_from_hq)
     errors = []
@@ -39,9 +39,9 @@ def bias(rig) -> None:
         on_objects = truth["mask"] & np.isfinite(aligned.hq_depth) & np.isfinite(truth["lq_depth"])
         errors.append(aligned.hq_depth[on_objects] - truth["lq_depth"][on_objects])
     error = np.concatenate(errors)
-    print(f"aligned HQ target − truth on the objects, {rig.lq.width}x{rig.lq.height}, {BIAS_FRAMES} frames, "
-          f"{error.size} px: mean {error.mean():+.3f} mm, median |error| {np.median(np.abs(error)):.3f} mm "
-          f"(goal |mean| <= 0.2, median <= 0.3)")
+    where = f"aligned HQ − truth on the objects of {BIAS_FRAMES} frames at {rig.lq.width}x{rig.lq.height}"
+    record.add(f"{where}: mean (goal |mean| ≤ 0.2)", error.mean(), "mm")
+    record.add(f"{where}: median |error| (goal ≤ 0.3)", np.median(np.abs(error)), "mm")
 
 
 def stage(raw: Path) -> None:
@@ -61,13 +61,14 @@ def main() -> None:
     from depth_denoise.rig.simulated import SimulatedRig  # Open3D: kept out of the stage's memory
 
     one_core()
+    record = Record("align")
     rig = parameters("rig")
     simulate = {**parameters("simulate"), "resolution_scale": 1.0, "num_frames": 1}
     pair = SimulatedRig.from_params(simulate, rig).render(0)
     lq, hq = rig_cameras(rig)
     alignment = Alignment(lq=lq, hq=hq, T_lq_from_hq=rig_extrinsic(rig))
     for scale in (parameters("simulate")["resolution_scale"], 1.0):
-        bias(SimulatedRig.from_params({**simulate, "resolution_scale": scale, "num_frames": BIAS_FRAMES}, rig))
+        bias(SimulatedRig.from_params({**simulate, "resolution_scale": scale, "num_frames": BIAS_FRAMES}, rig), record)
     with tempfile.TemporaryDirectory() as tmp:
         folders = {count: RawFrames(Path(tmp) / f"frames_{count}") for count in COUNTS}
         folders[COUNTS[0]].save("00000", pair)
@@ -85,15 +86,17 @@ def main() -> None:
             start = time.perf_counter()
             alignment.align_file(source)
             with_read.append(time.perf_counter() - start)
-        print(f"align stage, LQ {lq.width}x{lq.height}, HQ {hq.width}x{hq.height}, one core, {REPEATS} runs")
-        print(f"  alignment per pair:      median {1e3 * np.median(compute):6.1f} ms (min {1e3 * min(compute):.1f})")
-        print(f"  with the raw .npz read:  median {1e3 * np.median(with_read):6.1f} ms")
+        pair_size = f"LQ {lq.width}x{lq.height}, HQ {hq.width}x{hq.height}, one core"
+        record.add(f"alignment of one pair ({pair_size}), median of {REPEATS}", 1e3 * np.median(compute), "ms")
+        record.add(f"the same with the raw .npz read, median of {REPEATS}", 1e3 * np.median(with_read), "ms")
         for count, frames in folders.items():
             result = subprocess.run([sys.executable, __file__, "--stage", str(frames.folder)],
                                     capture_output=True, text=True, check=True)
             seconds, peak = map(float, result.stdout.split()[-2:])
-            print(f"  whole stage on {count:2d} pairs (read, align, write zarr): "
-                  f"{1e3 * seconds / count:6.1f} ms/pair, peak memory {peak:.0f} MB")
+            record.add(f"the align stage on {count} pairs (read, align, write zarr), per pair", 1e3 * seconds / count,
+                       "ms")
+            record.add(f"the align stage on {count} pairs, peak memory", peak, "MB")
+    record.save()
 
 
 if __name__ == "__main__":

@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from common import one_core, parameters, peak_memory_mb
+from common import Record, one_core, parameters, peak_memory_mb
 from depth_denoise.augmentation import AugmentParams, augment_frame, prepare_source, sample_transform
 from depth_denoise.frames import FrameStore, FrameStream, write_frame_store
 from depth_denoise.pipelines.dataset.nodes import augment_frames
@@ -51,6 +51,7 @@ def main() -> None:
     frame = frame.__class__(**{**frame.arrays(), "mask": object_mask(frame, rig.lq,
                                                                       MaskParams.from_params(parameters("dataset")["mask"]))})
     one_core()
+    record = Record("augmentation")
     params = AugmentParams.from_params(parameters("dataset")["augment"])
     camera = rig.lq.scaled(SCALE)
     for context_px in (params.context_px, None):
@@ -65,9 +66,9 @@ def main() -> None:
             augment_frame(source, T)
             seconds.append(time.perf_counter() - start)
         what = "whole frame" if context_px is None else f"context {context_px} px"
-        print(f"augmentation of a {rig.lq.width}x{rig.lq.height} pair at {camera.width}x{camera.height} ({what}), "
-              f"one core: source prepared in {1e3 * prepared:.0f} ms, median {1e3 * np.median(seconds):.0f} ms per "
-              f"augmented pair (min {1e3 * min(seconds):.0f}, 10 draws)")
+        where = f"a {rig.lq.width}x{rig.lq.height} pair at {camera.width}x{camera.height} ({what}), one core"
+        record.add(f"{where}: source prepared", 1e3 * prepared, "ms")
+        record.add(f"{where}: per augmented pair, median of 10 draws", 1e3 * np.median(seconds), "ms")
     with tempfile.TemporaryDirectory() as tmp:
         store = Path(tmp) / "masked.zarr"
         write_frame_store(store, FrameStream(["00000"], rig.lq, rig.T_lq_from_hq, iter([frame]), with_mask=True))
@@ -75,8 +76,10 @@ def main() -> None:
             result = subprocess.run([sys.executable, __file__, "--stage", str(store), str(k)], capture_output=True,
                                     text=True, check=True)
             total, peak = map(float, result.stdout.split()[-2:])
-            print(f"  augment stage, 1 source, K = {k:2d} (read, augment, compress, write zarr): "
-                  f"{(k + 1) / total:.1f} pairs/s, peak memory {peak:.0f} MB")
+            stage = f"the augment stage, 1 source, K = {k} (read, augment, compress, write zarr)"
+            record.add(f"{stage}: throughput", (k + 1) / total, "pairs/s")
+            record.add(f"{stage}: peak memory", peak, "MB")
+    record.save()
 
 
 if __name__ == "__main__":

@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from common import one_core, parameters
+from common import Record, one_core, parameters
 from depth_denoise.deploy import Denoiser, deployed_depth
 from depth_denoise.evaluation import baselines, frame_metrics
 from depth_denoise.frames import Frame, FrameStore
@@ -45,9 +45,10 @@ def scores(frames: list[Frame], estimate: Callable[[Frame], np.ndarray]) -> tupl
     return float(np.nanmean([r["mse"] for r in rows])), float(np.nanmedian([r["l1"] for r in rows]))
 
 
-def search(name: str, frames: list[Frame], points: list[dict], method: Callable[[dict], Callable]) -> dict:
+def search(name: str, frames: list[Frame], points: list[dict], method: Callable[[dict], Callable],
+           record: Record) -> dict:
     """Score `method(point)` for every point; print the best five by mean MSE and the median-L1
-    best where it differs; return the best point by mean MSE."""
+    best where it differs, record the best's; return the best point by mean MSE."""
     rows = []
     for point in points:
         estimate = method(point)
@@ -59,6 +60,9 @@ def search(name: str, frames: list[Frame], points: list[dict], method: Callable[
     by_l1 = min(rows, key=lambda row: row[1])
     if by_l1[2] != by_mse[0][2]:
         print(f"  tuned for median L1 instead: {by_l1[1]:.3f} mm (mean MSE {by_l1[0]:.2f} mm²)  {by_l1[2]}")
+    where = f"validation frames' evaluated pixels, {name}"
+    record.add(f"{where}, best by the mean over frames of the MSE {by_mse[0][2]}", by_mse[0][0], "mm²")
+    record.add(f"{where}, best by the median over frames of the L1 {by_l1[2]}", by_l1[1], "mm")
     return by_mse[0][2]
 
 
@@ -73,30 +77,33 @@ def main() -> None:
     split = json.loads((ROOT / "data/05_model_input/split.json").read_text())
     frames = [store.frame(i) for i in split["val"] if i not in store.empty_frames]
     mse, l1 = scores(frames, lambda f: f.lq_depth)
-    print(f"{len(frames)} validation frames at {store.lq_camera.width}x{store.lq_camera.height}; input mean MSE "
-          f"{mse:.2f} mm², median L1 {l1:.3f} mm")
+    record = Record("baselines")
+    where = f"{len(frames)} validation frames at {store.lq_camera.width}x{store.lq_camera.height}, evaluated pixels"
+    record.add(f"{where}: the input, MSE, mean over frames", mse, "mm²")
+    record.add(f"{where}: the input, L1, median over frames", l1, "mm")
     configured = parameters("evaluate")["baselines"]
     camera, stream = store.lq_camera, store.lq_depth
 
     def one(name: str, params: dict) -> Callable[[Frame], np.ndarray]:
         return baselines(camera, {name: params}, stream)[name]
 
-    search("bilateral", frames, grid(BILATERAL), lambda p: one("bilateral", p))
+    search("bilateral", frames, grid(BILATERAL), lambda p: one("bilateral", p), record)
     names = ["realsense"] + (["realsense_native"] if stream is not None else [])
     for name in names:
         chain = configured[name]
         search(f"{name} spatial filter", frames, grid(SPATIAL),
-               lambda p, c=chain, n=name: one(n, c | {"spatial": p | {"holes_fill": 0}}))
+               lambda p, c=chain, n=name: one(n, c | {"spatial": p | {"holes_fill": 0}}), record)
 
     methods = baselines(camera, configured, stream)
     model = ROOT / "data/06_models/model.json"
     if model.exists():
         summary = json.loads(model.read_text())
-        print(f"train.detail_threshold_mm, the deployed chain on {len(frames)} validation frames:")
         for threshold in DETAIL_THRESHOLDS_MM:
             denoiser = Denoiser.from_summary({**summary, "detail_threshold_mm": threshold}, model.parent)
             mse, l1 = scores(frames, lambda f, d=denoiser: deployed_depth(d, f.lq_rgb, f.lq_depth, f.lq_mask))
-            print(f"  {threshold:5.1f} mm: mean MSE {mse:8.2f} mm², median L1 {l1:.3f} mm")
+            chain = f"{where}: the deployed chain with train.detail_threshold_mm {threshold:g}"
+            record.add(f"{chain}, MSE, mean over frames", mse, "mm²")
+            record.add(f"{chain}, L1, median over frames", l1, "mm")
         denoiser = Denoiser.from_summary(summary, model.parent)
         methods["model (CPU)"] = lambda f: denoiser(f.lq_rgb, f.lq_depth, f.mask)
     for name, run in methods.items():
@@ -106,7 +113,8 @@ def main() -> None:
             start = time.perf_counter()
             run(frame)
             seconds.append(time.perf_counter() - start)
-        print(f"{name}: {1e3 * np.median(seconds):.1f} ms per frame (median of {len(seconds)})")
+        record.add(f"{name} on one frame, one core, median of {len(seconds)}", 1e3 * np.median(seconds), "ms")
+    record.save()
 
 
 if __name__ == "__main__":

@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-from common import parameters
+from common import Record, parameters
 from depth_denoise.calibration import CalibrationParams, calibrate
 from depth_denoise.geometry import rotation_angle_deg
 from depth_denoise.rig.simulated import SimulatedRig
@@ -21,10 +21,11 @@ from depth_denoise.rig.simulated import SimulatedRig
 def main() -> None:
     scales = [float(arg) for arg in sys.argv[1:]] or [0.25, 0.5]
     simulate, rig_params, calibration = parameters("simulate"), parameters("rig"), parameters("dataset")["calibration"]
+    record = Record("calibration")
     for scale in scales:
         rig = SimulatedRig.from_params({**simulate, "resolution_scale": scale}, rig_params, calibration["board"])
         captures = [(frame_id, rig.render_calibration(k)) for k, frame_id in enumerate(rig.calibration_ids)]
-        print(f"{len(captures)} captures, LQ {rig.lq.width}x{rig.lq.height}, HQ {rig.hq.width}x{rig.hq.height}")
+        captured = f"{len(captures)} captures at LQ {rig.lq.width}x{rig.lq.height}"
         for method in ("board_pose", "depth_points"):
             for icp in (False, True):
                 params = {**calibration, "method": method, "icp": {**calibration["icp"], "enabled": icp}}
@@ -33,9 +34,12 @@ def main() -> None:
                 seconds = time.perf_counter() - start
                 error = np.linalg.inv(rig.T_lq_from_hq) @ result.T_lq_from_hq
                 refined = "" if not icp else (" + ICP " + ("kept" if result.icp["accepted"] else "rejected"))
-                print(f"  {method + refined:<28} rotation error {rotation_angle_deg(error[:3, :3]):.4f} deg, "
-                      f"translation error {1000 * np.linalg.norm(error[:3, 3]):.3f} mm, corner RMSE "
-                      f"{result.rmse_mm:.2f} mm over {result.num_points} points, {seconds:.2f} s")
+                where = f"{method}{refined}, {captured}"
+                record.add(f"{where}: rotation error", rotation_angle_deg(error[:3, :3]), "deg")
+                record.add(f"{where}: translation error", 1000 * np.linalg.norm(error[:3, 3]), "mm")
+                record.add(f"{where}: corner RMSE", result.rmse_mm, "mm")
+                record.add(f"{where}: time", seconds, "s")
+    record.save()
 
 
 if __name__ == "__main__":

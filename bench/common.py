@@ -1,13 +1,19 @@
-"""What the benchmarks share: the project's parameters, one core, peak memory."""
+"""What the benchmarks share: the project's parameters, one core, peak memory, and the record of
+their figures."""
 
 from __future__ import annotations
 
+import json
 import os
+import sys
+import time
 from pathlib import Path
 
 from depth_denoise.config import load_parameters
 
-CONF = Path(__file__).resolve().parents[1] / "conf"
+ROOT = Path(__file__).resolve().parents[1]
+CONF = ROOT / "conf"
+RESULTS = ROOT / "bench" / "results"
 
 
 def parameters(name: str, env: str | None = None) -> dict:
@@ -25,3 +31,47 @@ def peak_memory_mb() -> float:
     """This process's peak resident memory (VmHWM; unlike ru_maxrss it is not inherited)."""
     status = Path("/proc/self/status").read_text()
     return int(next(line for line in status.splitlines() if line.startswith("VmHWM")).split()[1]) / 1024
+
+
+class Record:
+    """The figures of one bench run, printed as they come and kept in `bench/results/<name>.json`
+    with the commit, the date, the machine and the command (`bench/report.py` renders the docs'
+    tables from these records)."""
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+        self.figures: list[dict] = []
+
+    def add(self, figure: str, value: float, unit: str) -> None:
+        """One figure (`value` in `unit`; "" for a count or a ratio), printed now."""
+        self.figures.append({"figure": figure, "value": float(value), "unit": unit})
+        print(f"  {figure}: {value:.4g} {unit}".rstrip())
+
+    def save(self) -> Path:
+        """Write the record (to a temporary name, then renamed); its path."""
+        RESULTS.mkdir(exist_ok=True)
+        record = {"bench": self.name, "commit": _commit(), "date": time.strftime("%Y-%m-%d %H:%M %Z"),
+                  "machine": machine(), "command": " ".join(["python", *sys.argv]), "figures": self.figures}
+        path = RESULTS / f"{self.name}.json"
+        partial = path.with_suffix(".json.partial")
+        partial.write_text(json.dumps(record, indent=1) + "\n")
+        os.replace(partial, path)
+        print(f"figures in {path}")
+        return path
+
+
+def machine() -> dict:
+    """This machine: its cores, CPU model and GPU (None without CUDA)."""
+    import torch
+
+    cpu = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
+                if line.startswith("model name")), "unknown")
+    gpu = torch.cuda.get_device_name(0) if torch.cuda.is_available() else None
+    return {"cores": len(os.sched_getaffinity(0)), "cpu": cpu, "gpu": gpu}
+
+
+def _commit() -> str:
+    """The checked-out commit, "+" appended where tracked files differ from it."""
+    from depth_denoise.tracking import git_commit
+
+    return git_commit(ROOT) or "unknown"

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from mlflow import MlflowClient
 
-from common import parameters
+from common import Record, parameters
 from depth_denoise.tracking import TrackingParams
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -39,10 +39,8 @@ def tracked_run(mode: str, store: str) -> dict[str, float]:
     return newest.data.metrics
 
 
-def cell(figures: dict[str, float], name: str) -> str:
-    l1 = f"{name}/l1_median_mm"
-    return (f"{figures[l1]:.2f} [{figures[l1 + '_low']:.2f}, {figures[l1 + '_high']:.2f}], "
-            f"IT/OT {figures[name + '/it_ot_percent']:.1f} %")
+#: what the tables call the runs' figures
+CHAINS = {"prediction": "the paper's chain (HQ-derived mask)", "deployed": "the deployed chain (LQ-only mask)"}
 
 
 def main() -> None:
@@ -53,9 +51,16 @@ def main() -> None:
     order = sorted(MODES, key=lambda mode: mode == configured)  # the configured mode last
     figures = {mode: tracked_run(mode, tracking.store(ROOT)) for mode in order}
     print(f"from the runs of experiment {EXPERIMENT} in {tracking.store(ROOT)}")
-    print("train.input_mask: test paper chain (HQ mask) | test deployed | unseen paper chain | unseen deployed")
+    record = Record("input_mask")
     for mode in MODES:
-        print(f"  {mode:<5}", " | ".join(cell(figures[mode], name) for name in CELLS))
+        for name in CELLS:
+            split, chain = name.split("/")
+            where = f"train.input_mask {mode}, {CHAINS[chain]}, {split} split, evaluated pixels"
+            record.add(f"{where}: IT/OT", figures[mode][f"{name}/it_ot_percent"], "%")
+            for suffix, what in (("", "median over frames"), ("_low", "its 95 % interval's low"),
+                                 ("_high", "its 95 % interval's high")):
+                record.add(f"{where}: L1, {what}", figures[mode][f"{name}/l1_median_mm{suffix}"], "mm")
+    record.save()
 
 
 if __name__ == "__main__":

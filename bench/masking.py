@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from common import one_core, parameters
+from common import Record, one_core, parameters
 from depth_denoise.frames.align import Alignment
 from depth_denoise.geometry import valid_depth
 from depth_denoise.masking import LqMaskParams, MaskParams, lq_object_mask, object_mask
@@ -40,12 +40,13 @@ def main() -> None:
         where_hq.append(iou(mask & seen, truth & seen))
         everywhere.append(iou(mask, truth))
         lq_only.append(iou(lq_object_mask(frame.lq_rgb, frame.lq_depth, rig.lq, lq_params), truth))
-    print(f"masks of {frames} frames at LQ {rig.lq.width}x{rig.lq.height}, IoU against the ground truth:")
-    for name, values in (("where the aligned HQ has depth", where_hq), ("over every pixel", everywhere),
-                         ("LQ-only mask, every pixel", lq_only)):
-        worst = int(np.argmin(values))
-        print(f"  {name:<32} mean {np.mean(values):.3f}, median {np.median(values):.3f}, "
-              f"worst {values[worst]:.3f} (frame {worst:05d})")
+    record = Record("masking")
+    for name, values in (("HQ-derived mask where the aligned HQ has depth", where_hq),
+                         ("HQ-derived mask over every true object pixel", everywhere),
+                         ("LQ-only mask over every true object pixel", lq_only)):
+        where = f"IoU against the truth, {name}, {frames} frames at {rig.lq.width}x{rig.lq.height}"
+        for aggregate, value in (("mean", np.mean(values)), ("median", np.median(values)), ("worst", min(values))):
+            record.add(f"{where}: {aggregate} over frames", value, "")
 
     full = SimulatedRig.from_params({**simulate, "resolution_scale": 1.0}, rig_params)
     alignment = Alignment(lq=full.lq, hq=full.hq, T_lq_from_hq=full.T_lq_from_hq)
@@ -57,14 +58,15 @@ def main() -> None:
         start = time.perf_counter()
         object_mask(frame, full.lq, params)
         seconds.append(time.perf_counter() - start)
-    print(f"  full size (LQ {full.lq.width}x{full.lq.height}), one core: median {np.median(seconds):.2f} s per frame "
-          f"(max {max(seconds):.2f} s, {len(seconds)} frames)")
+    size = f"full size ({full.lq.width}x{full.lq.height}), one core, median of {len(seconds)} frames"
+    record.add(f"HQ-derived mask, {size}", np.median(seconds), "s")
     seconds = []
     for frame in aligned:
         start = time.perf_counter()
         lq_object_mask(frame.lq_rgb, frame.lq_depth, full.lq, lq_params)
         seconds.append(time.perf_counter() - start)
-    print(f"  LQ-only mask, full size, one core: median {np.median(seconds):.2f} s per frame (goal <= 0.5 s)")
+    record.add(f"LQ-only mask, {size} (goal ≤ 0.5 s)", np.median(seconds), "s")
+    record.save()
 
 
 if __name__ == "__main__":

@@ -20,7 +20,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from common import parameters
+from common import Record, parameters
 from depth_denoise.augmentation import split_frame_ids
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -65,32 +65,32 @@ def main(frames: int) -> None:
         (project / "src").mkdir()  # Kedro wants one; the package comes from the installed project
         simulate = kedro(project, "--pipeline=simulate",
                          f"--params=simulate.num_frames={frames},simulate.num_unseen_frames=0")
-        print(f"--env paper, {frames} full-size frames, K = {k}, {os.cpu_count()} cores "
-              f"(simulating them took {simulate:.0f} s; the dataset pipeline does not include it)")
+        record = Record("paper_scale")
+        run = f"--env paper, {frames} full-size frames, K = {k}, {os.cpu_count()} cores"
+        record.add(f"{run}: simulating them (not part of the dataset pipeline)", simulate, "s")
         seconds = {stage: kedro(project, "--pipeline=dataset", f"--nodes={stage}") for stage in STAGES}
         start = seconds["split"]  # Kedro's start: the split node's own work is a few milliseconds
         total = 0.0
-        print(f"{'stage':22s} {'measured s':>10s} {'at 1024 frames':>15s}")
         for stage, measured in seconds.items():
             ratio = pair_ratio if stage == "augment" else frame_ratio if stage in ("align", "mask") else 1.0
             scaled = start + (measured - start) * ratio
             total += scaled
-            print(f"{stage:22s} {measured:10.1f} {scaled / 60:12.1f} min")
-        verdict = "within" if total / 3600 <= GOAL_HOURS else "OVER"
-        print(f"dataset pipeline at 1024 frames: {total / 3600:.2f} h ({verdict} the goal of {GOAL_HOURS} h)")
+            record.add(f"{run}: the {stage} node, measured", measured, "s")
+            record.add(f"the {stage} node, extrapolated to 1024 frames", scaled / 60, "min")
+        record.add(f"the dataset pipeline, extrapolated to 1024 frames (goal ≤ {GOAL_HOURS} h)", total / 3600, "h")
         data = project / "data"
         folders = {"01_raw/frames": frame_ratio, "01_raw/ground_truth": frame_ratio, "01_raw/calibration": 1.0,
                    "02_aligned": frame_ratio, "03_masked": frame_ratio, "04_augmented": pair_ratio,
                    "05_model_input": 1.0, "08_reporting": 1.0}
         disk = 0.0
-        print(f"{'folder':22s} {'measured GB':>11s} {'at 1024 frames':>15s}")
         for folder, ratio in folders.items():
             measured = size_gb(data / folder)
             disk += measured * ratio
-            print(f"{folder:22s} {measured:11.3f} {measured * ratio:12.1f} GB")
-        verdict = "within" if disk <= GOAL_GB else "OVER"
-        print(f"data tree at 1024 frames: {disk:.1f} GB ({verdict} the goal of {GOAL_GB:.0f} GB); "
-              f"{size_gb(data / '04_augmented') * 1e3 / (train_sources(frames) * (k + 1)):.2f} MB per augmented pair")
+            record.add(f"data/{folder}, extrapolated to 1024 frames", measured * ratio, "GB")
+        record.add(f"the data tree, extrapolated to 1024 frames (goal ≤ {GOAL_GB:.0f} GB)", disk, "GB")
+        pairs = train_sources(frames) * (k + 1)
+        record.add("an augmented pair on disk", size_gb(data / "04_augmented") * 1e3 / pairs, "MB")
+        record.save()
 
 
 if __name__ == "__main__":

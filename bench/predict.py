@@ -17,7 +17,7 @@ import onnxruntime
 import pytorch_lightning as pl
 import torch
 
-from common import parameters
+from common import Record, parameters
 from depth_denoise.deploy import Denoiser, denoise_lq_frame
 from depth_denoise.deploy.export import export, network_size
 from depth_denoise.masking import LqMaskParams, lq_object_mask
@@ -46,21 +46,25 @@ def main() -> None:
     rgb, depth, camera = pair.lq_rgb, pair.lq_depth, rig.lq
     lq_params = LqMaskParams.from_params(parameters("dataset")["lq_mask"])
     trains = {"conf/base": parameters("train"), "paper": parameters("train", "paper")}
-    print(f"deployed chain on one {camera.width}x{camera.height} LQ frame")
+    record = Record("predict")
+    frame = f"one {camera.width}x{camera.height} LQ frame, median of {REPEATS}"
     for threads in (1, 2):
         torch.set_num_threads(threads)
-        mask_ms = median_ms(lambda: lq_object_mask(rgb, depth, camera, lq_params))
-        print(f"  {threads} thread(s): LQ-only mask {mask_ms:.0f} ms")
+        record.add(f"LQ-only mask, {frame}, {threads} thread(s)",
+                   median_ms(lambda: lq_object_mask(rgb, depth, camera, lq_params)), "ms")
         mask = lq_object_mask(rgb, depth, camera, lq_params)
         for name, train in trains.items():
             height, width = network_size(camera, train["image_scale"])
-            print(f"    {name:<9} ({train['model']['channels']} ch, {width}x{height} input): "
-                  + model_latency(train, threads, rgb, depth, mask, camera, lq_params))
+            model = (f"{name} model ({train['model']['channels']} ch, {width}x{height} input), {frame}, "
+                     f"{threads} thread(s)")
+            for part, ms in model_latency(train, threads, rgb, depth, mask, camera, lq_params).items():
+                record.add(f"{part}, {model}", ms, "ms")
+    record.save()
 
 
 def model_latency(train: dict, threads: int, rgb: np.ndarray, depth: np.ndarray, mask: np.ndarray, camera,
-                  lq_params: LqMaskParams) -> str:
-    """The network's and the whole chain's milliseconds with PyTorch and onnxruntime."""
+                  lq_params: LqMaskParams) -> dict[str, float]:
+    """The network's and the whole chain's milliseconds with PyTorch and onnxruntime, by part."""
     model, scale = train["model"], train["image_scale"]
     with tempfile.TemporaryDirectory() as tmp:
         module = DenoiseModule(**model)
@@ -84,9 +88,9 @@ def model_latency(train: dict, threads: int, rgb: np.ndarray, depth: np.ndarray,
         output = onnx_chain._forward(x)
         onnx_chain._forward = lambda _: output  # the chain less its network: the input and the upsampling
         rest = median_ms(lambda: onnx_chain(rgb, depth, mask))
-    return (f"network PyTorch {network_torch:.0f} ms, onnxruntime {network_onnx:.0f} ms; input + upsampling "
-            f"{rest:.0f} ms; whole chain (mask + network + upsampling) PyTorch {chain_torch:.0f} ms, "
-            f"onnxruntime {chain_onnx:.0f} ms")
+    return {"network, PyTorch": network_torch, "network, onnxruntime": network_onnx,
+            "input and upsampling (network output held)": rest, "whole chain, PyTorch": chain_torch,
+            "whole chain, onnxruntime": chain_onnx}
 
 
 if __name__ == "__main__":

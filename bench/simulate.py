@@ -41,7 +41,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from common import one_core, parameters  # noqa: E402
+from common import Record, one_core, parameters  # noqa: E402
 from depth_denoise.evaluation.metrics import compared_pixels  # noqa: E402
 from depth_denoise.evaluation.regions import edge_band  # noqa: E402
 from depth_denoise.frames import FrameStore, NpzFolder  # noqa: E402
@@ -57,16 +57,17 @@ PAPER = {"l1": 9.8, "mse": 261.17, "bin_0_10": 4.3, "bin_10_20": 14.0}  # paper:
 DISTANCES = (0.3, 0.4, 0.5, 0.7, 1.0, 1.3, 1.6, 2.0)
 
 
-def bins(error: np.ndarray) -> None:
-    """Prints the share and mean of |error| (mm) in the paper's bins."""
+def bins(error: np.ndarray, record: Record, where: str) -> None:
+    """Records the share of the pixels and the mean |error| (mm) in the paper's bins."""
     for low, high, paper in ((0, 10, PAPER["bin_0_10"]), (10, 20, PAPER["bin_10_20"]), (20, np.inf, None)):
         inside = (error >= low) & (error < high)
-        print(f"    bin [{low},{high}) mm: {inside.mean():5.1%} of pixels, mean {error[inside].mean():5.1f} mm"
-              + (f" [paper's mean {paper} mm]" if paper else " [paper: not given]"))
+        record.add(f"{where}, bin [{low},{high}) mm: share of the pixels", 100 * inside.mean(), "%")
+        record.add(f"{where}, bin [{low},{high}) mm: mean over its pixels"
+                   + (f" [the paper's {paper}]" if paper else ""), error[inside].mean(), "mm")
 
 
-def evaluated_region(data: Path) -> None:
-    """Prints the default data's error on the evaluated region of its test split."""
+def evaluated_region(data: Path, record: Record) -> None:
+    """Records the default data's error on the evaluated region of its test split."""
     store_path, split_path = data / "03_masked" / "frames.zarr", data / "05_model_input" / "split.json"
     if not (store_path.exists() and split_path.exists()):
         print(f"  evaluated region: no {store_path} and {split_path} (run make demo first; skipped)")
@@ -87,21 +88,22 @@ def evaluated_region(data: Path) -> None:
             floor = (frame.hq_depth - truth.load(frame_id)["lq_depth"])[pixels].astype(np.float64)
             floor_l1.append(np.nanmean(np.abs(floor)))
             floor_mse.append(np.nanmean(floor**2))
-    print(f"  evaluated region, test split ({len(frame_ids)} frames of {store_path}): median over frames of the L1 "
-          f"{np.median(l1):.2f} mm [paper {PAPER['l1']}; goal 7-13], mean over frames of the MSE "
-          f"{np.mean(mse):.0f} mm² "
-          f"[paper {PAPER['mse']:.0f}; goal 180-400] (median {np.median(mse):.0f})")
+    where = f"the default data, evaluated pixels of the test split ({len(frame_ids)} frames)"
+    record.add(f"{where}: L1, median over frames [the paper {PAPER['l1']}; goal 7-13]", np.median(l1), "mm")
+    record.add(f"{where}: MSE, mean over frames [the paper {PAPER['mse']}; goal 180-400]", np.mean(mse), "mm²")
+    record.add(f"{where}: MSE, median over frames", np.median(mse), "mm²")
     error = np.concatenate(errors)
-    bins(error)
-    print(f"    pixels at 10 mm or more: {(error >= 10).mean():.1%} (goal 25-55 %); share of the squared error within "
-          f"2 px of an edge: {edge_se / all_se:.1%}")
+    bins(error, record, where)
+    record.add(f"{where}: pixels off by 10 mm or more (goal 25-55 %)", 100 * (error >= 10).mean(), "%")
+    record.add(f"{where}: share of the squared error within 2 px of an edge", 100 * edge_se / all_se, "%")
     if floor_mse:
-        print(f"    the aligned HQ target against the truth there (the floor): mean MSE {np.mean(floor_mse):.1f} mm², "
-              f"median L1 {np.median(floor_l1):.2f} mm")
+        record.add(f"{where}: the aligned HQ against the truth (the floor), MSE, mean over frames", np.mean(floor_mse),
+                   "mm²")
+        record.add(f"{where}: the floor, L1, median over frames", np.median(floor_l1), "mm")
 
 
-def objects(rig: SimulatedRig, frames: int) -> np.ndarray:
-    """Prints the object error statistics; returns all object pixels' |error| (mm)."""
+def objects(rig: SimulatedRig, frames: int, record: Record, model: str) -> np.ndarray:
+    """Records the object error statistics; returns all object pixels' |error| (mm)."""
     alignment = Alignment(lq=rig.lq, hq=rig.hq, T_lq_from_hq=rig.T_lq_from_hq)
     l1, mse, errors = [], [], []
     for index in range(frames):
@@ -114,10 +116,10 @@ def objects(rig: SimulatedRig, frames: int) -> np.ndarray:
             errors.append(np.abs(error))
     error = np.concatenate(errors)
     median_l1, mean_mse = np.median(l1), np.mean(mse)
-    print(f"  objects, {len(l1)} frames at LQ {rig.lq.width}x{rig.lq.height}: median L1 {median_l1:.2f} mm "
-          f"[paper {PAPER['l1']}; goal 5-15], mean MSE {mean_mse:.0f} mm² [paper {PAPER['mse']:.0f}; goal 130-520], "
-          f"MSE/L1² {mean_mse / median_l1**2:.1f} [paper {PAPER['mse'] / PAPER['l1']**2:.1f}]")
-    bins(error)
+    where = f"{model}: true object pixels of {len(l1)} frames at {rig.lq.width}x{rig.lq.height}"
+    record.add(f"{where}: L1, median over frames [the paper {PAPER['l1']}; goal 5-15]", median_l1, "mm")
+    record.add(f"{where}: MSE, mean over frames [the paper {PAPER['mse']}; goal 130-520]", mean_mse, "mm²")
+    bins(error, record, where)
     return error
 
 
@@ -135,38 +137,40 @@ def wall_error(rig: SimulatedRig, distance: float, yaw_deg: float = 5.0) -> np.n
     return (depth - truth)[h // 4 : 3 * h // 4, w // 4 : 3 * w // 4]
 
 
-def flat_wall(rig: SimulatedRig, simulate: dict, rig_params: dict) -> None:
-    ratios, cells, biases = [], [], []
+def flat_wall(rig: SimulatedRig, simulate: dict, rig_params: dict, record: Record, name: str) -> None:
     model = rig.stereo
+    wall = f"{name}: flat wall turned 5°"
     for distance in DISTANCES:
         error = wall_error(rig, distance)
         rms = plane_residual_rms(error)
         intel = intel_rms_mm(distance, model.depth_imagers(1.0)[0].fx, model.baseline_m)
-        ratios.append(rms / intel - 1)
-        cells.append(f"{distance} m {rms:.2f} [{intel:.2f}]")
-        predicted = f" [unit: {model.bias_mm(distance):+.1f}]" if isinstance(model, ActiveStereoModel) else ""
+        record.add(f"{wall} at {distance} m: RMS after a plane fit", rms, "mm")
+        record.add(f"{wall} at {distance} m: RMS against Intel's model ({intel:.2f} mm; goal ±30 %)",
+                   100 * (rms / intel - 1), "%")
         bias = np.nanmean(error)
-        biases.append(f"{distance} m {bias:+.1f} mm{predicted} ({bias / distance / 10:+.2f} %)")
+        unit = isinstance(model, ActiveStereoModel)
+        predicted = f" (the unit predicts {model.bias_mm(distance):+.1f} mm)" if unit else ""
+        record.add(f"{wall} at {distance} m: mean bias{predicted}", bias, "mm")
+        record.add(f"{wall} at {distance} m: mean bias relative to the distance (Intel: ≤ 2 %)", bias / distance / 10,
+                   "%")
         if distance == 1.0:
-            fill = np.isfinite(error).mean()
-    print(f"  flat wall RMS mm [Intel's model]: {', '.join(cells)}")
-    print(f"    worst deviation from the model {max(ratios, key=abs):+.0%} (goal ±30 %); fill at 1 m {fill:.2%} "
-          "(goal ≥ 99 %)")
-    print(f"    mean bias (Intel's Z-accuracy: ≤ 2 %): {', '.join(biases)}")
+            record.add(f"{wall} at 1 m: fill (goal ≥ 99 %)", 100 * np.isfinite(error).mean(), "%")
     if not isinstance(model, ActiveStereoModel):
         return
     stereo = simulate["active_stereo"]
     materials = {**stereo["materials"], "wall": {**stereo["materials"]["wall"], "reflectance": 0.03}}
     black = SimulatedRig.from_params({**simulate, "active_stereo": {**stereo, "materials": materials}}, rig_params)
-    print(f"    black wall (IR reflectance 0.03) at 1 m: fill {np.isfinite(wall_error(black, 1.0)).mean():.1%}")
+    black_fill = np.isfinite(wall_error(black, 1.0)).mean()
+    record.add(f"{name}: black wall (IR reflectance 0.03) at 1 m: fill", 100 * black_fill, "%")
     linear = SimulatedRig.from_params({**simulate, "active_stereo": {
         **stereo, "matcher": {**stereo["matcher"], "subpixel_locking_px": 0.0}}}, rig_params)
     pulled, straight = (plane_residual_rms(wall_error(r, 1.0, 30.0)) for r in (rig, linear))
-    print(f"    wall turned 30° at 1 m, RMS after a plane fit: {pulled:.2f} mm with the estimator's pull of "
-          f"{model.matcher.subpixel_locking_px} px (assumed), {straight:.2f} mm without")
+    turned = f"{name}: wall turned 30° at 1 m, RMS after a plane fit"
+    record.add(f"{turned}, with the estimator's pull of {model.matcher.subpixel_locking_px} px (assumed)", pulled, "mm")
+    record.add(f"{turned}, without the pull", straight, "mm")
 
 
-def depth_step(rig: SimulatedRig) -> None:
+def depth_step(rig: SimulatedRig, record: Record, name: str) -> None:
     camera = look_at(np.array([0.0, 0.0, 1.0]), np.array([0.0, 1.0, 1.0]))
     pose = camera.copy()
     pose[:3, 3] = [0.0, 0.5, 1.0]
@@ -184,11 +188,13 @@ def depth_step(rig: SimulatedRig) -> None:
         fattened += np.argmax(~(right < 750)) if (right < 750).any() else 0
         band += (~(left > 750)).sum()
     expected = model.imager.fx * model.baseline_m * (1 / 0.5 - 1 / 1.0)
-    print(f"  depth step 0.5 → 1 m: foreground fattened {fattened / len(rows):.1f} px past its right edge; "
-          f"band left of it without the wall's depth {band / len(rows):.1f} px [geometry: {expected:.1f} px occluded]")
+    step = f"{name}: depth step 0.5 → 1 m"
+    record.add(f"{step}: foreground fattened past its right edge", fattened / len(rows), "px")
+    record.add(f"{step}: band left of it without the wall's depth (the geometry occludes {expected:.1f} px)",
+               band / len(rows), "px")
 
 
-def speed(simulate: dict, rig_params: dict) -> None:
+def speed(simulate: dict, rig_params: dict, record: Record) -> None:
     cores, threads = os.sched_getaffinity(0), cv2.getNumThreads()
     one_core()
     cv2.setNumThreads(1)
@@ -199,8 +205,9 @@ def speed(simulate: dict, rig_params: dict) -> None:
         start = time.perf_counter()
         rig.render(index)
         seconds.append(time.perf_counter() - start)
-    print(f"  one full-size pair (LQ {rig.lq.width}x{rig.lq.height} + HQ {rig.hq.width}x{rig.hq.height}) on one "
-          f"core: median {np.median(seconds):.2f} s of {len(seconds)} (goal ≤ 3 s)")
+    record.add(f"{simulate['lq_model']}: one full-size pair (LQ {rig.lq.width}x{rig.lq.height} + HQ "
+               f"{rig.hq.width}x{rig.hq.height}) on one core, median of {len(seconds)} (goal ≤ 3 s)",
+               np.median(seconds), "s")
     os.sched_setaffinity(0, cores)
     cv2.setNumThreads(threads)
 
@@ -209,17 +216,16 @@ def main() -> None:
     frames = int(sys.argv[1]) if len(sys.argv) > 1 else 24
     scale = float(sys.argv[2]) if len(sys.argv) > 2 else 0.25
     simulate, rig_params = parameters("simulate"), parameters("rig")
-    print("the default data")
-    evaluated_region(ROOT / "data")
+    record = Record("simulate")
+    evaluated_region(ROOT / "data", record)
     figure, axes = plt.subplots(1, len(LQ_MODELS), figsize=(11, 4), sharey=True)
     for model, axis in zip(LQ_MODELS, axes, strict=True):
-        print(f"simulate.lq_model: {model}{' (default)' if model == simulate['lq_model'] else ''}")
         rig = SimulatedRig.from_params({**simulate, "resolution_scale": scale, "lq_model": model}, rig_params)
         if model == "active_stereo":
-            print(f"  the unit: {rig.stereo.unit}")
-        error = objects(rig, frames)
-        flat_wall(rig, {**simulate, "resolution_scale": scale, "lq_model": model}, rig_params)
-        depth_step(rig)
+            print(f"the unit: {rig.stereo.unit}")
+        error = objects(rig, frames, record, model)
+        flat_wall(rig, {**simulate, "resolution_scale": scale, "lq_model": model}, rig_params, record, model)
+        depth_step(rig, record, model)
         axis.hist(np.clip(error, 0, 60), bins=120, color="tab:blue")
         axis.set(title=model, xlabel="|LQ - aligned HQ| on object pixels (mm, clipped at 60)", yscale="log")
     axes[0].set_ylabel("pixels")
@@ -228,8 +234,8 @@ def main() -> None:
     figure.savefig(OUT / "simulate_errors.png", dpi=100)
     print(f"histograms: {OUT / 'simulate_errors.png'}")
     for model in LQ_MODELS:
-        print(f"simulate.lq_model: {model}")
-        speed({**simulate, "lq_model": model}, rig_params)
+        speed({**simulate, "lq_model": model}, rig_params, record)
+    record.save()
 
 
 if __name__ == "__main__":

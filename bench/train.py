@@ -25,7 +25,7 @@ import torch
 from omegaconf import OmegaConf
 from torch.utils.data import DataLoader
 
-from common import parameters
+from common import Record, parameters
 from depth_denoise.augmentation import Augmenter, AugmentParams, augment_store
 from depth_denoise.frames import Frame, FrameStore, FrameStream, write_frame_store
 from depth_denoise.frames.align import Alignment
@@ -41,7 +41,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 
-def throughput() -> None:
+def throughput(record: Record) -> None:
     base = parameters("train")
     device = "cuda" if torch.cuda.is_available() else "cpu"
     name = torch.cuda.get_device_name() if device == "cuda" else f"CPU, {torch.get_num_threads()} threads"
@@ -68,8 +68,8 @@ def throughput() -> None:
         if device == "cuda":
             torch.cuda.synchronize()
         rate = steps * batch / (time.perf_counter() - start)
-        print(f"training throughput, {label} model ({model_params['channels']} channels), 960x540 input, "
-              f"batch {batch}, {name}: {rate:.2f} samples/s")
+        record.add(f"training, {label} model ({model_params['channels']} channels), 960x540 input, batch {batch}, "
+                   f"{name}", rate, "samples/s")
 
 
 def trained(changes: dict) -> dict:
@@ -81,26 +81,28 @@ def trained(changes: dict) -> dict:
                      FrameStore(ROOT / "data" / "03_masked" / "frames.zarr"), split, params, Path(tmp)).summary
 
 
-def compare() -> None:
+def compare(record: Record) -> None:
     """Residual vs absolute depth, chosen on the validation split (the test split is not looked at)."""
     for residual in (True, False):
         summary = trained({"model": {"residual": residual}})
-        print(f"{'residual' if residual else 'absolute'} depth: validation L1 {summary['val_l1_mm']:.2f} mm, "
-              f"best val loss {summary['best_val_loss']:.2f}")
+        what = "residual" if residual else "absolute"
+        record.add(f"{what} depth: validation L1 (the training's val/l1_mm)", summary["val_l1_mm"],
+                   "mm")
+        record.add(f"{what} depth: best validation loss", summary["best_val_loss"], "mm")
 
 
-def seeds() -> None:
+def seeds(record: Record) -> None:
     """conf/base trained with three seeds: the spread that training alone adds to the figures."""
     runs = [trained({"seed": seed}) for seed in (0, 1, 2)]
     for seed, summary in enumerate(runs):
-        print(f"seed {seed}: validation L1 {summary['val_l1_mm']:.2f} mm, test L1 {summary['test_l1_mm']:.2f} mm "
-              f"(input {summary['test_input_l1_mm']:.2f} mm)")
+        for key in ("val_l1_mm", "test_l1_mm", "test_input_l1_mm"):
+            record.add(f"seed {seed}: {key}", summary[key], "mm")
     for key in ("val_l1_mm", "test_l1_mm"):
         values = [summary[key] for summary in runs]
-        print(f"{key}: {min(values):.2f}-{max(values):.2f} mm over 3 seeds (spread {max(values) - min(values):.2f})")
+        record.add(f"{key}: spread over 3 seeds (max − min)", max(values) - min(values), "mm")
 
 
-def loader(frames: int = 8, batches: int = 6) -> None:
+def loader(record: Record, frames: int = 8, batches: int = 6) -> None:
     """The training data loader alone at the paper's scale (960x540 samples of full-size frames):
     from the augmented store, written at that scale, and drawn online from the masked store."""
     simulate, rig_params = parameters("simulate"), parameters("rig")
@@ -131,10 +133,9 @@ def loader(frames: int = 8, batches: int = 6) -> None:
         }
         for name, dataset in datasets.items():
             for workers in (0, 1, 2):
-                rate = _samples_per_s(dataset, workers, batches)
-                per_worker = f" ({rate / workers:.1f} per worker)" if workers else ""
-                print(f"data loader alone, {name}, {rig.lq.width}x{rig.lq.height} frames → {shape[1]}x{shape[0]} "
-                      f"samples, {workers} worker process(es): {rate:.1f} samples/s{per_worker}")
+                record.add(f"the loader alone, {name}, {rig.lq.width}x{rig.lq.height} frames → {shape[1]}x{shape[0]} "
+                           f"samples, {workers} worker process(es)", _samples_per_s(dataset, workers, batches),
+                           "samples/s")
 
 
 def _samples_per_s(dataset: FrameDataset, workers: int, batches: int) -> float:
@@ -155,11 +156,8 @@ def _samples_per_s(dataset: FrameDataset, workers: int, batches: int) -> float:
 
 if __name__ == "__main__":
     what = sys.argv[1] if len(sys.argv) > 1 else "all"
-    if what in ("throughput", "all"):
-        throughput()
-    if what in ("compare", "all"):
-        compare()
-    if what in ("seeds", "all"):
-        seeds()
-    if what in ("loader", "all"):
-        loader()
+    for name, bench in (("throughput", throughput), ("compare", compare), ("seeds", seeds), ("loader", loader)):
+        if what in (name, "all"):
+            record = Record(f"train_{name}")
+            bench(record)
+            record.save()

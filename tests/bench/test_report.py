@@ -1,0 +1,53 @@
+"""The benches' records and the docs table rendered from them."""
+
+import json
+import sys
+
+import pytest
+
+from tests.helpers import PROJECT
+
+sys.path.insert(0, str(PROJECT / "bench"))
+import common  # noqa: E402
+import report  # noqa: E402
+
+
+@pytest.fixture
+def results(tmp_path, monkeypatch):
+    monkeypatch.setattr(common, "RESULTS", tmp_path / "results")
+    monkeypatch.setattr(report, "RESULTS", tmp_path / "results")
+    monkeypatch.setattr(report, "DOC", tmp_path / "benchmarks.md")
+    return tmp_path / "results"
+
+
+def _bench(name, figures):
+    record = common.Record(name)
+    for figure, value, unit in figures:
+        record.add(figure, value, unit)
+    return record.save()
+
+
+def test_a_record_names_its_commit_machine_and_command_and_the_report_renders_it(results, capsys):
+    path = _bench("align", [("alignment of one pair", 69.4321, "ms"), ("share", 37.1, "%")])
+    saved = json.loads(path.read_text())
+    assert saved["bench"] == "align" and saved["machine"]["cores"] >= 1 and saved["machine"]["cpu"]
+    assert len(saved["commit"].rstrip("+")) == 40 and saved["command"].startswith("python")
+    assert saved["figures"][0] == {"figure": "alignment of one pair", "value": 69.4321, "unit": "ms"}
+    assert "alignment of one pair: 69.43 ms" in capsys.readouterr().out  # printed as it is measured
+    text = report.render()
+    assert "| alignment of one pair | 69.43 ms |" in text and "| share | 37.1 % |" in text
+    assert f"at commit `{saved['commit'][:12]}`" in text and "No record yet: `simulate`" in text
+
+
+def test_rerunning_one_bench_leaves_the_others_tables_unchanged(results, monkeypatch):
+    _bench("align", [("alignment of one pair", 69.4, "ms")])
+    _bench("masking", [("IoU", 0.961, "")])
+    report.main()
+    before = report.DOC.read_text()
+    _bench("masking", [("IoU", 0.97, "")])
+    assert report.render() != before
+    align = before.split("## `bench/masking.py`")[0]
+    assert report.render().startswith(align)  # the align table, first in make bench's order, is the same text
+    monkeypatch.setattr(sys, "argv", ["report.py", "--check"])
+    with pytest.raises(SystemExit, match="differs"):
+        report.main()
