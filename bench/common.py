@@ -67,7 +67,7 @@ def machine() -> dict:
     cpu = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
                 if line.startswith("model name")), "unknown")
     gpu = torch.cuda.get_device_name(0) if torch.cuda.is_available() else None
-    return {"cores": len(os.sched_getaffinity(0)), "cpu": cpu, "gpu": gpu}
+    return {"cores": os.cpu_count(), "cpu": cpu, "gpu": gpu}  # the machine's, whatever a bench pinned itself to
 
 
 def _commit() -> str:

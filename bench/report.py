@@ -30,7 +30,7 @@ def table(record: dict) -> str:
     lines = [f"## `bench/{SCRIPTS.get(record['bench'], record['bench'])}.py` ({record['bench']})", "",
              f"`{record['command']}` at commit `{record['commit'][:12]}`, {record['date']}, on {machine['cores']} "
              f"cores ({machine['cpu']}), {gpu}.", "", "| figure | value |", "| --- | --- |"]
-    lines += [f"| {figure['figure']} | {value(figure)} |" for figure in record["figures"]]
+    lines += [f"| {figure['figure'].replace('|', chr(92) + '|')} | {value(figure)} |" for figure in record["figures"]]
     return "\n".join(lines)
 
 
