@@ -9,8 +9,10 @@ import cv2
 import numpy as np
 import optuna
 import pytest
+from mlflow import MlflowClient
 
 from depth_denoise.model.module import load_model
+from depth_denoise.tracking import LOCAL_STORE
 from tests.helpers import TINY, run
 
 METRIC_MAP = {"l1", "l1_0_10", "l1_10_20", "l1_20_inf", "mse", "rmse"}
@@ -110,12 +112,15 @@ def test_two_processes_train_with_ddp_and_evaluate_reads_their_checkpoint(small_
         "train": {"max_epochs": 2, "loader_workers": 0, "batch_size": 2, "model": {"channels": 4},
                   "devices": 2, "strategy": "ddp"},  # two CPU processes, gloo, started by torchrun
     }
+    (small_project / "conf" / "local" / "parameters_tracking.yml").unlink()  # tracked: rank 0 logs into the run
     for pipeline in ("dataset", "train", "evaluate"):
         run(small_project, pipeline, params)
     models = small_project / "data" / "06_models"
     summary = json.loads((models / "model.json").read_text())
     assert summary["epochs"] == 2 and summary["train_samples"] == 6 and summary["test_l1_mm"] > 0
     assert json.loads((models / "launch" / "request.json").read_text())["params"]["devices"] == 2
+    client = MlflowClient(f"sqlite:///{small_project / LOCAL_STORE}")
+    assert len(client.get_metric_history(summary["tracking_run"], "train/loss_epoch")) == 2  # once per epoch
     assert load_model(models / "best.ckpt").hparams.channels == 4
     metrics = json.loads((small_project / "data" / "08_reporting" / "metrics.json").read_text())
     assert metrics["prediction_target"]["l1"]["median"] > 0
