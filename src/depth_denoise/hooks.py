@@ -177,7 +177,7 @@ class TrackingHooks:
             described = dataset._describe() if dataset is not None else {}
             where = described.get("filepath") or described.get("path")
             path = Path(str(where)).resolve() if where else data
-            if path.is_relative_to(data) and path != data:
+            if path.is_relative_to(data) and path != data and path.suffix != ".zarr":  # frame stores: by id
                 files.update([path] if path.is_file() else (file for file in path.glob("*") if file.is_file()))
         for file in sorted(files):
             if file.suffix in self.ARTIFACTS:

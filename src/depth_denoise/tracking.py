@@ -98,7 +98,8 @@ class TrackedRun:
         from mlflow.entities import RunTag
 
         items = [RunTag(key, str(value)) for key, value in tags.items()]
-        self.attempt("setting tags", lambda: self.client.log_batch(self.run_id, tags=items))
+        if items:
+            self.attempt("setting tags", lambda: self.client.log_batch(self.run_id, tags=items))
 
     def log_artifact(self, path: Path, folder: str | None = None) -> None:
         """The file `path` as an artifact in `folder` of the run's artifacts."""
