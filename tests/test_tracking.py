@@ -129,3 +129,27 @@ def test_an_unreachable_tracking_server_is_one_warning_and_the_run_goes_on(track
     run(tracked_project, "train", {**params, "tracking": {"enabled": False}})  # off: no warning, no store
     assert len([r for r in caplog.records if r.name.startswith("depth_denoise.tracking")]) == 1
     assert not (tracked_project / LOCAL_STORE).exists()
+
+
+def test_more_figures_than_one_mlflow_call_takes_all_arrive_and_a_failing_store_warns_once(tmp_path, caplog):
+    from depth_denoise.tracking import TrackingParams, end_run, start_run
+
+    tracked = start_run(TrackingParams(), tmp_path, "batches", {})
+    params = {f"p{index}": index for index in range(250)}  # MLflow takes 100 parameters per call ...
+    metrics = {f"m{index}": index / 2 for index in range(1200)}  # ... and 1000 metrics
+    tracked.log_params(params)
+    tracked.log_metrics(metrics, step=3)
+    tracked.set_tags({f"t{index}": index for index in range(150)})
+    run = MlflowClient(tracked.store).get_run(tracked.run_id)
+    assert run.data.params == {key: str(value) for key, value in params.items()}
+    assert run.data.metrics == metrics
+    assert {f"t{index}": str(index) for index in range(150)}.items() <= run.data.tags.items()
+    end_run("FINISHED")
+    assert MlflowClient(tracked.store).get_run(tracked.run_id).info.status == "FINISHED"
+
+    with caplog.at_level(logging.WARNING, logger="depth_denoise.tracking"):
+        tracked.log_params({"p0": "changed"})  # MLflow refuses to change a logged parameter
+        tracked.log_metrics({"late": 1.0})
+    warnings = [record.getMessage() for record in caplog.records if record.name == "depth_denoise.tracking"]
+    assert len(warnings) == 1 and "logging parameters failed" in warnings[0] and tracked.failed
+    assert "late" not in MlflowClient(tracked.store).get_run(tracked.run_id).data.metrics

@@ -123,7 +123,7 @@ def report(reporting: Path) -> None:
 def runs(limit: int) -> None:
     from depth_denoise.tracking import TrackingParams, runs_table
 
-    click.echo(runs_table(TrackingParams.from_params(_parameters().get("tracking") or {}), Path("."), limit))
+    click.echo(runs_table(TrackingParams.from_project(_parameters()), Path("."), limit))
 
 
 def main(argv: list[str] | None = None) -> int:

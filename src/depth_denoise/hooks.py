@@ -125,7 +125,7 @@ class TrackingHooks:
     @hook_impl
     def after_context_created(self, context: Any) -> None:
         self._parameters = dict(context.params)
-        self._params = TrackingParams.from_params(self._parameters.get(TrackingParams.SECTION) or {})
+        self._params = TrackingParams.from_project(self._parameters)
         self._project = Path(context.project_path)
 
     @hook_impl
@@ -171,11 +171,10 @@ class TrackingHooks:
         if self._run is None:
             return
         data = (self._project / "data").resolve()
+        config = catalog.to_config()[0]  # by dataset: its type and arguments (memory datasets left out)
         files: set[Path] = set()
         for output in pipeline.all_outputs():
-            dataset = catalog.get(output)
-            described = dataset._describe() if dataset is not None else {}
-            where = described.get("filepath") or described.get("path")
+            where = config.get(output, {}).get("filepath") or config.get(output, {}).get("path")
             path = Path(str(where)).resolve() if where else data
             if path.is_relative_to(data) and path != data and path.suffix != ".zarr":  # frame stores: by id
                 files.update([path] if path.is_file() else (file for file in path.glob("*") if file.is_file()))

@@ -11,8 +11,9 @@ from __future__ import annotations
 import logging
 import subprocess
 import time
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -27,8 +28,8 @@ LOCAL_STORE = Path("data") / "09_tracking" / "mlflow.db"
 LOCAL_ARTIFACTS = Path("data") / "09_tracking" / "artifacts"
 #: seconds to wait for a tracking server before a run goes on untracked
 REACH_TIMEOUT_S = 5.0
-#: MLflow's limits on one `log_batch` call
-_BATCH_PARAMS, _BATCH_METRICS = 100, 1000
+#: MLflow's limits on the items of one `log_batch` call, by kind
+_BATCH_LIMITS = {"params": 100, "metrics": 1000, "tags": 100}
 
 
 @dataclass(frozen=True)
@@ -41,6 +42,12 @@ class TrackingParams(Section):
     enabled: bool = True
     uri: str | None = None
     experiment: str = "depth_denoise"
+
+    @classmethod
+    def from_project(cls, parameters: Mapping[str, Any]) -> TrackingParams:
+        """The section in the project's parameters (every section by name); its defaults where
+        the project has none."""
+        return cls.from_params(parameters.get(cls.SECTION) or {})
 
     def store(self, project: Path) -> str:
         """The tracking URI, the project's own SQLite file unless `uri` names one."""
@@ -58,8 +65,9 @@ class TrackedRun:
     experiment_id: str
     failed: bool = False
 
-    @property
+    @cached_property
     def client(self) -> Any:
+        """The run's `MlflowClient`, made on first use."""
         from mlflow import MlflowClient
 
         return MlflowClient(self.store)
@@ -76,30 +84,32 @@ class TrackedRun:
             return None
 
     def log_params(self, params: Mapping[str, Any]) -> None:
-        """Parameters (flat names, values as text), in batches of MLflow's size."""
+        """Parameters (flat names, values as text)."""
         from mlflow.entities import Param
 
-        items = [Param(key, str(value)) for key, value in params.items()]
-        for start in range(0, len(items), _BATCH_PARAMS):
-            chunk = items[start:start + _BATCH_PARAMS]
-            self.attempt("logging parameters", lambda chunk=chunk: self.client.log_batch(self.run_id, params=chunk))
+        self._log_batch("logging parameters", "params", [Param(key, str(value)) for key, value in params.items()])
 
     def log_metrics(self, metrics: Mapping[str, float], step: int = 0) -> None:
-        """Metrics at `step`, in batches of MLflow's size."""
+        """Metrics at `step`."""
         from mlflow.entities import Metric
 
         now = int(time.time() * 1000)
-        items = [Metric(key, float(value), now, step) for key, value in metrics.items()]
-        for start in range(0, len(items), _BATCH_METRICS):
-            chunk = items[start:start + _BATCH_METRICS]
-            self.attempt("logging metrics", lambda chunk=chunk: self.client.log_batch(self.run_id, metrics=chunk))
+        self._log_batch("logging metrics", "metrics",
+                        [Metric(key, float(value), now, step) for key, value in metrics.items()])
 
     def set_tags(self, tags: Mapping[str, Any]) -> None:
+        """Tags (values as text)."""
         from mlflow.entities import RunTag
 
-        items = [RunTag(key, str(value)) for key, value in tags.items()]
-        if items:
-            self.attempt("setting tags", lambda: self.client.log_batch(self.run_id, tags=items))
+        self._log_batch("setting tags", "tags", [RunTag(key, str(value)) for key, value in tags.items()])
+
+    def _log_batch(self, what: str, kind: str, items: Sequence[Any]) -> None:
+        """`items` of `kind` (params, metrics or tags) in `log_batch` calls of MLflow's size; none
+        for no items."""
+        size = _BATCH_LIMITS[kind]
+        for start in range(0, len(items), size):
+            chunk = items[start:start + size]
+            self.attempt(what, lambda chunk=chunk: self.client.log_batch(self.run_id, **{kind: chunk}))
 
     def log_artifact(self, path: Path, folder: str | None = None) -> None:
         """The file `path` as an artifact in `folder` of the run's artifacts."""

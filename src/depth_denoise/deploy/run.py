@@ -148,7 +148,7 @@ def export_trained(kind: str, out: Path | None, checkpoint: Path | None, models:
     exported = export(denoiser.module, camera or _parameters_camera(params), denoiser.image_scale, out or models, kind)
     run_id = json.loads((models / "model.json").read_text()).get("tracking_run") if checkpoint is None else None
     if run_id:  # model.json's checkpoint was trained in a tracked run: the export joins its artifacts
-        attach(TrackingParams.from_params(params.get("tracking") or {}), Path("."), run_id, exported, "06_models")
+        attach(TrackingParams.from_project(params), Path("."), run_id, exported, "06_models")
     return exported
 
 
