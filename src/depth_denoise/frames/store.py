@@ -200,12 +200,18 @@ def store_exists(location: Path | str) -> bool:
     return filesystem.exists(f"{root.rstrip('/')}/zarr.json")
 
 
+#: by protocol, the filesystem options that make `check_reachable` give up on an endpoint that
+#: does not answer at once (botocore alone retries a refused connection for about half a minute)
+FAIL_FAST = {"s3": {"config_kwargs": {"retries": {"max_attempts": 1}}}}
+
+
 def check_reachable(url: str, name: str) -> None:
     """Raise one line naming the catalog entry `name` and `url` when the object store behind an
     fsspec URL cannot be reached or refuses the credentials (s3fs reads them from the
     environment: AWS_ACCESS_KEY_ID, AWS_SECRET_ACCESS_KEY, AWS_ENDPOINT_URL, or ~/.aws)."""
-    try:
-        filesystem, root = fsspec.core.url_to_fs(url, skip_instance_cache=True)  # this environment's credentials
+    protocol = fsspec.core.split_protocol(url)[0]
+    try:  # this environment's credentials
+        filesystem, root = fsspec.core.url_to_fs(url, skip_instance_cache=True, **FAIL_FAST.get(protocol, {}))
         bucket = root.split("/", 1)[0]
         if not filesystem.exists(bucket):
             raise FileNotFoundError(f"no bucket {bucket!r}")
