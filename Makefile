@@ -33,6 +33,7 @@ test: setup
 	$(BIN)/python -m pytest -n auto --dist worksteal
 
 bench: setup
+	$(BIN)/python bench/demo.py  # make demo's kedro run as a record (docs/results.md); the benches below read its data
 	$(BIN)/python bench/align.py
 	$(BIN)/python bench/simulate.py
 	$(BIN)/python bench/calibration.py
@@ -40,9 +41,9 @@ bench: setup
 	$(BIN)/python bench/augmentation.py
 	$(BIN)/python bench/paper_scale.py 32  # --env paper on 32 full-size frames, extrapolated to 1024
 	$(BIN)/python bench/predict.py
-	$(BIN)/python bench/train.py throughput  # "compare" and "seeds" need the data of a kedro run
+	$(BIN)/python bench/train.py throughput  # "compare" and "seeds" retrain on the demo's data (run by hand)
 	$(BIN)/python bench/train.py loader
-	$(BIN)/python bench/report.py  # docs/benchmarks.md from bench/results/*.json
+	$(BIN)/python bench/report.py  # docs/benchmarks.md, docs/results.md and the README's table from bench/results/
 
 clean:
 	rm -rf $(VENV)

@@ -14,6 +14,8 @@ from depth_denoise.config import load_parameters
 ROOT = Path(__file__).resolve().parents[1]
 CONF = ROOT / "conf"
 RESULTS = ROOT / "bench" / "results"
+#: the project environment's `kedro` command
+KEDRO = Path(sys.executable).with_name("kedro")
 
 
 def parameters(name: str, env: str | None = None) -> dict:
@@ -47,11 +49,13 @@ class Record:
         self.figures.append({"figure": figure, "value": float(value), "unit": unit})
         print(f"  {figure}: {value:.4g} {unit}".rstrip())
 
-    def save(self) -> Path:
-        """Write the record (to a temporary name, then renamed); its path."""
+    def save(self, **extra: object) -> Path:
+        """Write the record, with `extra` keys beside its figures (to a temporary name, then
+        renamed); its path."""
         RESULTS.mkdir(exist_ok=True)
         record = {"bench": self.name, "commit": _commit(), "date": time.strftime("%Y-%m-%d %H:%M %Z"),
-                  "machine": machine(), "command": " ".join(["python", *sys.argv]), "figures": self.figures}
+                  "machine": machine(), "command": " ".join(["python", *sys.argv]), "figures": self.figures,
+                  **extra}
         path = RESULTS / f"{self.name}.json"
         partial = path.with_suffix(".json.partial")
         partial.write_text(json.dumps(record, indent=1) + "\n")
@@ -61,13 +65,18 @@ class Record:
 
 
 def machine() -> dict:
-    """This machine: its cores, CPU model and GPU (None without CUDA)."""
+    """This machine: its cores, CPU model, widest vector instructions (numpy's, OpenCV's and
+    torch's kernels differ by them, and so do the last bits of their results) and GPU (None
+    without CUDA)."""
     import torch
 
-    cpu = next((line.split(":", 1)[1].strip() for line in Path("/proc/cpuinfo").read_text().splitlines()
-                if line.startswith("model name")), "unknown")
+    lines = Path("/proc/cpuinfo").read_text().splitlines()
+    cpu = next((line.split(":", 1)[1].strip() for line in lines if line.startswith("model name")), "unknown")
+    flags = set(next((line.split(":", 1)[1].split() for line in lines if line.startswith("flags")), []))
+    simd = next((name for flag, name in (("avx512f", "AVX-512"), ("avx2", "AVX2")) if flag in flags), "SSE")
     gpu = torch.cuda.get_device_name(0) if torch.cuda.is_available() else None
-    return {"cores": os.cpu_count(), "cpu": cpu, "gpu": gpu}  # the machine's, whatever a bench pinned itself to
+    # the machine's cores, whatever a bench pinned itself to
+    return {"cores": os.cpu_count(), "cpu": cpu, "simd": simd, "gpu": gpu}
 
 
 def _commit() -> str:

@@ -17,11 +17,10 @@ from pathlib import Path
 
 from mlflow import MlflowClient
 
-from common import Record, parameters
+from common import KEDRO, Record, parameters
 from depth_denoise.tracking import TrackingParams
 
 ROOT = Path(__file__).resolve().parents[1]
-KEDRO = Path(sys.executable).parent / "kedro"
 MODES = ("hq", "lq", "none")
 EXPERIMENT = "bench_input_mask"
 CELLS = ("test/prediction", "test/deployed", "unseen/prediction", "unseen/deployed")

@@ -20,7 +20,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from common import Record, parameters
+from common import KEDRO, Record, parameters
 from depth_denoise.augmentation import split_frame_ids
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -32,7 +32,7 @@ GOAL_HOURS, GOAL_GB = 1.5, 60.0
 def kedro(project: Path, *args: str) -> float:
     """Seconds that `kedro run --env paper ARGS` takes in `project`."""
     start = time.perf_counter()
-    done = subprocess.run([str(Path(sys.executable).with_name("kedro")), "run", "--env", "paper", *args], cwd=project,
+    done = subprocess.run([str(KEDRO), "run", "--env", "paper", *args], cwd=project,
                           stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True,
                           env={**os.environ, "KEDRO_DISABLE_TELEMETRY": "true"})
     if done.returncode:

@@ -36,7 +36,8 @@ def test_a_record_names_its_commit_machine_and_command_and_the_report_renders_it
     assert "alignment of one pair: 69.43 ms" in capsys.readouterr().out  # printed as it is measured
     text = report.render()
     assert "| alignment of one pair | 69.43 ms |" in text and "| share | 37.1 % |" in text
-    assert f"at commit `{saved['commit'][:12]}`" in text and "No record yet: `simulate`" in text
+    missing = next(line for line in text.splitlines() if line.startswith("No record yet: "))
+    assert f"at commit `{saved['commit'][:12]}`" in text and "`simulate`" in missing and "`align`" not in missing
 
 
 def test_rerunning_one_bench_leaves_the_others_tables_unchanged(results, monkeypatch):
@@ -49,5 +50,6 @@ def test_rerunning_one_bench_leaves_the_others_tables_unchanged(results, monkeyp
     align = before.split("## `bench/masking.py`")[0]
     assert report.render().startswith(align)  # the align table, first in make bench's order, is the same text
     monkeypatch.setattr(sys, "argv", ["report.py", "--check"])
-    with pytest.raises(SystemExit, match="differs"):
+    with pytest.raises(SystemExit, match="differ from bench/results"):
         report.main()
+
