@@ -102,38 +102,46 @@ def seeds(record: Record) -> None:
         record.add(f"{key}: spread over 3 seeds (max − min)", max(values) - min(values), "mm")
 
 
-def loader(record: Record, frames: int = 8, batches: int = 6) -> None:
-    """The training data loader alone at the paper's scale (960x540 samples of full-size frames):
-    from the augmented store, written at that scale, and drawn online from the masked store."""
-    simulate, rig_params = parameters("simulate"), parameters("rig")
-    rig = SimulatedRig.from_params({**simulate, "resolution_scale": 1.0}, rig_params)
+def paper_scale_stores(folder: Path, frames: int, scale: float = 0.5, split: dict | None = None,
+                       ) -> tuple[FrameStore, FrameStore, list[str], tuple[int, int]]:
+    """A masked store of `frames` full-size simulated pairs (the true object mask standing in for
+    the mask stage's) and its augmented store at `scale` (4 augmentations of each training pair)
+    in `folder`; their frame ids and the samples' (h,w)."""
+    rig = SimulatedRig.from_params({**parameters("simulate"), "resolution_scale": 1.0}, parameters("rig"))
     alignment = Alignment(lq=rig.lq, hq=rig.hq, T_lq_from_hq=rig.T_lq_from_hq)
 
-    def masked(index: int) -> Frame:  # the true object mask stands in for the mask stage's
+    def masked(index: int) -> Frame:
         frame = alignment.align(rig.render(index))
         return replace(frame, mask=rig.ground_truth(index)["mask"])
 
     ids = [f"{index:05d}" for index in range(frames)]
+    augment = AugmentParams.from_params({**parameters("dataset")["augment"], "num_augmentations": 4})
+    masked_path, augmented_path = folder / "masked.zarr", folder / "augmented.zarr"
+    write_frame_store(masked_path, FrameStream(ids, rig.lq, rig.T_lq_from_hq, map(masked, range(frames)),
+                                               with_mask=True))
+    store = FrameStore(masked_path)
+    split = {**(split or {"train": ids}), "masked_store": store.store_id}
+    write_frame_store(augmented_path, augment_store(store, split, augment, scale, False, Parallel(1)))
+    return store, FrameStore(augmented_path), ids, rig.lq.scaled(scale).shape
+
+
+def loader(record: Record, frames: int = 8, batches: int = 6) -> None:
+    """The training data loader alone at the paper's scale (960x540 samples of full-size frames):
+    from the augmented store, written at that scale, and drawn online from the masked store."""
     model, scale = parameters("train")["model"], 0.5
     augment = AugmentParams.from_params({**parameters("dataset")["augment"], "num_augmentations": 4})
-    shape = rig.lq.scaled(scale).shape
     with tempfile.TemporaryDirectory() as tmp:
-        masked_path, augmented_path = Path(tmp) / "masked.zarr", Path(tmp) / "augmented.zarr"
-        write_frame_store(masked_path, FrameStream(ids, rig.lq, rig.T_lq_from_hq, map(masked, range(frames)),
-                                                   with_mask=True))
-        store = FrameStore(masked_path)
-        split = {"train": ids, "masked_store": store.store_id}
-        write_frame_store(augmented_path, augment_store(store, split, augment, scale, False, Parallel(1)))
-        stored = FrameStore(augmented_path)
+        store, stored, ids, shape = paper_scale_stores(Path(tmp), frames, scale)
         datasets = {
             "stored (04_augmented)": FrameDataset(stored, stored.frame_ids, shape, model["depth_scale_mm"],
                                                   model["valid_channel"]),
             "online (train.online_augmentation)": AugmentingDataset(Augmenter(store, augment, scale), ids, shape,
                                                                     model["depth_scale_mm"], model["valid_channel"]),
         }
+        camera = store.lq_camera
         for name, dataset in datasets.items():
             for workers in (0, 1, 2):
-                record.add(f"the loader alone, {name}, {rig.lq.width}x{rig.lq.height} frames → {shape[1]}x{shape[0]} "
+                record.add(f"the loader alone, {name}, {camera.width}x{camera.height} frames → {shape[1]}x{shape[0]} "
                            f"samples, {workers} worker process(es)", _samples_per_s(dataset, workers, batches),
                            "samples/s")
 
