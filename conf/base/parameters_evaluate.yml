@@ -1,8 +1,7 @@
 # The evaluation on the test split. The baselines' parameters are the best, by the mean over the
 # 24 validation frames of conf/base's data of the per-frame MSE on the evaluated pixels (the
-# quantity IT/OT compares), of the grids in bench/baselines.py: input 370.3 mm²; bilateral 318.1,
-# realsense 342.8, realsense_native 356.5 mm² (tuned for median L1 instead: 25 px / 80 mm /
-# 10 px, magnitude 2 / alpha 0.25 / delta 20, magnitude 5 / alpha 0.25 / delta 50).
+# quantity IT/OT compares), of the grids in bench/baselines.py (its record in docs/benchmarks.md
+# has the search's figures, and the best by median L1 beside them).
 evaluate:
   error_maps: 3  # error-map PNGs of the first test frames (sample.png shows the one with most object pixels)
   crop_margin_px: 16  # figures show the objects' bounding box grown by this

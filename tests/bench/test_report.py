@@ -53,3 +53,35 @@ def test_rerunning_one_bench_leaves_the_others_tables_unchanged(results, monkeyp
     with pytest.raises(SystemExit, match="differ from bench/results"):
         report.main()
 
+
+def test_the_results_doc_and_the_readme_table_are_rendered_from_the_demo_record(results, tmp_path, monkeypatch):
+    demo = json.loads((PROJECT / "bench" / "results" / "demo.json").read_text())
+    readme = tmp_path / "README.md"
+    readme.write_text("# project\n\n<!-- results -->\nold table\n<!-- /results -->\n\n## next\n")
+    monkeypatch.setattr(report, "README", readme)
+    monkeypatch.setattr(report, "RESULTS_DOC", tmp_path / "results.md")
+    results.mkdir()
+    (results / "demo.json").write_text(json.dumps(demo))
+    report.main()
+    text = readme.read_text()
+    deployed = f"**{demo['metrics']['deployed']['it_ot_percent']:.1f} %**"
+    assert "old table" not in text and text.startswith("# project\n\n<!-- results -->\n") and text.endswith(
+        "<!-- /results -->\n\n## next\n")
+    assert f"| **deployed** (D435 alone) | {deployed}" in text and f"commit `{demo['commit'][:12]}`" in text
+    doc = report.RESULTS_DOC.read_text()
+    l1 = demo["metrics"]["deployed"]["prediction_target"]["l1"]["median"]
+    assert f"| **deployed** (LQ-only mask: a D435 alone) | {l1:.2f} [" in doc
+
+    demo["metrics"]["deployed"]["it_ot_percent"] = 12.345  # a rerun that moved one figure: its cells move
+    (results / "demo.json").write_text(json.dumps(demo))
+    monkeypatch.setattr(sys, "argv", ["report.py", "--check"])
+    with pytest.raises(SystemExit, match=r"results.md, .*README.md differ"):
+        report.main()
+    monkeypatch.setattr(sys, "argv", ["report.py"])
+    report.main()
+    assert "**12.3 %**" in readme.read_text() and "**12.3 %**" in report.RESULTS_DOC.read_text()
+
+
+def test_the_committed_docs_are_those_the_committed_records_give():
+    stale = [str(path) for path, text in report.rendered().items() if path.read_text() != text]
+    assert not stale, f"{stale}: rerun python bench/report.py"
