@@ -269,7 +269,7 @@ def _broken(tiny_project: Path, case: str) -> tuple[str, dict]:
             marker.write("import\n")  # as `depth-denoise import` marks the pairs it adds
     pipeline = {"imported": "simulate", "memory": "simulate"}.get(case, "dataset")
     params = {"section": {"datset": {"workers": 1}}, "rmse": {"dataset": {"calibration": {"max_rmse_mm": "abc"}}},
-              "memory": {"simulate": {"resolution_scale": 8}}}.get(case, {})
+              "memory": {"simulate": {"resolution_scale": 8}}}.get(case, {"dataset": {"workers": 1}})
     return pipeline, params
 
 
@@ -281,7 +281,8 @@ NODES = {"imported": "simulate_frames", "memory": "simulate_frames", "rmse": "ca
 def test_every_user_error_is_one_message_naming_the_file_or_parameter(tiny_project, case):
     """Errors raised inside a dataset's load (which Kedro wraps), OS errors, parameters of the
     wrong type, an unknown section, a resolution that cannot fit: `user_error` finds the one
-    line (what `kedro run` prints, as the next test shows through the command itself)."""
+    line (what `kedro run` prints, as the next test shows through the command itself and its
+    worker processes; here one worker, so no pool's start is paid per case)."""
     from depth_denoise.errors import user_error
     from tests.helpers import run
 
