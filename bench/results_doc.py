@@ -5,6 +5,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from depth_denoise.metrics_layout import GROUND_TRUTH, GROUND_TRUTH_FULL, methods
+
 #: the rows of the tables against the aligned HQ depth: name, and where metrics.json keeps them
 ROWS = (("input (the D435)", "input"), ("bilateral", "baselines/bilateral"),
         ("RealSense chain (on the registered depth)", "baselines/realsense"),
@@ -23,27 +25,6 @@ SPLITS = (("test", None), ("unseen", "unseen"))
 #: the methods of the regions' table, in its order
 REGION_COLUMNS = ("deployed", "fine_band_only", "network_no_band", "bilateral", "realsense", "realsense_native",
                   "prediction")
-
-
-def scored(section: dict[str, Any], where: str) -> dict[str, Any]:
-    """One method's figures against the aligned HQ depth: l1, mse and (but the input) IT/OT."""
-    if where == "input":
-        return section["input_target"]
-    if where == "prediction":
-        return section["prediction_target"] | {"it_ot_percent": section["it_ot_percent"],
-                                               "it_ot_ci95": section["it_ot_ci95"]}
-    if where == "deployed":
-        return section["deployed"]["prediction_target"] | section["deployed"]
-    group, _, name = where.partition("/")
-    return section[group][name] if name else section[group]
-
-
-def truth(section: dict[str, Any], where: str, reference: str = "ground_truth") -> dict[str, Any]:
-    """One method's figures against the simulated truth."""
-    if where == "deployed":
-        return section["deployed"][reference]
-    group, _, name = where.partition("/")
-    return section[reference][group][name] if name else section[reference][where]
 
 
 def interval(values: list[float], digits: int = 2) -> str:
@@ -69,13 +50,6 @@ def paired(value: float, ci95: list[float], digits: int) -> str:
 
 def splits(metrics: dict[str, Any]) -> list[tuple[str, dict[str, Any]]]:
     return [(name, metrics if key is None else metrics[key]) for name, key in SPLITS]
-
-
-def beaten(section: dict[str, Any]) -> tuple[list[str], list[str]]:
-    """The rows the deployed chain beats (paired MSE interval below 0), and the others."""
-    vs = section["deployed"]["vs"]
-    wins = [label for label, name in PAIRED if vs[name]["mse_diff_ci95"][1] < 0]
-    return wins, [label for label, name in PAIRED if label not in wins]
 
 
 def learned(section: dict[str, Any]) -> tuple[int, int]:
@@ -106,7 +80,7 @@ def readme_block(record: dict[str, Any]) -> str:
     for label, where in ROWS:
         if where == "ablations/network_no_band":
             continue
-        figures = scored(metrics, where)
+        figures = methods(metrics)[where]
         lines.append(f"| {short.get(where, label)} | {it_ot(figures, where == 'deployed')} | "
                      f"{figures['l1']['median']:.2f} | {figures['mse']['mean']:.1f} |")
     points, from_network = learned(metrics)
@@ -124,13 +98,12 @@ def beats(metrics: dict[str, Any]) -> str:
     other row on both splits (...)"."""
     parts = []
     for name, section in splits(metrics):
-        wins, others = beaten(section)
         where = "on the test split" if name == "test" else "on the unseen objects"
         vs = section["deployed"]["vs"]
-        missed = ", ".join(f"{label} ({paired(vs[key]['mse_diff_mean'], vs[key]['mse_diff_ci95'], 1)} mm²)"
-                           for label, key in PAIRED if label in others)
-        parts.append(f"every other row {where}" if not others else
-                     f"all but {missed} {where}" if wins else f"none of the others {where}")
+        missed = [f"{label} ({paired(vs[key]['mse_diff_mean'], vs[key]['mse_diff_ci95'], 1)} mm²)"
+                  for label, key in PAIRED if vs[key]["mse_diff_ci95"][1] >= 0]
+        parts.append(f"every other row {where}" if not missed else f"none of the others {where}"
+                     if len(missed) == len(PAIRED) else f"all but {', '.join(missed)} {where}")
     text = "every other row on both splits" if all(part.startswith("every") for part in parts) else " and ".join(parts)
     return f"beats {text} (the paired interval of the MSE difference excludes 0)"
 
@@ -158,7 +131,7 @@ def results_doc(record: dict[str, Any]) -> str:
     for label, where in ROWS:
         cells = []
         for _, section in splits(metrics):
-            figures = scored(section, where)
+            figures = methods(section)[where]
             cells += [l1(figures), f"{figures['mse']['mean']:.1f} / {figures['mse']['median']:.1f}",
                       it_ot(figures, where == "deployed")]
         table.append(f"| {label} | " + " | ".join(cells) + " |")
@@ -197,8 +170,8 @@ def results_doc(record: dict[str, Any]) -> str:
                "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for name, section in splits(metrics):
         for region, values in section["regions"].items():
-            methods = values["it_ot_percent"]
-            cells = ["" if methods.get(key) is None else f"{methods[key]:.1f} %" for key in REGION_COLUMNS]
+            it_ots = values["it_ot_percent"]
+            cells = ["" if it_ots.get(key) is None else f"{it_ots[key]:.1f} %" for key in REGION_COLUMNS]
             regions.append(f"| {name}: {region} | {100 * values['pixel_share']:.0f} % | "
                            f"{100 * values['input_squared_error_share']:.0f} % | " + " | ".join(cells) + " |")
 
@@ -208,11 +181,11 @@ def results_doc(record: dict[str, Any]) -> str:
                    "| --- | --- | --- | --- | --- |"]
     for label, where in (("input", "input"), *TRUTH):
         truth_table.append(f"| {label} | " + " | ".join(
-            cell for _, section in splits(metrics) for figures in [truth(section, where)]
+            cell for _, section in splits(metrics) for figures in [methods(section, GROUND_TRUTH)[where]]
             for cell in (l1(figures), it_ot(figures))) + " |")
     for label, where in (("input, whole true mask", "input"), ("the paper's chain, whole true mask", "prediction")):
         truth_table.append(f"| {label} | " + " | ".join(
-            cell for _, section in splits(metrics) for figures in [truth(section, where, "ground_truth_full_mask")]
+            cell for _, section in splits(metrics) for figures in [methods(section, GROUND_TRUTH_FULL)[where]]
             for cell in (l1(figures), it_ot(figures))) + " |")
     iou = ("The LQ-only mask's IoU against the true mask, mean over frames: "
            f"{test['deployed']['mask_iou_ground_truth']['mean']:.3f} (test) and "

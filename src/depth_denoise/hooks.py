@@ -174,7 +174,8 @@ class TrackingHooks:
         config = catalog.to_config()[0]  # by dataset: its type and arguments (memory datasets left out)
         files: set[Path] = set()
         for output in pipeline.all_outputs():
-            where = config.get(output, {}).get("filepath") or config.get(output, {}).get("path")
+            entry = config.get(output, {})
+            where = entry.get("filepath") or entry.get("path")
             path = Path(str(where)).resolve() if where else data
             if path.is_relative_to(data) and path != data and path.suffix != ".zarr":  # frame stores: by id
                 files.update([path] if path.is_file() else (file for file in path.glob("*") if file.is_file()))

@@ -11,12 +11,13 @@ from __future__ import annotations
 import logging
 import subprocess
 import time
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 from typing import Any, TypeVar
 
+from depth_denoise.metrics_layout import INPUT, methods
 from depth_denoise.params import Section
 
 logger = logging.getLogger(__name__)
@@ -260,25 +261,14 @@ def headline_figures(metrics: Mapping[str, Any]) -> dict[str, float]:
             continue
         figures[f"{split}/input/l1_median_mm"] = section["input_target"]["l1"]["median"]
         figures[f"{split}/input/mse_mean_mm2"] = section["input_target"]["mse"]["mean"]
-        for name, figure in _it_ot_sections(section):
-            _with_interval(figures, f"{split}/{name}/it_ot_percent", figure["it_ot_percent"], figure["it_ot_ci95"])
-            l1 = (figure.get("l1") or figure["prediction_target"]["l1"])
-            _with_interval(figures, f"{split}/{name}/l1_median_mm", l1["median"], l1["ci95"])
+        for name, figure in methods(section).items():
+            if name != INPUT:
+                _with_interval(figures, f"{split}/{name}/it_ot_percent", figure["it_ot_percent"], figure["it_ot_ci95"])
+                _with_interval(figures, f"{split}/{name}/l1_median_mm", figure["l1"]["median"], figure["l1"]["ci95"])
         for name, paired in section.get("deployed", {}).get("vs", {}).items():
             _with_interval(figures, f"{split}/deployed/vs/{name}/mse_diff_mean_mm2", paired["mse_diff_mean"],
                            paired["mse_diff_ci95"])
     return figures
-
-
-def _it_ot_sections(section: Mapping[str, Any]) -> Iterator[tuple[str, Mapping[str, Any]]]:
-    """(name, the part of metrics.json with its `it_ot_percent` and `it_ot_ci95`) of one split."""
-    yield "prediction", section
-    for name in ("deployed", "target_floor"):
-        if name in section:
-            yield name, section[name]
-    for group in ("baselines", "ablations"):
-        for name, figure in section.get(group, {}).items():
-            yield f"{group}/{name}", figure
 
 
 def _with_interval(figures: dict[str, float], name: str, value: float, interval: list[float]) -> None:

@@ -12,6 +12,7 @@ import numpy as np
 import pandas as pd
 from tqdm.auto import tqdm
 
+from depth_denoise import metrics_layout
 from depth_denoise.deploy.chain import deployed_depth
 from depth_denoise.deploy.denoiser import ABLATIONS
 from depth_denoise.errors import InputError
@@ -30,13 +31,12 @@ from depth_denoise.evaluation.regions import edge_band
 from depth_denoise.files import NpzStream
 from depth_denoise.frames import FrameStore, NpzFolder
 from depth_denoise.geometry import Camera, rescale
+from depth_denoise.metrics_layout import DEPLOYED, GROUND_TRUTH, GROUND_TRUTH_FULL, INPUT, PREDICTION, TARGET
 from depth_denoise.params import Section
 
 logger = logging.getLogger(__name__)
 
-INPUT, PREDICTION, DEPLOYED = "input", "prediction", "deployed"
 TRUTH = "truth"  # the simulated truth scored as a method against the aligned HQ: the floor
-TARGET, GROUND_TRUTH, GROUND_TRUTH_FULL = "target", "ground_truth", "ground_truth_full_mask"
 TARGET_EDGE, TARGET_INTERIOR = "target_edge", "target_interior"  # the evaluated pixels in and off the edge band
 PAPER_PROTOCOL, PAPER_SCALE = "paper_protocol", 0.5  # input, prediction and target resized as the paper scored
 NOT_BASELINES = (INPUT, PREDICTION, DEPLOYED, TRUTH, *ABLATIONS)
@@ -275,6 +275,10 @@ def report(table: pd.DataFrame, checkpoint: str, bootstrap: BootstrapParams) -> 
     return result
 
 
+#: what `headline` calls a method of `methods` where its own name would not do
+HEADLINE_NAMES = {DEPLOYED: "deployed (LQ only)", "target_floor": "truth (the floor)"}
+
+
 def headline(metrics: dict[str, Any]) -> str:
     """Tables of the median metrics (mm; MSE mm², its mean too) and IT/OT of each method, against
     the HQ depth (with the deployed chain's ablations and the truth's floor when there) and (when
@@ -287,27 +291,19 @@ def headline(metrics: dict[str, Any]) -> str:
             continue
         lines.append(f"{name}: {len(section['test_frames'])} frames, {section['compared_pixels']} object pixels")
         deployed = section.get(DEPLOYED)
-        chain = {} if deployed is None else {"deployed (LQ only)": deployed["prediction_target"] | {
-            "it_ot_percent": deployed["it_ot_percent"], "it_ot_ci95": deployed["it_ot_ci95"]}}
-        extra = section.get("ablations", {}) | ({"truth (the floor)": section["target_floor"]}
-                                                  if "target_floor" in section else {})
-        tables = [("vs HQ depth", section["input_target"], section["prediction_target"] | {
-            "it_ot_percent": section["it_ot_percent"], "it_ot_ci95": section["it_ot_ci95"]},
-            chain | section["baselines"] | extra)]
-        for reference, title in ((GROUND_TRUTH, "vs ground truth"), (GROUND_TRUTH_FULL, "vs truth, full mask")):
-            if reference in section:
-                truth = section[reference]
-                chain = {} if deployed is None or reference not in deployed else {
-                    "deployed (LQ only)": deployed[reference]}
-                tables.append((title, truth["input"], truth["prediction"], chain | truth["baselines"]))
+        tables = [(title, {HEADLINE_NAMES.get(method, method.rpartition("/")[2]): figures
+                           for method, figures in metrics_layout.methods(section, reference).items()})
+                  for reference, title in ((TARGET, "vs HQ depth"), (GROUND_TRUTH, "vs ground truth"),
+                                           (GROUND_TRUTH_FULL, "vs truth, full mask"))
+                  if reference == TARGET or reference in section]
         if deployed is not None:
             lines.append(f"  LQ-only mask IoU: {deployed['mask_iou']['mean']:.3f} mean vs the HQ-derived mask"
                          + (f", {deployed['mask_iou_ground_truth']['mean']:.3f} vs the true mask"
                             if "mask_iou_ground_truth" in deployed else ""))
-        for title, inputs, prediction, others in tables:
+        for title, table in tables:
             lines.append(f"  {'median ' + title:<26}" + "".join(f"{n:>10}" for n in (*METRICS, "mean mse", "IT/OT %"))
                          + f"{'L1 95 % CI':>16}{'IT/OT 95 % CI':>16}")
-            for method, values in ({"input": inputs, "prediction": prediction} | others).items():
+            for method, values in table.items():
                 cells = [values[n]["median"] for n in METRICS] + [values["mse"]["mean"], values.get("it_ot_percent")]
                 intervals = [values["l1"].get("ci95"), values.get("it_ot_ci95")]
                 lines.append(f"  {method:<26}" + "".join(f"{'-':>10}" if c is None else f"{c:>10.2f}" for c in cells)
