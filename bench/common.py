@@ -7,7 +7,10 @@ import json
 import os
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
+
+import numpy as np
 
 from depth_denoise.config import load_parameters
 
@@ -22,6 +25,30 @@ def parameters(name: str, env: str | None = None) -> dict:
     """The parameter section `name` as `kedro run --env env` reads it (conf/local over conf/base
     by default)."""
     return load_parameters(CONF, env)[name]
+
+
+def median_ms(function: Callable[[], object], repeats: int) -> float:
+    """The median milliseconds of `repeats` calls of `function`, after one call that warms up."""
+    function()
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        function()
+        times.append(time.perf_counter() - start)
+    return 1e3 * float(np.median(times))
+
+
+def untrained_checkpoint(model: dict, path: Path) -> Path:
+    """A Lightning checkpoint at `path` of an untrained `DenoiseModule(**model)` (what latency is
+    measured with: it does not depend on the weights)."""
+    import pytorch_lightning as pl
+
+    from depth_denoise.model.module import DenoiseModule
+
+    trainer = pl.Trainer(logger=False, enable_checkpointing=False, enable_progress_bar=False)
+    trainer.strategy.connect(DenoiseModule(**model))
+    trainer.save_checkpoint(path)
+    return path
 
 
 def one_core() -> None:

@@ -16,19 +16,14 @@ from __future__ import annotations
 
 import sys
 import tempfile
-import time
-from collections.abc import Callable
 from dataclasses import replace
-from functools import partial
 from pathlib import Path
 
-import numpy as np
 import torch
 
-from common import Record, parameters
+from common import Record, median_ms, parameters, untrained_checkpoint
 from depth_denoise.deploy import Denoiser, denoise_lq_frame
 from depth_denoise.masking import LqMaskParams
-from depth_denoise.model.module import DenoiseModule
 from depth_denoise.model.params import TrainParams
 from depth_denoise.model.training import train
 from depth_denoise.rig.simulated import SimulatedRig
@@ -62,38 +57,25 @@ def training(record: Record, frames: int, epochs: int) -> None:
                        "validation included)", summary["samples_per_s"], "samples/s")
 
 
-def frames_per_s(run: Callable[[], object]) -> float:
-    """1 / the median seconds of REPEATS calls of `run` after one warm-up, the GPU's work included."""
-    times = []
-    for _ in range(REPEATS + 1):
-        start = time.perf_counter()
-        run()
-        if torch.cuda.is_available():
-            torch.cuda.synchronize()
-        times.append(time.perf_counter() - start)
-    return 1.0 / float(np.median(times[1:]))
-
-
 def chain(record: Record) -> None:
     """The conf/base deployed chain's frames/s at 1280x720 and 1920x1080, the network on the GPU."""
     base = parameters("train")
     lq_params = LqMaskParams.from_params(parameters("dataset")["lq_mask"])
     with tempfile.TemporaryDirectory() as tmp:
-        import pytorch_lightning as pl
-
-        module = DenoiseModule(**base["model"])
-        trainer = pl.Trainer(logger=False, enable_checkpointing=False, enable_progress_bar=False)
-        trainer.strategy.connect(module)
-        trainer.save_checkpoint(Path(tmp) / "model.ckpt")
-        denoiser = Denoiser(Path(tmp) / "model.ckpt", base["image_scale"],
+        denoiser = Denoiser(untrained_checkpoint(base["model"], Path(tmp) / "model.ckpt"), base["image_scale"],
                             detail_threshold_mm=base["detail_threshold_mm"])
         denoiser.module.to("cuda" if torch.cuda.is_available() else "cpu")
         for scale in (2 / 3, 1.0):
             rig = SimulatedRig.from_params({**parameters("simulate"), "resolution_scale": scale, "num_frames": 1,
                                             "num_unseen_frames": 0}, parameters("rig"))
             pair = rig.render(0)
-            chain_run = partial(denoise_lq_frame, pair.lq_rgb, pair.lq_depth, rig.lq, denoiser, lq_params, "lq")
-            rate = frames_per_s(chain_run)
+
+            def run(pair=pair, rig=rig) -> None:
+                denoise_lq_frame(pair.lq_rgb, pair.lq_depth, rig.lq, denoiser, lq_params, "lq")
+                if torch.cuda.is_available():
+                    torch.cuda.synchronize()  # the GPU's work included
+
+            rate = 1e3 / median_ms(run, REPEATS)
             record.add(f"the deployed chain (conf/base, {base['model']['channels']} channels at scale "
                        f"{base['image_scale']}), one {rig.lq.width}x{rig.lq.height} LQ frame, median of {REPEATS}, "
                        f"{device_name()}", rate, "frames/s")

@@ -8,35 +8,22 @@ and two threads. Median of REPEATS runs after one warm-up; the whole chain is ti
 from __future__ import annotations
 
 import tempfile
-import time
 import warnings
 from pathlib import Path
 
 import numpy as np
 import onnxruntime
-import pytorch_lightning as pl
 import torch
 
-from common import Record, parameters
+from common import Record, median_ms, parameters, untrained_checkpoint
 from depth_denoise.deploy import Denoiser, denoise_lq_frame
 from depth_denoise.deploy.export import export, network_size
 from depth_denoise.masking import LqMaskParams, lq_object_mask
 from depth_denoise.model.inputs import input_channels
-from depth_denoise.model.module import DenoiseModule
 from depth_denoise.rig.simulated import SimulatedRig
 
 REPEATS = 10
 warnings.filterwarnings("ignore")
-
-
-def median_ms(function, repeats: int = REPEATS) -> float:
-    function()
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return 1e3 * float(np.median(times))
 
 
 def main() -> None:
@@ -51,7 +38,7 @@ def main() -> None:
     for threads in (1, 2):
         torch.set_num_threads(threads)
         record.add(f"LQ-only mask, {frame}, {threads} thread(s)",
-                   median_ms(lambda: lq_object_mask(rgb, depth, camera, lq_params)), "ms")
+                   median_ms(lambda: lq_object_mask(rgb, depth, camera, lq_params), REPEATS), "ms")
         mask = lq_object_mask(rgb, depth, camera, lq_params)
         for name, train in trains.items():
             height, width = network_size(camera, train["image_scale"])
@@ -67,27 +54,23 @@ def model_latency(train: dict, threads: int, rgb: np.ndarray, depth: np.ndarray,
     """The network's and the whole chain's milliseconds with PyTorch and onnxruntime, by part."""
     model, scale = train["model"], train["image_scale"]
     with tempfile.TemporaryDirectory() as tmp:
-        module = DenoiseModule(**model)
-        trainer = pl.Trainer(logger=False, enable_checkpointing=False, enable_progress_bar=False)
-        trainer.strategy.connect(module)
-        trainer.save_checkpoint(Path(tmp) / "model.ckpt")
-        onnx = export(module, camera, scale, Path(tmp) / "denoiser.onnx", "onnx")
+        checkpoint = untrained_checkpoint(model, Path(tmp) / "model.ckpt")
         threshold = train["detail_threshold_mm"]
-        torch_chain = Denoiser(Path(tmp) / "model.ckpt", scale, detail_threshold_mm=threshold)
-        onnx_chain = Denoiser(Path(tmp) / "model.ckpt", scale, backend="onnx", exported=onnx,
-                              detail_threshold_mm=threshold)
+        torch_chain = Denoiser(checkpoint, scale, detail_threshold_mm=threshold)
+        onnx = export(torch_chain.module, camera, scale, Path(tmp) / "denoiser.onnx", "onnx")
+        onnx_chain = Denoiser(checkpoint, scale, backend="onnx", exported=onnx, detail_threshold_mm=threshold)
         options = onnxruntime.SessionOptions()
         options.intra_op_num_threads = threads
         onnx_chain._session = onnxruntime.InferenceSession(str(onnx), options, providers=["CPUExecutionProvider"])
         x = torch.zeros(1, input_channels(model["valid_channel"]), *network_size(camera, scale))
         with torch.no_grad():
-            network_torch = median_ms(lambda: torch_chain.module(x))
-        network_onnx = median_ms(lambda: onnx_chain._session.run(None, {"input": x.numpy()}))
-        chain_torch, chain_onnx = (median_ms(lambda c=chain: denoise_lq_frame(rgb, depth, camera, c, lq_params, "lq"))
-                                   for chain in (torch_chain, onnx_chain))
+            network_torch = median_ms(lambda: torch_chain.module(x), REPEATS)
+        network_onnx = median_ms(lambda: onnx_chain._session.run(None, {"input": x.numpy()}), REPEATS)
+        chain_torch, chain_onnx = (median_ms(lambda c=chain: denoise_lq_frame(rgb, depth, camera, c, lq_params, "lq"),
+                                             REPEATS) for chain in (torch_chain, onnx_chain))
         output = onnx_chain._forward(x)
         onnx_chain._forward = lambda _: output  # the chain less its network: the input and the upsampling
-        rest = median_ms(lambda: onnx_chain(rgb, depth, mask))
+        rest = median_ms(lambda: onnx_chain(rgb, depth, mask), REPEATS)
     return {"network, PyTorch": network_torch, "network, onnxruntime": network_onnx,
             "input and upsampling (network output held)": rest, "whole chain, PyTorch": chain_torch,
             "whole chain, onnxruntime": chain_onnx}
