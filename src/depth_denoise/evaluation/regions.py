@@ -5,8 +5,9 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
+from depth_denoise.geometry.edges import DEPTH_EDGE_MM, depth_steps
+
 EDGE_BAND_PX = 2  # pixels this close to an edge are the edge band
-DEPTH_EDGE_MM = 10.0  # a 3x3 neighbourhood of the aligned HQ depth spanning more than this holds an edge
 
 
 def edge_band(hq_depth: np.ndarray, mask: np.ndarray, width_px: int = EDGE_BAND_PX,
@@ -16,11 +17,7 @@ def edge_band(hq_depth: np.ndarray, mask: np.ndarray, width_px: int = EDGE_BAND_
     the border of `mask` (H,W) bool."""
     valid = np.isfinite(hq_depth)
     square = np.ones((3, 3), np.uint8)
-    far = np.float32(1e7)  # mm: beyond any depth, so a neighbourhood without depth spans less than nothing
-    high = cv2.dilate(np.where(valid, hq_depth, -far).astype(np.float32), square)
-    low = cv2.erode(np.where(valid, hq_depth, far).astype(np.float32), square)
-    depth_edge = (high - low) > step_mm
-    edges = [depth_edge, valid.astype(np.uint8), mask.astype(np.uint8)]
+    edges = [depth_steps(hq_depth, step_mm), valid.astype(np.uint8), mask.astype(np.uint8)]
     edges[1:] = [cv2.dilate(binary, square).astype(bool) & ~cv2.erode(binary, square).astype(bool)
                  for binary in edges[1:]]
     band = np.ones((2 * width_px - 1,) * 2, np.uint8)  # the 3x3 test marks a pixel each side already

@@ -1,0 +1,19 @@
+"""Depth edges of an aligned frame."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+
+DEPTH_EDGE_MM = 10.0  # a 3x3 neighbourhood of the aligned HQ depth spanning more than this holds an edge
+_SQUARE = np.ones((3, 3), np.uint8)
+
+
+def depth_steps(depth: np.ndarray, step_mm: float = DEPTH_EDGE_MM) -> np.ndarray:
+    """(H,W) bool: pixels whose 3x3 neighbourhood of valid `depth` (H,W) mm (NaN missing) spans
+    more than `step_mm`."""
+    valid = np.isfinite(depth)
+    far = np.float32(1e7)  # mm: beyond any depth, so a neighbourhood without depth spans less than nothing
+    high = cv2.dilate(np.where(valid, depth, -far).astype(np.float32), _SQUARE)
+    low = cv2.erode(np.where(valid, depth, far).astype(np.float32), _SQUARE)
+    return (high - low) > step_mm
