@@ -1,8 +1,10 @@
-"""Latency of the deployed chain on one full-size 1920x1080 LQ frame (no HQ data): the LQ-only
-mask, the network, and the whole chain (mask + network + upsampling), for conf/base's model and
-the paper's (untrained: latency does not depend on the weights), PyTorch and onnxruntime, one
-and two threads. Median of REPEATS runs after one warm-up; the whole chain is timed as
-`depth-denoise predict` runs it (`denoise_lq_frame`).
+"""Latency of the deployed chain on one LQ frame of 1280x720 (the D435's depth mode) and of
+1920x1080 (its color's; no HQ data): the LQ-only mask, the network, and the whole chain (mask +
+network + upsampling), for conf/base's model, the same with a refinement head
+(`train.model.refine_channels` REFINE_CHANNELS) and the paper's (untrained: latency does not
+depend on the weights), PyTorch and onnxruntime, one and two threads. Median of REPEATS runs
+after one warm-up; the whole chain is timed as `depth-denoise predict` runs it
+(`denoise_lq_frame`).
 """
 
 from __future__ import annotations
@@ -23,17 +25,30 @@ from depth_denoise.model.inputs import input_channels
 from depth_denoise.rig.simulated import SimulatedRig
 
 REPEATS = 10
+REFINE_CHANNELS = 8
+SIZES = (2 / 3, 1.0)  # of the simulated rig's full 1920x1080 LQ camera: 1280x720 and 1920x1080
 warnings.filterwarnings("ignore")
 
 
 def main() -> None:
-    rig = SimulatedRig.from_params({**parameters("simulate"), "resolution_scale": 1.0, "num_frames": 1,
+    lq_params = LqMaskParams.from_params(parameters("dataset")["lq_mask"])
+    base = parameters("train")
+    trains = {"conf/base": base,
+              f"conf/base with a {REFINE_CHANNELS}-channel refinement head":
+                  {**base, "model": {**base["model"], "refine_channels": REFINE_CHANNELS}},
+              "paper": parameters("train", "paper")}
+    record = Record("predict")
+    for size in SIZES:
+        frame_latency(record, size, trains, lq_params)
+    record.save()
+
+
+def frame_latency(record: Record, size: float, trains: dict[str, dict], lq_params: LqMaskParams) -> None:
+    """The LQ-only mask's and each model's figures on one frame of the rig at `size`."""
+    rig = SimulatedRig.from_params({**parameters("simulate"), "resolution_scale": size, "num_frames": 1,
                                     "num_unseen_frames": 0}, parameters("rig"))
     pair = rig.render(0)
     rgb, depth, camera = pair.lq_rgb, pair.lq_depth, rig.lq
-    lq_params = LqMaskParams.from_params(parameters("dataset")["lq_mask"])
-    trains = {"conf/base": parameters("train"), "paper": parameters("train", "paper")}
-    record = Record("predict")
     frame = f"one {camera.width}x{camera.height} LQ frame, median of {REPEATS}"
     for threads in (1, 2):
         torch.set_num_threads(threads)
@@ -46,12 +61,12 @@ def main() -> None:
                      f"{threads} thread(s)")
             for part, ms in model_latency(train, threads, rgb, depth, mask, camera, lq_params).items():
                 record.add(f"{part}, {model}", ms, "ms")
-    record.save()
 
 
 def model_latency(train: dict, threads: int, rgb: np.ndarray, depth: np.ndarray, mask: np.ndarray, camera,
                   lq_params: LqMaskParams) -> dict[str, float]:
-    """The network's and the whole chain's milliseconds with PyTorch and onnxruntime, by part."""
+    """The network's (with a refinement head, the head too) and the whole chain's milliseconds
+    with PyTorch and onnxruntime, by part."""
     model, scale = train["model"], train["image_scale"]
     with tempfile.TemporaryDirectory() as tmp:
         checkpoint = untrained_checkpoint(model, Path(tmp) / "model.ckpt")
@@ -62,14 +77,17 @@ def model_latency(train: dict, threads: int, rgb: np.ndarray, depth: np.ndarray,
         options = onnxruntime.SessionOptions()
         options.intra_op_num_threads = threads
         onnx_chain._session = onnxruntime.InferenceSession(str(onnx), options, providers=["CPUExecutionProvider"])
-        x = torch.zeros(1, input_channels(model["valid_channel"]), *network_size(camera, scale))
+        inputs = {"input": torch.zeros(1, input_channels(model["valid_channel"]), *network_size(camera, scale))}
+        if model.get("refine_channels"):  # the head's input at the frame's size
+            inputs["full"] = torch.zeros(1, input_channels(False), *camera.shape)
         with torch.no_grad():
-            network_torch = median_ms(lambda: torch_chain.module(x), REPEATS)
-        network_onnx = median_ms(lambda: onnx_chain._session.run(None, {"input": x.numpy()}), REPEATS)
+            network_torch = median_ms(lambda: torch_chain.module(*inputs.values()), REPEATS)
+        feeds = {name: x.numpy() for name, x in inputs.items()}
+        network_onnx = median_ms(lambda: onnx_chain._session.run(None, feeds), REPEATS)
         chain_torch, chain_onnx = (median_ms(lambda c=chain: denoise_lq_frame(rgb, depth, camera, c, lq_params, "lq"),
                                              REPEATS) for chain in (torch_chain, onnx_chain))
-        output = onnx_chain._forward(x)
-        onnx_chain._forward = lambda _: output  # the chain less its network: the input and the upsampling
+        output = onnx_chain._forward(*inputs.values())
+        onnx_chain._forward = lambda *_: output  # the chain less its network: the input and the upsampling
         rest = median_ms(lambda: onnx_chain(rgb, depth, mask), REPEATS)
     return {"network, PyTorch": network_torch, "network, onnxruntime": network_onnx,
             "input and upsampling (network output held)": rest, "whole chain, PyTorch": chain_torch,

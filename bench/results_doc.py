@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from depth_denoise.metrics_layout import GROUND_TRUTH, GROUND_TRUTH_FULL, methods
+from depth_denoise.metrics_layout import GROUND_TRUTH, GROUND_TRUTH_FULL, TARGET_TRUSTED, methods
 
 #: the rows of the tables against the aligned HQ depth: name, and where metrics.json keeps them
 ROWS = (("input (the D435)", "input"), ("bilateral", "baselines/bilateral"),
@@ -13,12 +13,14 @@ ROWS = (("input (the D435)", "input"), ("bilateral", "baselines/bilateral"),
         ("RealSense chain on the D435's own depth, then registered", "baselines/realsense_native"),
         ("`fine_band_only` (the deployed chain, the network's correction zero)", "ablations/fine_band_only"),
         ("`network_no_band` (the deployed chain without the fine band)", "ablations/network_no_band"),
+        ("`no_refinement` (the deployed chain without its refinement head)", "ablations/no_refinement"),
         ("**deployed** (LQ-only mask: a D435 alone)", "deployed"),
         ("the paper's chain (HQ-derived mask)", "prediction"),
         ("the floor: the simulated truth", "target_floor"))
 #: the rows of the paired differences and of the tables against the ground truth
 PAIRED = (("bilateral", "bilateral"), ("RealSense chain", "realsense"), ("RealSense chain, native", "realsense_native"),
-          ("`fine_band_only`", "fine_band_only"), ("`network_no_band`", "network_no_band"))
+          ("`fine_band_only`", "fine_band_only"), ("`network_no_band`", "network_no_band"),
+          ("`no_refinement`", "no_refinement"))
 TRUTH = (("the paper's chain", "prediction"), ("deployed", "deployed"), ("bilateral", "baselines/bilateral"),
          ("RealSense chain", "baselines/realsense"), ("RealSense chain, native", "baselines/realsense_native"))
 SPLITS = (("test", None), ("unseen", "unseen"))
@@ -77,8 +79,8 @@ def readme_block(record: dict[str, Any]) -> str:
              "baselines/realsense_native": "RealSense chain (its own depth, then registered)",
              "ablations/fine_band_only": "`fine_band_only`", "deployed": "**deployed** (D435 alone)",
              "prediction": "the paper's chain (HQ mask)", "target_floor": "the floor (the truth vs the aligned HQ)"}
-    for label, where in ROWS:
-        if where == "ablations/network_no_band":
+    for label, where in rows(metrics):
+        if where in ("ablations/network_no_band", "ablations/no_refinement"):
             continue
         figures = methods(metrics)[where]
         lines.append(f"| {short.get(where, label)} | {it_ot(figures, where == 'deployed')} | "
@@ -100,12 +102,37 @@ def beats(metrics: dict[str, Any]) -> str:
     for name, section in splits(metrics):
         where = "on the test split" if name == "test" else "on the unseen objects"
         vs = section["deployed"]["vs"]
+        others = [(label, key) for label, key in PAIRED if key in vs]
         missed = [f"{label} ({paired(vs[key]['mse_diff_mean'], vs[key]['mse_diff_ci95'], 1)} mm²)"
-                  for label, key in PAIRED if vs[key]["mse_diff_ci95"][1] >= 0]
+                  for label, key in others if vs[key]["mse_diff_ci95"][1] >= 0]
         parts.append(f"every other row {where}" if not missed else f"none of the others {where}"
-                     if len(missed) == len(PAIRED) else f"all but {', '.join(missed)} {where}")
+                     if len(missed) == len(others) else f"all but {', '.join(missed)} {where}")
     text = "every other row on both splits" if all(part.startswith("every") for part in parts) else " and ".join(parts)
     return f"beats {text} (the paired interval of the MSE difference excludes 0)"
+
+
+def rows(section: dict[str, Any], reference: str = "target") -> list[tuple[str, str]]:
+    """The `ROWS` that `section` has figures for against `reference` (a model without a refinement
+    head has no `no_refinement`; the trusted region has no prediction)."""
+    present = methods(section, reference)
+    return [(label, where) for label, where in ROWS if where in present]
+
+
+def trusted_block(metrics: dict[str, Any]) -> str:
+    """The methods on the trusted region: the table and the sentence before it."""
+    ratio = [section[TARGET_TRUSTED]["pixel_ratio"] for _, section in splits(metrics)]
+    lines = ["**The trusted region** (`target_trusted`): where the aligned HQ depth can be trusted, edges included: "
+             "the HQ-derived mask before its LQ refinement, less the pixels whose 3x3 neighbourhood of aligned HQ "
+             "depth spans more than 10 mm (two surfaces competed for them in the alignment's z-buffer). It holds "
+             f"{100 * ratio[0]:.0f} % (test) and {100 * ratio[1]:.0f} % (unseen) as many pixels as the evaluated "
+             "ones; `train.loss_region trusted` trains on it. Median L1 over frames (mm) and IT/OT:", "",
+             "| against the aligned HQ, trusted region | test: L1 | test: IT/OT | unseen: L1 | unseen: IT/OT |",
+             "| --- | --- | --- | --- | --- |"]
+    for label, where in rows(metrics, TARGET_TRUSTED):
+        lines.append(f"| {label} | " + " | ".join(
+            cell for _, section in splits(metrics) for figures in [methods(section, TARGET_TRUSTED)[where]]
+            for cell in (l1(figures), it_ot(figures, where == "deployed"))) + " |")
+    return "\n".join(lines)
 
 
 def results_doc(record: dict[str, Any]) -> str:
@@ -128,7 +155,7 @@ def results_doc(record: dict[str, Any]) -> str:
             "of the input's squared error left).", ""]
     table = ["| against the aligned HQ depth | test: L1 | test: MSE mean / median | test: IT/OT | unseen: L1 | "
              "unseen: MSE mean / median | unseen: IT/OT |", "| --- | --- | --- | --- | --- | --- | --- |"]
-    for label, where in ROWS:
+    for label, where in rows(metrics):
         cells = []
         for _, section in splits(metrics):
             figures = methods(section)[where]
@@ -147,6 +174,8 @@ def results_doc(record: dict[str, Any]) -> str:
             "| deployed − | test: MSE (mm²) | test: L1 (mm) | unseen: MSE (mm²) | unseen: L1 (mm) |",
             "| --- | --- | --- | --- | --- |"]
     for label, name in PAIRED:
+        if name not in test["deployed"]["vs"]:
+            continue
         cells = []
         for _, section in splits(metrics):
             vs = section["deployed"]["vs"][name]
@@ -216,5 +245,6 @@ def results_doc(record: dict[str, Any]) -> str:
             "`depth-denoise predict` runs per frame. Its figures, with the commit and machine they come from: "
             "[benchmarks.md](benchmarks.md#benchpredictpy-predict)."]
     blocks = ["\n".join(head + table), "\n".join(gain), "\n".join(floor_text), "\n".join(regions),
-              "\n".join(truth_table), iou, "\n".join(paper), "\n".join(tail)]
+              *([trusted_block(metrics)] if TARGET_TRUSTED in metrics else []), "\n".join(truth_table), iou,
+              "\n".join(paper), "\n".join(tail)]
     return "\n\n".join(blocks) + "\n"

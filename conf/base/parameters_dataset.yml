@@ -75,6 +75,8 @@ dataset:
     fractions: [0.4, 0.3, 0.3]  # train, val, test (the paper: 0.9, 0.05, 0.05); frames unseen_<n>
                                   # all go to a fourth list, test_unseen
     seed: 0
+    train_frames: null  # at most this many of the training frames (the first of the seeded order: a
+                        # smaller count's are among a larger one's; val and test unchanged): bench/scaling.py
   augment:  # random rigid motions in 3D of each training pair (the paper: K = 50, 5 deg, 10 cm)
     num_augmentations: 4  # K: each training pair gives K + 1 pairs
     max_rotation_deg: 5.0  # about each axis, through the objects' centroid

@@ -14,7 +14,10 @@ train:
                            # (0 keeps it all); chosen on the validation split by bench/baselines.py
   input_mask: hq  # the mask channel: hq (the paper: the HQ-derived mask), lq (the LQ-only mask a
                   # D435 alone gives) or none (4 input channels, the whole frame); the loss region
-                  # is the HQ-derived mask in every case
+                  # is train.loss_region's in every case
+  loss_region: paper  # paper: the HQ-derived mask after its LQ refinement (the paper's); trusted: that mask
+                      # before the refinement, edges included, less the pixels where the aligned HQ depth
+                      # cannot be trusted (a 3x3 neighbour more than 10 mm off: two surfaces compete there)
   devices: 1  # training processes per node: GPUs, or CPU processes where there is none
   num_nodes: 1
   strategy: auto  # ddp for more than one process (devices × num_nodes)
@@ -32,3 +35,8 @@ train:
     learning_rate: 0.001
     lr_patience: 3  # ReduceLROnPlateau on the validation loss
     depth_scale_mm: 1000.0  # depth enters the network in metres
+    refine_channels: 0  # > 0: a refinement head of this width at the camera's resolution learns the fine
+                        # band (train.detail_threshold_mm's band is where it starts); the augment stage
+                        # then writes full-size frames; 0: the fixed band alone
+    refine_loss: l2  # the head's loss (the coarse chain keeps `loss`): l2 weighs the large errors at
+                     # edges as IT/OT does

@@ -7,16 +7,25 @@ from typing import Any
 
 INPUT, PREDICTION, DEPLOYED = "input", "prediction", "deployed"
 TARGET, GROUND_TRUTH, GROUND_TRUTH_FULL = "target", "ground_truth", "ground_truth_full_mask"
+TARGET_TRUSTED = "target_trusted"  # the aligned HQ depth over the trusted region (`geometry.trusted_region`)
 _IT_OT = ("it_ot_percent", "it_ot_ci95")
 
 
 def methods(section: dict[str, Any], reference: str = TARGET) -> dict[str, dict[str, Any]]:
     """Each method's figures on one split of metrics.json (its `l1`, `mse`, ... summaries and, but
     for the input, `it_ot_percent` and `it_ot_ci95`) against `reference` (TARGET: the aligned HQ
-    depth; GROUND_TRUTH or GROUND_TRUTH_FULL: the simulated truth, where measured), by the names
-    metrics.json nests them under: input, prediction, deployed, baselines/<name>,
-    ablations/<name> and target_floor (the last two against the target only)."""
+    depth; TARGET_TRUSTED: the same over the trusted region, where the store has it, without the
+    prediction, which has depth only inside the paper's mask; GROUND_TRUTH or GROUND_TRUTH_FULL:
+    the simulated truth, where measured), by the names metrics.json nests them under: input,
+    prediction, deployed, baselines/<name>, ablations/<name> and target_floor (the last two
+    against the target only, over either region)."""
     deployed = section.get(DEPLOYED, {})
+    if reference == TARGET_TRUSTED:
+        trusted = section[reference]
+        return ({INPUT: trusted["input"], DEPLOYED: trusted[DEPLOYED]}
+                | {f"{group}/{name}": figures for group in ("baselines", "ablations")
+                   for name, figures in trusted[group].items()}
+                | ({"target_floor": trusted["target_floor"]} if "target_floor" in trusted else {}))
     if reference != TARGET:
         truth = section[reference]
         return ({INPUT: truth["input"], PREDICTION: truth["prediction"]}

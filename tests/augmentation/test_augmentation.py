@@ -116,6 +116,20 @@ def test_split_is_seeded_disjoint_and_checked():
         split_frame_ids(ids[:2], [0.9, 0.05, 0.05], 0)
 
 
+def test_fewer_training_frames_are_among_more_and_leave_val_and_test_as_they_were():
+    """dataset.split.train_frames: a learning curve's points on the same evaluation frames."""
+    from depth_denoise.augmentation.split import SplitParams
+
+    ids = [f"{i:05d}" for i in range(40)]
+    whole = split_frame_ids(ids, [0.8, 0.1, 0.1], seed=3)
+    small, large = (split_frame_ids(ids, [0.8, 0.1, 0.1], 3, n) for n in (8, 20))
+    assert len(small["train"]) == 8 and len(large["train"]) == 20 and set(small["train"]) < set(large["train"])
+    assert set(large["train"]) < set(whole["train"]) and split_frame_ids(ids, [0.8, 0.1, 0.1], 3, 99) == whole
+    assert all(part[key] == whole[key] for part in (small, large) for key in ("val", "test", "test_unseen"))
+    with pytest.raises(ValueError, match="dataset.split.train_frames must be an integer >= 1 or null, got 0"):
+        SplitParams.from_params({"fractions": [0.8, 0.1, 0.1], "seed": 0, "train_frames": 0})
+
+
 @pytest.mark.parametrize(("change", "message"), [
     ({"num_augmentations": -1}, "num_augmentations must be an integer >= 0"),
     ({"max_rotation_deg": -5.0}, "max_rotation_deg must be a number >= 0"),

@@ -89,3 +89,43 @@ def test_the_ablations_take_the_network_or_the_fine_band_away(tmp_path):
     assert np.std(no_band[inside]) < 0.5 * np.std(corrected(rgb, depth, mask)[inside])  # no full-size noise
     with pytest.raises(InputError, match="ablation fine_band_only needs a residual model"):
         Denoiser(checkpoint(tmp_path / "c", residual=False), 0.5)(rgb, depth, mask, ablation="fine_band_only")
+
+
+def test_a_refined_model_runs_at_the_frames_size_and_its_ablations_take_its_head_away(tmp_path):
+    """Untrained, the head adds nothing: the chain is its `no_refinement` ablation; a head whose
+    output bias is 5 mm moves every object pixel by that; without color it is one error."""
+    rgb, depth, mask = frame()
+    path = checkpoint(tmp_path, residual=True, refine_channels=4, detail_threshold_mm=2.0)
+    denoiser = Denoiser(path, 0.5)
+    assert denoiser.ablations == ("fine_band_only", "network_no_band", "no_refinement")
+    out = denoiser(rgb, depth, mask)
+    assert out.shape == depth.shape and np.isnan(out[~mask]).all() and np.isfinite(out[mask]).all()
+    np.testing.assert_array_equal(out, denoiser(rgb, depth, mask, ablation="no_refinement"))
+    inside = mask & np.isfinite(depth)
+    assert np.abs(out[inside] - depth[inside]).max() < 2.0 + 1e-3  # the LQ depth's detail, shrunk by 2 mm
+    torch.nn.init.constant_(denoiser.module.head.out.bias, 0.5)  # in 10 mm units
+    np.testing.assert_allclose(denoiser(rgb, depth, mask)[mask], out[mask] + 5.0, atol=1e-3)
+    with pytest.raises(InputError, match="color image is none: this model reads RGB .* in its refinement head"):
+        denoiser(None, depth, mask)
+    with pytest.raises(InputError, match="no_refinement needs a refinement head"):
+        Denoiser(checkpoint(tmp_path / "b", residual=True), 0.5)(rgb, depth, mask, ablation="no_refinement")
+
+
+def test_a_checkpoint_of_the_design_before_the_head_loads_and_runs_as_it_did(tmp_path):
+    """A checkpoint whose settings predate `refine_channels` is the coarse model with the fixed
+    band; a model.json asking for a head of it names the mismatch in one line."""
+    rgb, depth, mask = frame()
+    new = checkpoint(tmp_path / "new", residual=True)
+    old = torch.load(new, weights_only=False)
+    for key in ("refine_channels", "detail_threshold_mm"):
+        del old["hyper_parameters"][key]
+    (tmp_path / "old").mkdir()
+    torch.save(old, tmp_path / "old" / "model.ckpt")
+    before = Denoiser.from_summary({"checkpoint": "model.ckpt", "image_scale": 0.5, "detail_threshold_mm": 2.0,
+                                    "hyperparameters": old["hyper_parameters"]}, tmp_path / "old")
+    assert not before.module.refines and before.ablations == ("fine_band_only", "network_no_band")
+    now = Denoiser(new, 0.5, detail_threshold_mm=2.0)
+    np.testing.assert_array_equal(before(rgb, depth, mask), now(rgb, depth, mask))
+    with pytest.raises(InputError, match="refine_channels is 0 but .*model.json says 8"):
+        Denoiser.from_summary({"checkpoint": "model.ckpt", "image_scale": 0.5,
+                               "hyperparameters": {"refine_channels": 8}}, tmp_path / "old")

@@ -3,6 +3,7 @@
 from pathlib import Path
 
 import numpy as np
+import pytest
 import pytorch_lightning as pl
 import torch
 
@@ -14,10 +15,14 @@ from depth_denoise.model.module import DenoiseModule
 CAMERA = Camera(width=96, height=64, fx=80.0, fy=80.0, cx=48.0, cy=32.0)
 
 
-def test_onnx_and_torchscript_agree_with_pytorch_within_a_hundredth_of_a_millimetre(tmp_path):
+@pytest.mark.parametrize("refine_channels", [0, 4])
+def test_onnx_and_torchscript_agree_with_pytorch_within_a_hundredth_of_a_millimetre(tmp_path, refine_channels):
+    """The coarse model, and one with a refinement head (two inputs: the network's and the full-size one)."""
     torch.manual_seed(0)
-    module = DenoiseModule(channels=4, residual=True)
+    module = DenoiseModule(channels=4, residual=True, refine_channels=refine_channels, detail_threshold_mm=2.0)
     torch.nn.init.normal_(module.net.out.weight, std=0.01)  # a correction that is not zero
+    if refine_channels:
+        torch.nn.init.normal_(module.head.out.weight, std=0.1)
     trainer = pl.Trainer(max_epochs=1, logger=False, enable_checkpointing=False, enable_progress_bar=False)
     trainer.strategy.connect(module)
     trainer.save_checkpoint(tmp_path / "best.ckpt")
@@ -35,8 +40,8 @@ def test_onnx_and_torchscript_agree_with_pytorch_within_a_hundredth_of_a_millime
     assert inside.sum() == mask.sum() and np.abs(reference[inside] - depth[inside]).max() > 0.01  # it corrects
     assert np.abs(exported[inside] - reference[inside]).max() < 0.01
     traced = torch.jit.load(str(script))
-    x = torch.rand(1, 5, 32, 48)
-    np.testing.assert_allclose(traced(x).detach().numpy(), module.eval()(x).detach().numpy(), atol=1e-4)
+    x = (torch.rand(1, 5, 32, 48),) + ((torch.rand(1, 5, *CAMERA.shape),) if refine_channels else ())
+    np.testing.assert_allclose(traced(*x).detach().numpy(), module.eval()(*x).detach().numpy(), atol=1e-4)
 
 
 def test_the_exported_model_is_one_file_that_loads_from_anywhere(tmp_path):

@@ -108,9 +108,14 @@ def test_the_dataset_refuses_unknown_frames_and_unmasked_stores(tmp_path):
     assert sample["input"].shape == (6, 6, 8) and sample["target"].shape == (1, 6, 8)
     assert FrameDataset(FrameStore(tmp_path / "masked.zarr"), ["a"], (3, 4), 1000.0, False)[0]["target"].shape \
         == (1, 3, 4)  # a store above the network's scale is resized to it
-    with pytest.raises(ValueError, match="smaller than the network's 16x12 input .*augmented at") as small:
+    with pytest.raises(ValueError, match="smaller than the training's 16x12 samples .*augmented at") as small:
         FrameDataset(FrameStore(tmp_path / "masked.zarr"), ["a"], (12, 16), 1000.0, False)
     assert small.value.stage == "augment"
+    with pytest.raises(ValueError, match="smaller than the training's 16x12 samples .*refinement head"):
+        FrameDataset(FrameStore(tmp_path / "masked.zarr"), ["a"], (3, 4), 1000.0, False, full_shape=(12, 16))
+    with pytest.raises(ValueError, match="no HQ-derived masks before refinement .* train.loss_region trusted") as old:
+        FrameDataset(FrameStore(tmp_path / "masked.zarr"), ["a"], (6, 8), 1000.0, False, loss_region="trusted")
+    assert old.value.stage == "dataset"
     with pytest.raises(FileNotFoundError, match="no frame store"):
         FrameStore(tmp_path / "absent.zarr")
 
@@ -166,3 +171,37 @@ def test_downscaling_is_centred_for_color_depth_and_mask():
     rgb = np.zeros((6, 8, 3), np.uint8)
     rgb[:, 1::2] = 200
     assert (rescale(rgb, 0.5) == 100).all()
+
+
+def test_the_trusted_loss_region_and_a_refinement_heads_full_size_samples(tmp_path):
+    """With train.loss_region trusted the loss mask is the unrefined HQ mask less the aligned HQ's
+    depth steps, written to and read from a real store; a head's samples come at the store's size
+    with the network's input at its scale beside them."""
+    from depth_denoise.geometry import trusted_region
+
+    camera = Camera(width=16, height=12, fx=10.0, fy=10.0, cx=8.0, cy=6.0)
+    hq = np.full((12, 16), 900.0, np.float32)
+    hq[3:9, 4:12] = 700.0
+    hq_mask = np.zeros((12, 16), bool)
+    hq_mask[3:9, 4:13] = True
+    frame = Frame(lq_rgb=np.zeros((12, 16, 3), np.uint8), lq_depth=hq + 3.0, hq_rgb=np.zeros((12, 16, 3), np.uint8),
+                  hq_depth=hq, mask=refined_mask(hq_mask), hq_mask=hq_mask)
+    write_frame_store(tmp_path / "masked.zarr", FrameStream(["a"], camera, np.eye(4), iter([frame]), with_mask=True,
+                                                            with_hq_mask=True))
+    store = FrameStore(tmp_path / "masked.zarr")
+    assert store.has_hq_mask
+    paper = FrameDataset(store, ["a"], (12, 16), 1000.0, False)[0]["mask"][0].numpy()
+    trusted = FrameDataset(store, ["a"], (12, 16), 1000.0, False, loss_region="trusted")[0]["mask"][0].numpy()
+    np.testing.assert_array_equal(paper, frame.mask)
+    np.testing.assert_array_equal(trusted, trusted_region(hq_mask, hq))
+    assert trusted[4, 12] is np.False_ and trusted[5, 6]  # the step's pixels out, the object's inside in
+    sample = FrameDataset(store, ["a"], (6, 8), 1000.0, False, full_shape=(12, 16))[0]
+    assert sample["input"].shape == (5, 6, 8) and sample["full"].shape == (5, 12, 16)
+    assert sample["target"].shape == sample["mask"].shape == (1, 12, 16)
+
+
+def refined_mask(hq_mask: np.ndarray) -> np.ndarray:
+    """A refined mask: the HQ mask less its last column (the LQ refinement's cut)."""
+    refined = hq_mask.copy()
+    refined[:, 12] = False
+    return refined

@@ -75,6 +75,10 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
         assert regions["edge"]["pixel_share"] + regions["interior"]["pixel_share"] == pytest.approx(1.0)
         shares = regions["edge"]["input_squared_error_share"] + regions["interior"]["input_squared_error_share"]
         assert shares == pytest.approx(1.0)
+        trusted = section["target_trusted"]  # the unrefined HQ mask less the HQ's depth steps
+        assert trusted["compared_pixels"] > 0 and "prediction" not in trusted
+        assert {"fine_band_only", "network_no_band"} == set(trusted["ablations"]) and trusted["deployed"]["vs"]
+        assert 0 <= trusted["target_floor"]["it_ot_percent"] < 100 and 0 < trusted["pixel_ratio"] < 2
     # the whole true mask holds at least the pixels of the HQ-derived one
     full, hq_mask = metrics["ground_truth_full_mask"]["input"]["l1"], metrics["ground_truth"]["input"]["l1"]
     assert full["mean"] > 0 and hq_mask["mean"] > 0
@@ -84,6 +88,27 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
     figures = {p.relative_to(reporting).as_posix() for p in reporting.rglob("*.png")}
     assert {"sample.png", "box_plots/target.png", "box_plots/ground_truth.png",
             f"error_maps/{split['test'][0]}.png"} <= figures
+
+
+@pytest.mark.slow
+def test_a_refinement_head_trains_at_the_frames_size_on_the_trusted_region_and_is_evaluated(small_project):
+    """train.model.refine_channels: the augment stage writes full-size frames, the head trains on
+    them end to end, and the evaluation scores it with its `no_refinement` ablation."""
+    from depth_denoise.frames import FrameStore
+
+    train = {"max_epochs": 1, "loader_workers": 0, "batch_size": 2, "loss_region": "trusted",
+             "model": {"channels": 4, "refine_channels": 4}}
+    params = {"dataset": {"workers": 1, "augment": {"num_augmentations": 1}, "split": {"fractions": [0.5, 0.17, 0.33]}},
+              "train": train}
+    for pipeline in ("dataset", "train", "evaluate"):
+        run(small_project, pipeline, params)
+    data = small_project / "data"
+    masked, augmented = (FrameStore(data / layer / "frames.zarr") for layer in ("03_masked", "04_augmented"))
+    assert augmented.lq_camera.shape == masked.lq_camera.shape and augmented.has_hq_mask
+    assert load_model(data / "06_models" / "best.ckpt").refines
+    metrics = json.loads((data / "08_reporting" / "metrics.json").read_text())
+    assert set(metrics["ablations"]) == {"fine_band_only", "network_no_band", "no_refinement"}
+    assert "no_refinement" in metrics["deployed"]["vs"] and metrics["deployed"]["it_ot_percent"] > 0
 
 
 @pytest.mark.slow

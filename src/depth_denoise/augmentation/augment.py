@@ -34,7 +34,8 @@ from depth_denoise.params import Section, number
 logger = logging.getLogger(__name__)
 
 AUGMENTED_TAG = "_aug"  # augmentation k of frame <id> is <id>_aug<k>
-MASK_FLAG, LQ_DEPTH_FLAG, LQ_MASK_FLAG = 1, 2, 4  # bits of the 4th color channel that travels with the points
+MASK_FLAG, LQ_DEPTH_FLAG, LQ_MASK_FLAG, HQ_MASK_FLAG = 1, 2, 4, 8  # bits of the 4th color channel that travels
+                                                                  # with the points
 
 
 @dataclass(frozen=True)
@@ -123,7 +124,8 @@ def prepare_source(frame: Frame, camera: Camera, scale: float = 1.0, context_px:
                   lq_depth=np.where(lq_valid, frame.lq_depth[crop], frame.hq_depth[crop]).astype(np.float32),
                   lq_colors=colors(frame.lq_rgb, lq_flags),
                   hq_depth=np.ascontiguousarray(frame.hq_depth[crop]),
-                  hq_colors=colors(frame.hq_rgb, frame.mask[crop] * MASK_FLAG),
+                  hq_colors=colors(frame.hq_rgb, frame.mask[crop] * MASK_FLAG
+                                   + (0 if frame.hq_mask is None else frame.hq_mask[crop] * HQ_MASK_FLAG)),
                   centre=objects_centre(frame, camera))
 
 
@@ -138,7 +140,8 @@ def augment_frame(source: Source, T: np.ndarray) -> Frame:
     return Frame(lq_rgb=np.ascontiguousarray(lq_colors[..., :3]), lq_depth=lq_depth,
                  hq_rgb=np.ascontiguousarray(hq_colors[..., :3]), hq_depth=hq_depth,
                  mask=((lq_colors[..., 3] | hq_colors[..., 3]) & MASK_FLAG) > 0,
-                 lq_mask=None if source.frame.lq_mask is None else (lq_colors[..., 3] & LQ_MASK_FLAG) > 0)
+                 lq_mask=None if source.frame.lq_mask is None else (lq_colors[..., 3] & LQ_MASK_FLAG) > 0,
+                 hq_mask=None if source.frame.hq_mask is None else (hq_colors[..., 3] & HQ_MASK_FLAG) > 0)
 
 
 def quantize(depth: np.ndarray, step_mm: float | None) -> np.ndarray:
@@ -236,5 +239,6 @@ def augment_store(masked: FrameStore, split: dict[str, Any], params: AugmentPara
                  "image_scale": image_scale, "online": online}
     return FrameStream(frame_ids=[augmented_id(masked.frame_ids[index], k) for index, k in tasks],
                        lq_camera=masked.lq_camera.scaled(image_scale), extrinsic=masked.extrinsic,
-                       with_mask=True, with_lq_mask=masked.has_lq_mask, made_from=made_from,
+                       with_mask=True, with_lq_mask=masked.has_lq_mask, with_hq_mask=masked.has_hq_mask,
+                       made_from=made_from,
                        tasks=FrameTasks(_AugmentedFrame(augmenter), tasks, parallel))

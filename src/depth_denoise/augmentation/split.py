@@ -10,25 +10,30 @@ import numpy as np
 
 from depth_denoise.errors import InputError
 from depth_denoise.frames.raw import UNSEEN_PREFIX
-from depth_denoise.params import Section
+from depth_denoise.params import Section, number
 
 logger = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
 class SplitParams(Section):
-    """`dataset.split`: the train / val / test fractions of the source frames and the seed."""
+    """`dataset.split`: the train / val / test fractions of the source frames and the seed, and
+    optionally how many of the training frames to keep (`train_frames`: a learning curve's point)."""
 
     SECTION = "dataset.split"
 
     fractions: tuple[float, ...]
     seed: int
+    train_frames: int | None = number(None, minimum=1)
 
 
 
-def split_frame_ids(frame_ids: Sequence[str], fractions: Sequence[float], seed: int) -> dict[str, list[str]]:
+def split_frame_ids(frame_ids: Sequence[str], fractions: Sequence[float], seed: int,
+                    train_frames: int | None = None) -> dict[str, list[str]]:
     """A seeded split of `frame_ids` into train / val / test by `fractions` (summing to 1); val
-    and test get round(fraction x N) frames, train the rest. A split the fractions leave empty
+    and test get round(fraction x N) frames, train the rest, or its first `train_frames` in the
+    seeded order (so a smaller count's frames are among a larger one's, and val and test stay
+    the same). A split the fractions leave empty
     gets one frame (taken from train) with a warning, so a try on a handful of frames runs;
     fewer than 3 frames is an error. Frames `unseen_<n>` (objects never in another frame) all go
     to a fourth list, `test_unseen`."""
@@ -55,5 +60,6 @@ def split_frame_ids(frame_ids: Sequence[str], fractions: Sequence[float], seed: 
                        *sizes)
     order = np.random.default_rng(seed).permutation(count)
     shuffled = [frame_ids[i] for i in order]
-    return {"train": sorted(shuffled[:train]), "val": sorted(shuffled[train:train + val]),
+    kept = train if train_frames is None else min(train, train_frames)
+    return {"train": sorted(shuffled[:kept]), "val": sorted(shuffled[train:train + val]),
             "test": sorted(shuffled[train + val:]), "test_unseen": unseen}

@@ -16,7 +16,7 @@ from depth_denoise.model.inputs import network_input
 from depth_denoise.model.module import load_model
 from depth_denoise.params import check_choice, check_number
 
-Ablation = Literal["fine_band_only", "network_no_band"]
+Ablation = Literal["fine_band_only", "network_no_band", "no_refinement"]
 ABLATIONS = get_args(Ablation)
 
 
@@ -26,7 +26,9 @@ class Denoiser:
     A residual model adds the LQ depth's fine band (the LQ depth less its image at the network's
     scale, interpolated: what that scale cannot see) shrunk towards 0 by `detail_threshold_mm`
     (soft thresholding, as in wavelet shrinkage: a small fine detail is the D435's noise, a large
-    one an edge); 0 keeps all of it. An absolute model's depth is interpolated alone."""
+    one an edge); 0 keeps all of it. An absolute model's depth is interpolated alone. A model with
+    a refinement head does all of this itself, at the frame's size (`DenoiseModule.refined`,
+    its own threshold), and learns what the threshold misses."""
 
     def __init__(self, checkpoint: Path, image_scale: float, backend: str = "torch",
                  exported: Path | None = None, detail_threshold_mm: float = 0.0) -> None:
@@ -45,11 +47,13 @@ class Denoiser:
                 raise InputError(f"{exported}: no exported model: `depth-denoise export --format onnx` writes it")
             self._session = onnxruntime.InferenceSession(str(exported), providers=["CPUExecutionProvider"])
 
-    def _forward(self, x: torch.Tensor) -> np.ndarray:
-        """The network's depth (h,w) mm for input (1,C,h,w), by the chosen backend."""
+    def _forward(self, *inputs: torch.Tensor) -> np.ndarray:
+        """The network's depth (h,w) mm for input (1,C,h,w) (and a refined model's full-size
+        input (1,C',H,W): then (H,W)), by the chosen backend."""
         if self._session is None:
-            return self.module(x)[0, 0].float().cpu().numpy()
-        return self._session.run(None, {self._session.get_inputs()[0].name: x.numpy()})[0][0, 0]
+            return self.module(*inputs)[0, 0].float().cpu().numpy()
+        names = [given.name for given in self._session.get_inputs()]
+        return self._session.run(None, {name: x.numpy() for name, x in zip(names, inputs, strict=True)})[0][0, 0]
 
     @classmethod
     def from_summary(cls, summary: dict[str, Any], models_dir: Path) -> Denoiser:
@@ -73,8 +77,11 @@ class Denoiser:
 
     @property
     def ablations(self) -> tuple[str, ...]:
-        """The `ABLATIONS` this model has parts for: both for a residual model, none otherwise."""
-        return ABLATIONS if self.module.hparams.residual else ()
+        """The `ABLATIONS` this model has parts for: all three for a refined model, the first two
+        for a residual one, none otherwise."""
+        if self.module.refines:
+            return ABLATIONS
+        return ABLATIONS[:2] if self.module.hparams.residual else ()
 
     @property
     def needs_mask(self) -> bool:
@@ -88,11 +95,19 @@ class Denoiser:
         denoised depth in mm inside the mask (holes filled), NaN outside; a model without a mask
         channel denoises the whole frame (and `mask` is ignored). A residual model's `ablation`
         takes a part away: `fine_band_only` the network's correction (its output is the LQ depth
-        at its scale), `network_no_band` the fine band."""
+        at its scale), `network_no_band` the fine band; a refined model's ablations also take its
+        head away, and `no_refinement` only the head (the fixed chain with this coarse network)."""
         if ablation is not None:
             check_choice(ablation, ABLATIONS, "ablation")
             if ablation not in self.ablations:
-                raise InputError(f"ablation {ablation} needs a residual model (train.model.residual true)")
+                needs = "a refinement head (train.model.refine_channels above 0)" if ablation == "no_refinement" \
+                    else "a residual model (train.model.residual true)"
+                raise InputError(f"ablation {ablation} needs {needs}")
+        if lq_rgb is None or lq_rgb.shape != (*lq_depth.shape, 3):
+            given = "none" if lq_rgb is None else "x".join(map(str, lq_rgb.shape))
+            raise InputError(f"the frame's color image is {given}: this model reads RGB (H,W,3) of the depth's "
+                             f"{lq_depth.shape[1]}x{lq_depth.shape[0]} size" + (", at that size in its refinement head"
+                                                                                 if self.module.refines else ""))
         hparams, scale = self.module.hparams, self.image_scale
         if not self.needs_mask:
             mask = np.ones(lq_depth.shape, dtype=bool)
@@ -103,6 +118,16 @@ class Denoiser:
         channel = small_mask if self.needs_mask else None
         x = torch.from_numpy(network_input(rgb, depth, channel, hparams.depth_scale_mm, hparams.valid_channel))[None]
         x = x.to(self.module.device)
+        if self.module.refines:
+            full = torch.from_numpy(network_input(lq_rgb, lq_depth, mask if self.needs_mask else None,
+                                                  hparams.depth_scale_mm, False))[None].to(self.module.device)
+            if ablation is None:
+                depth = self._forward(x, full)
+            else:
+                parts = {"fine_band_only": ("band",), "network_no_band": ("correction",),
+                         "no_refinement": ("correction", "band")}[ablation]
+                depth = self.module.refined(x, full, parts)[0, 0].float().cpu().numpy()
+            return np.where(mask, depth, np.nan).astype(np.float32)
         if ablation == "fine_band_only":
             depth = self.module.residual_base(x)[0, 0].float().cpu().numpy() * hparams.depth_scale_mm
         else:

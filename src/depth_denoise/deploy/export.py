@@ -27,7 +27,8 @@ def network_size(camera: Camera, image_scale: float) -> tuple[int, int]:
 
 
 def export(module: DenoiseModule, camera: Camera, image_scale: float, out: Path, kind: str) -> Path:
-    """Write the module's forward (network input (1,C,h,w) → depth (1,1,h,w) mm) as `kind`
+    """Write the module's forward (network input (1,C,h,w) → depth (1,1,h,w) mm; a refined
+    model's inputs `input` and `full` (1,C',H,W) at the camera's size → (1,1,H,W)) as `kind`
     (onnx or torchscript) to `out` (a folder: `FORMATS[kind]` inside it). An ONNX model is one
     self-contained file below ONNX's 2 GB limit, above it with its weights beside it in
     `<name>.data`. Written in a hidden folder first and moved into place (the model last), so a
@@ -35,8 +36,11 @@ def export(module: DenoiseModule, camera: Camera, image_scale: float, out: Path,
     if kind not in FORMATS:
         raise InputError(f"--format must be one of {tuple(FORMATS)}, got {kind!r}")
     hparams = module.hparams
-    x = torch.zeros(1, input_channels(hparams.valid_channel, hparams.get("mask_channel", True)),
-                    *network_size(camera, image_scale))
+    mask_channel = hparams.get("mask_channel", True)
+    inputs = (torch.zeros(1, input_channels(hparams.valid_channel, mask_channel), *network_size(camera, image_scale)),)
+    if module.refines:
+        inputs += (torch.zeros(1, input_channels(False, mask_channel), *camera.shape),)
+    names = ["input", "full"][:len(inputs)]
     out = Path(out) / FORMATS[kind] if Path(out).is_dir() else Path(out)
     staging = out.with_name(f".{out.name}.partial")
     module = module.eval()
@@ -46,16 +50,16 @@ def export(module: DenoiseModule, camera: Camera, image_scale: float, out: Path,
         with torch.no_grad(), warnings.catch_warnings():
             warnings.simplefilter("ignore")
             if kind == "onnx":
-                program = torch.onnx.export(module, (x,), dynamo=True, input_names=["input"], output_names=["depth"],
+                program = torch.onnx.export(module, inputs, dynamo=True, input_names=names, output_names=["depth"],
                                             verbose=False)
                 program.save(staging / out.name)  # external data (named after the model) only above 2 GB
             else:
-                torch.jit.save(module.to_torchscript(method="trace", example_inputs=x), str(staging / out.name))
+                torch.jit.save(module.to_torchscript(method="trace", example_inputs=inputs), str(staging / out.name))
         for file in sorted(staging.iterdir(), key=lambda path: path.name == out.name):
             os.replace(file, out.parent / file.name)
     except OSError as error:
         raise InputError(f"{out}: cannot write the exported model ({error.strerror or error})") from None
     finally:
         shutil.rmtree(staging, ignore_errors=True)
-    logger.info("Exported %s for %dx%d network input to %s", kind, x.shape[3], x.shape[2], out)
+    logger.info("Exported %s for %dx%d network input to %s", kind, inputs[0].shape[3], inputs[0].shape[2], out)
     return out

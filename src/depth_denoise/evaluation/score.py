@@ -30,8 +30,16 @@ from depth_denoise.evaluation.metrics import (
 from depth_denoise.evaluation.regions import edge_band
 from depth_denoise.files import NpzStream
 from depth_denoise.frames import FrameStore, NpzFolder
-from depth_denoise.geometry import Camera, rescale
-from depth_denoise.metrics_layout import DEPLOYED, GROUND_TRUTH, GROUND_TRUTH_FULL, INPUT, PREDICTION, TARGET
+from depth_denoise.geometry import Camera, rescale, trusted_region
+from depth_denoise.metrics_layout import (
+    DEPLOYED,
+    GROUND_TRUTH,
+    GROUND_TRUTH_FULL,
+    INPUT,
+    PREDICTION,
+    TARGET,
+    TARGET_TRUSTED,
+)
 from depth_denoise.params import Section
 
 logger = logging.getLogger(__name__)
@@ -119,7 +127,9 @@ def measure(store: FrameStore, sections: dict[str, list[str]], predictions: NpzF
     """One row per frame, reference and method (`input`, `prediction`, each baseline) with the
     `frame_metrics`, the pixel count and the frame's section (`test`, `test_unseen`). References:
     `target` (the aligned HQ depth) over the HQ-derived mask, and over its pixels in the edge band
-    (`target_edge`: `regions.edge_band`) and off it (`target_interior`), and the input and the
+    (`target_edge`: `regions.edge_band`) and off it (`target_interior`), over the trusted region
+    (`target_trusted`, where the store has the HQ mask before refinement; every method but the
+    prediction, which has depth only inside the refined mask), and the input and the
     prediction against it all area-resized to 0.5 (`paper_protocol`, the original evaluation's
     scale); `ground_truth` (the
     noise-free depth) over the HQ-derived mask, where the truth is also scored as the method
@@ -137,11 +147,17 @@ def measure(store: FrameStore, sections: dict[str, list[str]], predictions: NpzF
                       PAPER_PROTOCOL: (small[INPUT], rescale(hq, PAPER_SCALE), rescale(frame.mask, PAPER_SCALE), small),
                       TARGET_EDGE: (lq, hq, frame.mask & band, estimates),
                       TARGET_INTERIOR: (lq, hq, frame.mask & ~band, estimates)}
+        trusted = None if frame.hq_mask is None else trusted_region(frame.hq_mask, hq)
+        without_prediction = {name: estimate for name, estimate in estimates.items() if name != PREDICTION}
+        if trusted is not None:
+            references[TARGET_TRUSTED] = (lq, hq, trusted, without_prediction)
         ious = {} if frame.lq_mask is None else {"mask_iou": _iou(frame.lq_mask, frame.mask)}
         if ground_truth:
             depth, true_mask = ground_truth(frame_id)
             ious |= {} if frame.lq_mask is None else {"mask_iou_ground_truth": _iou(frame.lq_mask, true_mask)}
             filled = {name: np.where(np.isfinite(e), e, lq) for name, e in estimates.items()}
+            if trusted is not None:
+                references[TARGET_TRUSTED] = (lq, hq, trusted, without_prediction | {TRUTH: depth})
             references |= {TARGET: (lq, hq, frame.mask, estimates | {TRUTH: depth}),
                            GROUND_TRUTH: (lq, depth, frame.mask, estimates),
                            GROUND_TRUTH_FULL: (lq, depth, true_mask, filled)}
@@ -210,11 +226,34 @@ def _section(table: pd.DataFrame, checkpoint: str, bootstrap: BootstrapParams) -
         result["target_floor"] = _with_it_ot(target, TRUTH, bootstrap)
     if (table["reference"] == TARGET_EDGE).any():
         result["regions"] = _regions(table, [m for m in (PREDICTION, DEPLOYED, *ABLATIONS, *methods) if m in present])
+    trusted = table[table["reference"] == TARGET_TRUSTED]
+    if not trusted.empty:
+        result[TARGET_TRUSTED] = _trusted(trusted, methods, result["compared_pixels"], bootstrap)
     if DEPLOYED in present:
         result[DEPLOYED] = _deployed(table, bootstrap)
         result["ablations"] = {a: _with_it_ot(target, a, bootstrap) for a in ABLATIONS if a in present}
         result[DEPLOYED]["vs"] = {other: _paired(target, DEPLOYED, other, bootstrap)
                                   for other in (*methods, *ABLATIONS) if other in present}
+    return result
+
+
+def _trusted(rows: pd.DataFrame, methods: list[str], evaluated_pixels: int,
+             bootstrap: BootstrapParams) -> dict[str, Any]:
+    """The methods over the trusted region (rows of `target_trusted`): its pixels (and their
+    number against the `evaluated_pixels` of the paper's region), the input, the deployed chain
+    with its paired differences, its ablations, the baselines and the floor."""
+    present = set(rows["method"])
+    pixels = int(rows.loc[rows["method"] == INPUT, "pixels"].sum())
+    result: dict[str, Any] = {"compared_pixels": pixels, "pixel_ratio": pixels / max(evaluated_pixels, 1),
+                              "input": _summary(rows, INPUT, bootstrap)}
+    if DEPLOYED in present:
+        result[DEPLOYED] = _with_it_ot(rows, DEPLOYED, bootstrap)
+        result[DEPLOYED]["vs"] = {other: _paired(rows, DEPLOYED, other, bootstrap)
+                                  for other in (*methods, *ABLATIONS) if other in present}
+    result["ablations"] = {a: _with_it_ot(rows, a, bootstrap) for a in ABLATIONS if a in present}
+    result["baselines"] = {m: _with_it_ot(rows, m, bootstrap) for m in methods}
+    if TRUTH in present:
+        result["target_floor"] = _with_it_ot(rows, TRUTH, bootstrap)
     return result
 
 
@@ -293,7 +332,8 @@ def headline(metrics: dict[str, Any]) -> str:
         deployed = section.get(DEPLOYED)
         tables = [(title, {HEADLINE_NAMES.get(method, method.rpartition("/")[2]): figures
                            for method, figures in metrics_layout.methods(section, reference).items()})
-                  for reference, title in ((TARGET, "vs HQ depth"), (GROUND_TRUTH, "vs ground truth"),
+                  for reference, title in ((TARGET, "vs HQ depth"), (TARGET_TRUSTED, "vs HQ, trusted region"),
+                                           (GROUND_TRUTH, "vs ground truth"),
                                            (GROUND_TRUTH_FULL, "vs truth, full mask"))
                   if reference == TARGET or reference in section]
         if deployed is not None:

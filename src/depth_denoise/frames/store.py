@@ -1,7 +1,8 @@
 """Frame stores: zarr v3 groups of aligned frame pairs, one chunk per frame (DESIGN.md).
 
 Arrays `lq_rgb (N,H,W,3) uint8`, `lq_depth (N,H,W) float32`, `hq_rgb`, `hq_depth` (HQ aligned into
-the LQ view, mm, NaN invalid) and optionally `mask (N,H,W) bool`, the LQ-only `lq_mask` and
+the LQ view, mm, NaN invalid) and optionally `mask (N,H,W) bool`, the HQ-derived `hq_mask` it was
+refined from, the LQ-only `lq_mask` and
 `lq_depth_native (N,h,w) float32` (the LQ depth before its registration to color, with the attr
 `lq_depth`: its stream's camera and extrinsic); group attrs `frame_ids`, `lq_camera` and
 `extrinsic`, and with masks `empty_frames` (ids whose mask is all false: no object found, left
@@ -57,12 +58,13 @@ class Frame:
     hq_depth: np.ndarray
     mask: np.ndarray | None = None
     lq_mask: np.ndarray | None = None  # the objects by the LQ frame alone (masking/lq_mask.py)
+    hq_mask: np.ndarray | None = None  # the objects by the HQ frame, before `mask`'s LQ refinement
     lq_depth_native: np.ndarray | None = None  # (h,w) mm: the LQ depth before its registration to color
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The frame's arrays by store key (the optional ones only when present)."""
         arrays = {key: getattr(self, key) for key in (*RGB_KEYS, *DEPTH_KEYS)}
-        for key in ("mask", "lq_mask", NATIVE_KEY):
+        for key in ("mask", "hq_mask", "lq_mask", NATIVE_KEY):
             if getattr(self, key) is not None:
                 arrays[key] = getattr(self, key)
         return arrays
@@ -90,6 +92,7 @@ class FrameStream:
     frames: Iterable[Frame] | None = None
     with_mask: bool = False
     with_lq_mask: bool = False
+    with_hq_mask: bool = False
     made_from: dict[str, Any] = field(default_factory=dict)  # input ids and parameters (provenance)
     tasks: FrameTasks | None = None
     lq_depth: DepthStream | None = None  # the store keeps each frame's `lq_depth_native` of this stream
@@ -171,8 +174,9 @@ def _create_arrays(group: zarr.Group, count: int, stream: FrameStream) -> dict[s
     specs |= {key: ((count, height, width), "float32", np.nan) for key in DEPTH_KEYS}
     if stream.with_mask:
         specs["mask"] = ((count, height, width), "bool", False)
-    if stream.with_lq_mask:
-        specs["lq_mask"] = ((count, height, width), "bool", False)
+    for key, wanted in (("hq_mask", stream.with_hq_mask), ("lq_mask", stream.with_lq_mask)):
+        if wanted:
+            specs[key] = ((count, height, width), "bool", False)
     if stream.lq_depth is not None:
         specs[NATIVE_KEY] = ((count, *stream.lq_depth.camera.shape), "float32", np.nan)
     return {
@@ -300,6 +304,7 @@ class FrameStore:
         self.extrinsic = np.asarray(attrs["extrinsic"], dtype=np.float64)
         self.has_mask = "mask" in self._group
         self.has_lq_mask = "lq_mask" in self._group
+        self.has_hq_mask = "hq_mask" in self._group
         self.lq_depth = DepthStream.from_dict(attrs["lq_depth"], f"{self.path} lq_depth") \
             if NATIVE_KEY in self._group else None  # the stream of each frame's lq_depth_native
         self.store_id: str | None = attrs.get("store_id")  # None: written before provenance was kept
@@ -350,11 +355,12 @@ class FrameStore:
         arrays = {key: self._read(key, index) for key in (*RGB_KEYS, *DEPTH_KEYS)}
         mask = self._read("mask", index) if self.has_mask else None
         lq_mask = self._read("lq_mask", index) if self.has_lq_mask else None
+        hq_mask = self._read("hq_mask", index) if self.has_hq_mask else None
         native = self._read(NATIVE_KEY, index) if native and self.lq_depth is not None else None
         if _identity(self.path) != self._identity:
             raise InputError(f"{self.path}: the store was replaced by another run while this one read it "
                              "(frames of two stores would mix): open it again")
-        return Frame(**arrays, mask=mask, lq_mask=lq_mask, lq_depth_native=native)
+        return Frame(**arrays, mask=mask, lq_mask=lq_mask, hq_mask=hq_mask, lq_depth_native=native)
 
     def _read(self, key: str, index: int) -> np.ndarray:
         """Frame `index` of the array `key`, whole or not at all: a missing chunk (which zarr would

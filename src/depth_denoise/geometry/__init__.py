@@ -2,6 +2,7 @@
 
 from depth_denoise.geometry.boxes import objects_box
 from depth_denoise.geometry.camera import Camera
+from depth_denoise.geometry.edges import depth_steps, trusted_region
 from depth_denoise.geometry.projection import (
     overlap_box,
     pixel_rays,
@@ -33,6 +34,7 @@ __all__ = [
     "align_to_color",
     "axis_rotation",
     "check_image_scale",
+    "depth_steps",
     "facing_wall",
     "fit_rigid",
     "fit_rigid_robust",
@@ -47,6 +49,7 @@ __all__ = [
     "rotation_angle_deg",
     "rotation_xyz",
     "translation",
+    "trusted_region",
     "transform",
     "unproject",
     "valid_depth",

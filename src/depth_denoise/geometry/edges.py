@@ -1,4 +1,4 @@
-"""Depth edges of an aligned frame."""
+"""Depth edges of an aligned frame, and the pixels whose aligned HQ depth can be trusted."""
 
 from __future__ import annotations
 
@@ -17,3 +17,11 @@ def depth_steps(depth: np.ndarray, step_mm: float = DEPTH_EDGE_MM) -> np.ndarray
     high = cv2.dilate(np.where(valid, depth, -far).astype(np.float32), _SQUARE)
     low = cv2.erode(np.where(valid, depth, far).astype(np.float32), _SQUARE)
     return (high - low) > step_mm
+
+
+def trusted_region(hq_mask: np.ndarray, hq_depth: np.ndarray, step_mm: float = DEPTH_EDGE_MM) -> np.ndarray:
+    """(H,W) bool: the pixels of `hq_mask` (the HQ-derived mask before its LQ refinement, edges
+    included) where the aligned `hq_depth` (H,W) mm is valid and none of its 3x3 neighbours
+    differs by more than `step_mm`: a pixel that two surfaces at different depths compete for in
+    the alignment's z-buffer has neighbours of both, and its depth is either one or a mix."""
+    return hq_mask & np.isfinite(hq_depth) & ~depth_steps(hq_depth, step_mm)

@@ -208,17 +208,21 @@ def lq_object_points(points: np.ndarray, params: MaskParams) -> np.ndarray:
     return kept[voxel_of]
 
 
-def object_mask(frame: Frame, camera: Camera, params: MaskParams) -> np.ndarray:
-    """(H,W) bool: the objects of an aligned frame, by the HQ cloud refined with the LQ cloud;
-    empty when the LQ frame has no depth (nothing to train on)."""
-    if not valid_depth(frame.lq_depth).any():
-        return np.zeros(camera.shape, dtype=bool)
+def hq_object_mask(frame: Frame, camera: Camera, params: MaskParams) -> np.ndarray:
+    """(H,W) bool: the objects of an aligned frame by its HQ cloud alone (holes filled)."""
     hq_valid = valid_depth(frame.hq_depth)
     hq_points, _ = unproject(frame.hq_depth, camera)
     hq_mask = np.zeros(camera.shape, dtype=bool)
     hq_mask[hq_valid] = hq_object_points(hq_points, params)
-    hq_mask = fill_holes(hq_mask)
+    return fill_holes(hq_mask)
 
+
+def object_mask(frame: Frame, camera: Camera, params: MaskParams, hq_mask: np.ndarray | None = None) -> np.ndarray:
+    """(H,W) bool: the objects of an aligned frame, by the HQ cloud (`hq_mask`, computed when not
+    given) refined with the LQ cloud; empty when the LQ frame has no depth (nothing to train on)."""
+    if not valid_depth(frame.lq_depth).any():
+        return np.zeros(camera.shape, dtype=bool)
+    hq_mask = hq_object_mask(frame, camera, params) if hq_mask is None else hq_mask
     inside = hq_mask & valid_depth(frame.lq_depth)
     lq_depth = np.where(inside, frame.lq_depth, np.nan).astype(np.float32)
     lq_points, _ = unproject(lq_depth, camera)

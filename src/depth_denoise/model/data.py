@@ -10,33 +10,42 @@ from torch.utils.data import DataLoader, Dataset
 from depth_denoise.augmentation import Augmenter
 from depth_denoise.errors import InputError, StageInputError
 from depth_denoise.frames import Frame, FrameStore
-from depth_denoise.geometry import resize
+from depth_denoise.geometry import resize, trusted_region
 from depth_denoise.model.inputs import network_input
 from depth_denoise.model.params import TrainParams
 
 
 class FrameDataset(Dataset):
-    """Frames `ids` of a store as network samples: input (C,H,W), target and LQ depth (1,H,W) mm
-    (NaN where missing) and mask (1,H,W) bool, all resized to the network's `shape` (H,W)."""
+    """Frames `ids` of a store as network samples: input (C,h,w) at the network's `shape` (h,w);
+    target and LQ depth (1,H,W) mm (NaN where missing) and mask (1,H,W) bool, at `shape` too, or,
+    for a model with a refinement head, at `full_shape` (H,W) beside its input `full` (C',H,W).
+    The mask is the loss region: the HQ-derived mask (`loss_region` paper) or `trusted_region`."""
 
     def __init__(self, store: FrameStore, ids: list[str], shape: tuple[int, int], depth_scale_mm: float,
-                 valid_channel: bool, input_mask: str = "hq") -> None:
+                 valid_channel: bool, input_mask: str = "hq", full_shape: tuple[int, int] | None = None,
+                 loss_region: str = "paper") -> None:
         if not store.has_mask:
             raise InputError(f"{store.path}: the frame store has no masks (train on the masked or augmented store)")
         if input_mask == "lq" and not store.has_lq_mask:
             raise StageInputError(f"{store.path}: no LQ-only masks for train.input_mask lq", "dataset")
+        if loss_region == "trusted" and not store.has_hq_mask:
+            raise StageInputError(f"{store.path}: no HQ-derived masks before refinement (hq_mask) for "
+                                  "train.loss_region trusted", "dataset")
         unknown = sorted(set(ids) - set(store.frame_ids))
         if unknown:
             raise InputError(f"{store.path}: the split names frames the store does not hold: {', '.join(unknown[:5])}")
         if not ids:
             raise InputError(f"{store.path}: no frames to train or validate on")
-        if any(have < want for have, want in zip(store.lq_camera.shape, shape, strict=True)):
+        largest = full_shape or shape
+        if any(have < want for have, want in zip(store.lq_camera.shape, largest, strict=True)):
             raise StageInputError(f"{store.path}: its {store.lq_camera.width}x{store.lq_camera.height} frames are "
-                                  f"smaller than the network's {shape[1]}x{shape[0]} input (train.image_scale above "
-                                  "the scale the store was augmented at)", "augment")
+                                  f"smaller than the training's {largest[1]}x{largest[0]} samples (train.image_scale, "
+                                  "or a refinement head's camera size, above the scale the store was augmented at)",
+                                  "augment")
         self.store = store
         self.indices = [store.index(frame_id) for frame_id in ids]
         self.shape, self.depth_scale_mm, self.valid_channel = shape, depth_scale_mm, valid_channel
+        self.full_shape, self.loss_region = full_shape, loss_region
         self.input_mask = input_mask
 
     def __len__(self) -> int:
@@ -46,15 +55,24 @@ class FrameDataset(Dataset):
         """Sample `item`'s frame, at the store's scale."""
         return self.store.read(self.indices[item], native=False)
 
-    def __getitem__(self, item: int) -> dict[str, torch.Tensor]:
-        frame = self.frame(item)
-        shape = self.shape
+    def _inputs(self, frame: Frame, shape: tuple[int, int], valid_channel: bool) -> tuple[np.ndarray, ...]:
+        """(network input (C,h,w), LQ depth, HQ depth, loss region) of `frame` resized to `shape`."""
         rgb, mask = resize(frame.lq_rgb, shape), resize(frame.mask, shape)
         lq, hq = resize(frame.lq_depth, shape), resize(frame.hq_depth, shape)
         channel = {"hq": mask, "lq": None if frame.lq_mask is None else resize(frame.lq_mask, shape),
                    "none": None}[self.input_mask]
-        return {  # the loss region stays the HQ-derived mask, whatever the network sees
-            "input": torch.from_numpy(network_input(rgb, lq, channel, self.depth_scale_mm, self.valid_channel)),
+        if self.loss_region == "trusted":
+            mask = resize(trusted_region(frame.hq_mask, frame.hq_depth), shape)
+        return network_input(rgb, lq, channel, self.depth_scale_mm, valid_channel), lq, hq, mask
+
+    def __getitem__(self, item: int) -> dict[str, torch.Tensor]:
+        frame = self.frame(item)
+        x, lq, hq, mask = self._inputs(frame, self.shape, self.valid_channel)
+        sample = {"input": torch.from_numpy(x)}
+        if self.full_shape is not None:
+            full, lq, hq, mask = self._inputs(frame, self.full_shape, False)
+            sample["full"] = torch.from_numpy(full)
+        return sample | {  # the loss region, whatever mask the network sees
             "lq_depth": torch.from_numpy(lq[None].astype(np.float32)),
             "target": torch.from_numpy(hq[None].astype(np.float32)),
             "mask": torch.from_numpy(mask[None]),
@@ -67,8 +85,10 @@ class AugmentingDataset(FrameDataset):
     augmentations, without the store."""
 
     def __init__(self, augmenter: Augmenter, ids: list[str], shape: tuple[int, int], depth_scale_mm: float,
-                 valid_channel: bool, input_mask: str = "hq") -> None:
-        super().__init__(augmenter.store, ids, shape, depth_scale_mm, valid_channel, input_mask)
+                 valid_channel: bool, input_mask: str = "hq", full_shape: tuple[int, int] | None = None,
+                 loss_region: str = "paper") -> None:
+        super().__init__(augmenter.store, ids, shape, depth_scale_mm, valid_channel, input_mask, full_shape,
+                         loss_region)
         self.augmenter, self.tasks = augmenter, augmenter.tasks(ids)
 
     def __len__(self) -> int:
@@ -90,8 +110,10 @@ class FrameDataModule(pl.LightningDataModule):
 
     def setup(self, stage: str | None = None) -> None:
         params = self.params
-        shape = self.masked.lq_camera.scaled(params.image_scale).shape  # the augmented store may be there already
-        sample = (shape, params.model.depth_scale_mm, params.model.valid_channel, params.input_mask)
+        camera = self.masked.lq_camera  # the augmented store may be there already
+        full_shape = camera.shape if params.model.refine_channels else None
+        sample = (camera.scaled(params.image_scale).shape, params.model.depth_scale_mm, params.model.valid_channel,
+                  params.input_mask, full_shape, params.loss_region)
         if params.online_augmentation:
             self.train_set = AugmentingDataset(Augmenter.from_store(self.augmented, self.masked), self.split["train"],
                                                *sample)

@@ -26,6 +26,13 @@ class ModelParams(Section):
     learning_rate: float = number(above=0)
     lr_patience: int = number(minimum=0)
     depth_scale_mm: float = number(above=0)
+    refine_channels: int = number(minimum=0)  # the refinement head's width at the camera's resolution; 0: none
+    refine_loss: Literal["l1", "l2", "huber"]  # the head's loss, on top of the coarse chain's `loss`
+
+    def __post_init__(self) -> None:
+        if self.refine_channels and not self.residual:
+            raise InputError(f"parameter {self.SECTION}.refine_channels {self.refine_channels} needs "
+                             f"{self.SECTION}.residual true (the head refines a correction of the LQ depth)")
 
     def arguments(self) -> dict[str, Any]:
         """The keyword arguments of `DenoiseModule`."""
@@ -46,6 +53,9 @@ class TrainParams(Section):
     online_augmentation: bool  # the K motions drawn in the loader's workers, not read from 04_augmented
     # the mask channel: hq (the paper's HQ-derived mask), lq (the LQ-only mask) or none
     input_mask: Literal["hq", "lq", "none"]
+    # the loss region: paper (the HQ-derived mask after its LQ refinement) or trusted (before it,
+    # less the aligned HQ's unreliable pixels: `geometry.trusted_region`)
+    loss_region: Literal["paper", "trusted"]
     # the soft threshold of the LQ depth's fine band at inference (`Denoiser`)
     detail_threshold_mm: float = number(minimum=0)
     model: ModelParams
@@ -54,6 +64,12 @@ class TrainParams(Section):
     strategy: Literal["auto", "ddp"]
     precision: Literal["32", 32, "bf16-mixed", "16-mixed"]  # 32 as YAML's string or --params' number
     launcher: Literal["torchrun", "srun"]  # how several processes start: torchrun (one node) | srun (SLURM)
+
+    @property
+    def store_scale(self) -> float:
+        """The scale of the training frames (the augment stage's): the camera's own for a model
+        with a refinement head (it trains at full size), else `image_scale`."""
+        return 1.0 if self.model.refine_channels else self.image_scale
 
     @property
     def processes(self) -> int:

@@ -57,7 +57,8 @@ def train(augmented: FrameStore, masked: FrameStore, split: dict[str, list[str]]
                               "the same parameters)", "augment")
     pl.seed_everything(params.seed, workers=True)
     data = FrameDataModule(augmented, masked, split, params)
-    model = DenoiseModule(**params.model.arguments(), mask_channel=params.input_mask != "none")
+    model = DenoiseModule(**params.model.arguments(), mask_channel=params.input_mask != "none",
+                          detail_threshold_mm=params.detail_threshold_mm)
     for previous in (models_dir / "checkpoints", models_dir / "logs"):  # keep only what this run reports
         shutil.rmtree(previous, ignore_errors=True)
     checkpoint = ModelCheckpoint(dirpath=models_dir / "checkpoints", filename="epoch{epoch:03d}", monitor="val/loss",

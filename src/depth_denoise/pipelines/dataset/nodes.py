@@ -78,7 +78,7 @@ def split_frames(masked_frames: FrameStore, split_params: dict[str, Any]) -> dic
     """Train / val / test lists of source frame ids (frames with an empty mask left out)."""
     params = SplitParams.from_params(split_params)
     usable = masked_frames.usable_frame_ids
-    result = split_frame_ids(usable, params.fractions, params.seed)
+    result = split_frame_ids(usable, params.fractions, params.seed, params.train_frames)
     logger.info("Split %d frames (%d empty left out): train %d, val %d, test %d, test_unseen %d", len(usable),
                 len(masked_frames.empty_frames),
                 *(len(result[name]) for name in ("train", "val", "test", "test_unseen")))
@@ -87,11 +87,11 @@ def split_frames(masked_frames: FrameStore, split_params: dict[str, Any]) -> dic
 
 def augment_frames(masked_frames: FrameStore, split: dict[str, list[str]], augment_params: dict[str, Any],
                    train_params: dict[str, Any], workers: int | None, cluster: str | None) -> FrameStream:
-    """Each training pair and K random rigid motions of it in 3D at the network's scale (streamed
+    """Each training pair and K random rigid motions of it in 3D at the training's scale (streamed
     to the augmented store; with train.online_augmentation only their parameters, for the
     training to draw them)."""
     train = TrainParams.from_params(train_params)
-    return augment_store(masked_frames, split, AugmentParams.from_params(augment_params), train.image_scale,
+    return augment_store(masked_frames, split, AugmentParams.from_params(augment_params), train.store_scale,
                          train.online_augmentation, Parallel.from_params(workers, cluster))
 
 

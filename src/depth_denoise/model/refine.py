@@ -1,0 +1,58 @@
+"""The full-resolution refinement head: the coarse network's correction brought to the camera's
+resolution and the LQ depth's fine band learned instead of soft-thresholded.
+
+All depths here are in the network's unit (metres with `depth_scale_mm` 1000). The coarse
+network runs at `image_scale`; at the full size (H,W) the head sees the RGB, the mask, where
+the LQ depth is valid, the fine band (the LQ depth less the coarse base, upsampled), that band
+soft-thresholded (the fixed chain's band) and the coarse correction, and predicts what the
+fixed chain misses. Its last layer starts at zero, so an untrained head is the fixed chain.
+"""
+
+from __future__ import annotations
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+#: the head's band features in units of this (mm → about 1 for an edge's error)
+BAND_UNIT_MM = 10.0
+#: the head's convolutions: 3x3, dilated so that its receptive field spans 31 px
+DILATIONS = (1, 2, 4, 8)
+#: the head's input channels: RGB, mask, valid, band, shrunk band, coarse correction
+HEAD_INPUTS = 8
+
+
+def soft_threshold(values: torch.Tensor, threshold: float) -> torch.Tensor:
+    """Each value moved `threshold` towards 0, and 0 within it."""
+    return torch.sign(values) * F.relu(values.abs() - threshold)
+
+
+def masked_upsample(values: torch.Tensor, mask: torch.Tensor, size: tuple[int, int],
+                    fallback: torch.Tensor) -> torch.Tensor:
+    """(B,1,h,w) values → (B,1,H,W) = size, bilinear over the pixels of `mask` (B,1,h,w) 0/1 only
+    (normalized interpolation: the objects' border never mixes with background); `fallback`
+    (B,1,1,1) where no masked pixel is near."""
+    weight = F.interpolate(mask, size=size, mode="bilinear", align_corners=False)
+    spread = F.interpolate(values * mask, size=size, mode="bilinear", align_corners=False)
+    near = weight > 1e-3
+    return torch.where(near, spread / weight.clamp(min=1e-3), fallback)
+
+
+class RefineHead(nn.Module):
+    """(B, HEAD_INPUTS, H, W) features → (B,1,H,W) correction in `BAND_UNIT_MM`: dilated 3x3
+    convolutions of `channels` maps with ReLU, then a 1x1 output that starts at zero."""
+
+    def __init__(self, channels: int) -> None:
+        super().__init__()
+        layers: list[nn.Module] = []
+        inputs = HEAD_INPUTS
+        for dilation in DILATIONS:
+            layers += [nn.Conv2d(inputs, channels, 3, padding=dilation, dilation=dilation), nn.ReLU(inplace=True)]
+            inputs = channels
+        self.body = nn.Sequential(*layers)
+        self.out = nn.Conv2d(channels, 1, 1)
+        nn.init.zeros_(self.out.weight)
+        nn.init.zeros_(self.out.bias)
+
+    def forward(self, features: torch.Tensor) -> torch.Tensor:
+        return self.out(self.body(features))
