@@ -90,9 +90,29 @@ def readme_block(record: dict[str, Any]) -> str:
     lines += ["", f"Of the deployed chain's {points} IT/OT points, {from_network} are learned (it against "
               f"`fine_band_only`). It {beats(metrics)}. The paper's protocol: "
               f"{paper['input']['mse']['mean']:.1f} → {paper['prediction']['mse']['mean']:.1f} mm², IT/OT "
-              f"{paper['prediction']['it_ot_percent']:.1f} % (the paper: 261.17 → 103.74, 39.72 %). More: "
-              "[docs/results.md](docs/results.md)."]
+              f"{paper['prediction']['it_ot_percent']:.1f} % (the paper: 261.17 → 103.74, 39.72 %). "
+              f"{goals(metrics)} More: [docs/results.md](docs/results.md)."]
     return "\n".join(lines)
+
+
+#: the edge-learning network's goals: IT/OT bounds (%) of the deployed chain, by split and on the edge band
+GOALS = {"test": 50.0, "unseen": 60.0, "edge": 75.0}
+
+
+def goals(metrics: dict[str, Any]) -> str:
+    """The goals the deployed chain misses, by how much: IT/OT at most GOALS on each split and on
+    the test split's edge band, and the [0,10) mm bin's median L1 at most the input's."""
+    deployed = {name: section["deployed"]["it_ot_percent"] for name, section in splits(metrics)}
+    deployed["edge"] = metrics["regions"]["edge"]["it_ot_percent"]["deployed"]
+    where = {"test": "the test split", "unseen": "the unseen objects", "edge": "the test split's edge band"}
+    missed = [f"{deployed[name]:.1f} % on {where[name]} (goal ≤ {bound:.0f} %)" for name, bound in GOALS.items()
+              if deployed[name] > bound]
+    low_bin = metrics["deployed"]["prediction_target"]["l1_0_10"]["median"]
+    input_bin = metrics["input_target"]["l1_0_10"]["median"]
+    if low_bin > input_bin:
+        missed.append(f"a [0,10) mm bin's L1 of {low_bin:.2f} mm (goal ≤ the input's {input_bin:.2f})")
+    return ("The deployed chain meets the goals set for it." if not missed
+            else "Goals not yet met by the deployed chain: IT/OT " + ", ".join(missed) + ".")
 
 
 def beats(metrics: dict[str, Any]) -> str:

@@ -80,6 +80,22 @@ def test_the_results_doc_and_the_readme_table_are_rendered_from_the_demo_record(
     monkeypatch.setattr(sys, "argv", ["report.py"])
     report.main()
     assert "**12.3 %**" in readme.read_text() and "**12.3 %**" in report.RESULTS_DOC.read_text()
+    assert "12.3 % on the test split (goal" not in readme.read_text()  # that goal met, it is not listed
+
+
+def test_the_goals_the_deployed_chain_misses_are_named_with_their_figures():
+    import results_doc
+
+    metrics = json.loads((PROJECT / "bench" / "results" / "demo.json").read_text())["metrics"]
+    metrics["deployed"]["it_ot_percent"], metrics["unseen"]["deployed"]["it_ot_percent"] = 49.0, 61.25
+    metrics["regions"]["edge"]["it_ot_percent"]["deployed"] = 70.0
+    metrics["deployed"]["prediction_target"]["l1_0_10"]["median"] = metrics["input_target"]["l1_0_10"]["median"] + 1
+    text = results_doc.goals(metrics)
+    assert "61.2 % on the unseen objects (goal ≤ 60 %)" in text and "test split (" not in text
+    assert "edge band" not in text and "[0,10) mm bin" in text
+    metrics["unseen"]["deployed"]["it_ot_percent"] = 59.0
+    metrics["deployed"]["prediction_target"]["l1_0_10"]["median"] = 0.0
+    assert results_doc.goals(metrics) == "The deployed chain meets the goals set for it."
 
 
 def test_the_committed_docs_are_those_the_committed_records_give():
