@@ -20,7 +20,7 @@ from mlflow import MlflowClient
 from common import KEDRO, Record
 from depth_denoise.config import load_parameters
 from depth_denoise.tracking import TrackingParams
-from scaling import COPY, EXPERIMENT, FRAMES, INTERVAL, SPLITS
+from scaling import COPY, EXPERIMENT, FRAMES, SPLITS, add_with_interval
 
 REFINE_CHANNELS = 8
 
@@ -54,9 +54,8 @@ def main() -> None:
                            (f"a {REFINE_CHANNELS}-channel head (loss region trusted)", refined)):
         where = f"{frames} training frames, {channels} channels, {label}"
         for split, name in SPLITS:
-            for suffix, what in INTERVAL:
-                record.add(f"{where}: deployed chain's IT/OT, {name}{what}",
-                           figures[f"{split}/deployed/it_ot_percent{suffix}"], "%")
+            add_with_interval(record, f"{where}: deployed chain's IT/OT, {name}", figures,
+                              f"{split}/deployed/it_ot_percent", "%")
             record.add(f"{where}: deployed chain's IT/OT on the trusted region, {name}",
                        figures[f"{split}/trusted/deployed/it_ot_percent"], "%")
             for ablation in ("fine_band_only", "network_no_band", "no_refinement"):
@@ -64,9 +63,8 @@ def main() -> None:
                     record.add(f"{where}: {ablation}'s IT/OT, {name}",
                                figures[f"{split}/ablations/{ablation}/it_ot_percent"], "%")
     for split, name in SPLITS:
-        for suffix, what in INTERVAL:
-            record.add(f"the head's run: deployed − no_refinement, mean MSE difference, {name}{what}",
-                       refined[f"{split}/deployed/vs/no_refinement/mse_diff_mean_mm2{suffix}"], "mm²")
+        add_with_interval(record, f"the head's run: deployed − no_refinement, mean MSE difference, {name}", refined,
+                          f"{split}/deployed/vs/no_refinement/mse_diff_mean_mm2", "mm²")
     record.save()
 
 

@@ -74,6 +74,13 @@ def point(frames: int, channels: int, first: bool, client: MlflowClient) -> dict
     return newest.data.metrics | {"run_seconds": seconds, "train_seconds": summary["train_seconds"]}
 
 
+def add_with_interval(record: Record, label: str, figures: dict[str, float], key: str, unit: str) -> None:
+    """`figures[key]` and its 95 % interval's ends (`<key>_low`, `<key>_high`) as three figures
+    of `record`, named `label` and the end."""
+    for suffix, what in INTERVAL:
+        record.add(f"{label}{what}", figures[f"{key}{suffix}"], unit)
+
+
 def figure(curve: dict[tuple[int, int], dict[str, float]], channels: int) -> None:
     """IT/OT (with its 95 % interval) against the training frames and against the width."""
     fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
@@ -114,14 +121,12 @@ def main() -> None:
     for (frames, width), figures in curve.items():
         where = f"{frames} training frames, {width} channels"
         for split, name in SPLITS:
-            for suffix, what in INTERVAL:
-                record.add(f"{where}: deployed chain's IT/OT, {name}{what}",
-                           figures[f"{split}/deployed/it_ot_percent{suffix}"], "%")
+            add_with_interval(record, f"{where}: deployed chain's IT/OT, {name}", figures,
+                              f"{split}/deployed/it_ot_percent", "%")
             record.add(f"{where}: fine_band_only's IT/OT, {name}",
                        figures[f"{split}/ablations/fine_band_only/it_ot_percent"], "%")
-            for suffix, what in INTERVAL:
-                record.add(f"{where}: deployed − fine_band_only, mean MSE difference, {name}{what}",
-                           figures[f"{split}/deployed/vs/fine_band_only/mse_diff_mean_mm2{suffix}"], "mm²")
+            add_with_interval(record, f"{where}: deployed − fine_band_only, mean MSE difference, {name}", figures,
+                              f"{split}/deployed/vs/fine_band_only/mse_diff_mean_mm2", "mm²")
         record.add(f"{where}: training", figures["train_seconds"], "s")
         record.add(f"{where}: kedro run", figures["run_seconds"], "s")
     figure(curve, channels)
