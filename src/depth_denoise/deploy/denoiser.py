@@ -18,6 +18,10 @@ from depth_denoise.params import check_choice, check_number
 
 Ablation = Literal["fine_band_only", "network_no_band", "no_refinement"]
 ABLATIONS = get_args(Ablation)
+#: what each ablation of a refined model keeps of `REFINED_PARTS` (the head is always left out)
+REFINED_ABLATIONS = {"fine_band_only": ("band",), "network_no_band": ("correction",),
+                     "no_refinement": ("correction", "band")}
+RESIDUAL_ABLATIONS = ("fine_band_only", "network_no_band")  # those of a residual model without a head
 
 
 class Denoiser:
@@ -80,8 +84,8 @@ class Denoiser:
         """The `ABLATIONS` this model has parts for: all three for a refined model, the first two
         for a residual one, none otherwise."""
         if self.module.refines:
-            return ABLATIONS
-        return ABLATIONS[:2] if self.module.hparams.residual else ()
+            return tuple(REFINED_ABLATIONS)
+        return RESIDUAL_ABLATIONS if self.module.hparams.residual else ()
 
     @property
     def needs_mask(self) -> bool:
@@ -124,9 +128,7 @@ class Denoiser:
             if ablation is None:
                 depth = self._forward(x, full)
             else:
-                parts = {"fine_band_only": ("band",), "network_no_band": ("correction",),
-                         "no_refinement": ("correction", "band")}[ablation]
-                depth = self.module.refined(x, full, parts)[0, 0].float().cpu().numpy()
+                depth = self.module.refined(x, full, REFINED_ABLATIONS[ablation])[0, 0].float().cpu().numpy()
             return np.where(mask, depth, np.nan).astype(np.float32)
         if ablation == "fine_band_only":
             depth = self.module.residual_base(x)[0, 0].float().cpu().numpy() * hparams.depth_scale_mm

@@ -143,23 +143,21 @@ def measure(store: FrameStore, sections: dict[str, list[str]], predictions: NpzF
         band = edge_band(frame.hq_depth, frame.mask)
         small = {name: rescale(estimates[name], PAPER_SCALE) for name in (INPUT, PREDICTION)}  # the paper's scale
         lq, hq = frame.lq_depth, frame.hq_depth
-        references = {TARGET: (lq, hq, frame.mask, estimates),
+        truth = ground_truth(frame_id) if ground_truth else None
+        floor = {} if truth is None else {TRUTH: truth[0]}  # the truth scored against the target
+        references = {TARGET: (lq, hq, frame.mask, estimates | floor),
                       PAPER_PROTOCOL: (small[INPUT], rescale(hq, PAPER_SCALE), rescale(frame.mask, PAPER_SCALE), small),
                       TARGET_EDGE: (lq, hq, frame.mask & band, estimates),
                       TARGET_INTERIOR: (lq, hq, frame.mask & ~band, estimates)}
-        trusted = None if frame.hq_mask is None else trusted_region(frame.hq_mask, hq)
-        without_prediction = {name: estimate for name, estimate in estimates.items() if name != PREDICTION}
-        if trusted is not None:
-            references[TARGET_TRUSTED] = (lq, hq, trusted, without_prediction)
+        if frame.hq_mask is not None:
+            references[TARGET_TRUSTED] = (lq, hq, trusted_region(frame.hq_mask, hq),
+                                          {name: e for name, e in (estimates | floor).items() if name != PREDICTION})
         ious = {} if frame.lq_mask is None else {"mask_iou": _iou(frame.lq_mask, frame.mask)}
-        if ground_truth:
-            depth, true_mask = ground_truth(frame_id)
+        if truth is not None:
+            depth, true_mask = truth
             ious |= {} if frame.lq_mask is None else {"mask_iou_ground_truth": _iou(frame.lq_mask, true_mask)}
             filled = {name: np.where(np.isfinite(e), e, lq) for name, e in estimates.items()}
-            if trusted is not None:
-                references[TARGET_TRUSTED] = (lq, hq, trusted, without_prediction | {TRUTH: depth})
-            references |= {TARGET: (lq, hq, frame.mask, estimates | {TRUTH: depth}),
-                           GROUND_TRUTH: (lq, depth, frame.mask, estimates),
+            references |= {GROUND_TRUTH: (lq, depth, frame.mask, estimates),
                            GROUND_TRUTH_FULL: (lq, depth, true_mask, filled)}
         for reference_name, (lq_depth, reference, mask, methods) in references.items():
             pixels = int(compared_pixels(lq_depth, reference, mask).sum())
@@ -231,10 +229,21 @@ def _section(table: pd.DataFrame, checkpoint: str, bootstrap: BootstrapParams) -
         result[TARGET_TRUSTED] = _trusted(trusted, methods, result["compared_pixels"], bootstrap)
     if DEPLOYED in present:
         result[DEPLOYED] = _deployed(table, bootstrap)
-        result["ablations"] = {a: _with_it_ot(target, a, bootstrap) for a in ABLATIONS if a in present}
-        result[DEPLOYED]["vs"] = {other: _paired(target, DEPLOYED, other, bootstrap)
-                                  for other in (*methods, *ABLATIONS) if other in present}
+        result["ablations"] = _ablations(target, bootstrap)
+        result[DEPLOYED]["vs"] = _versus(target, methods, bootstrap)
     return result
+
+
+def _ablations(rows: pd.DataFrame, bootstrap: BootstrapParams) -> dict[str, Any]:
+    """Each of the `ABLATIONS` scored in `rows`, with its IT/OT."""
+    present = set(rows["method"])
+    return {a: _with_it_ot(rows, a, bootstrap) for a in ABLATIONS if a in present}
+
+
+def _versus(rows: pd.DataFrame, methods: list[str], bootstrap: BootstrapParams) -> dict[str, Any]:
+    """The deployed chain paired with each baseline of `methods` and each ablation scored in `rows`."""
+    present = set(rows["method"])
+    return {other: _paired(rows, DEPLOYED, other, bootstrap) for other in (*methods, *ABLATIONS) if other in present}
 
 
 def _trusted(rows: pd.DataFrame, methods: list[str], evaluated_pixels: int,
@@ -247,10 +256,8 @@ def _trusted(rows: pd.DataFrame, methods: list[str], evaluated_pixels: int,
     result: dict[str, Any] = {"compared_pixels": pixels, "pixel_ratio": pixels / max(evaluated_pixels, 1),
                               "input": _summary(rows, INPUT, bootstrap)}
     if DEPLOYED in present:
-        result[DEPLOYED] = _with_it_ot(rows, DEPLOYED, bootstrap)
-        result[DEPLOYED]["vs"] = {other: _paired(rows, DEPLOYED, other, bootstrap)
-                                  for other in (*methods, *ABLATIONS) if other in present}
-    result["ablations"] = {a: _with_it_ot(rows, a, bootstrap) for a in ABLATIONS if a in present}
+        result[DEPLOYED] = _with_it_ot(rows, DEPLOYED, bootstrap) | {"vs": _versus(rows, methods, bootstrap)}
+    result["ablations"] = _ablations(rows, bootstrap)
     result["baselines"] = {m: _with_it_ot(rows, m, bootstrap) for m in methods}
     if TRUTH in present:
         result["target_floor"] = _with_it_ot(rows, TRUTH, bootstrap)

@@ -55,27 +55,25 @@ class FrameDataset(Dataset):
         """Sample `item`'s frame, at the store's scale."""
         return self.store.read(self.indices[item], native=False)
 
-    def _inputs(self, frame: Frame, shape: tuple[int, int], valid_channel: bool) -> tuple[np.ndarray, ...]:
-        """(network input (C,h,w), LQ depth, HQ depth, loss region) of `frame` resized to `shape`."""
-        rgb, mask = resize(frame.lq_rgb, shape), resize(frame.mask, shape)
-        lq, hq = resize(frame.lq_depth, shape), resize(frame.hq_depth, shape)
-        channel = {"hq": mask, "lq": None if frame.lq_mask is None else resize(frame.lq_mask, shape),
-                   "none": None}[self.input_mask]
-        if self.loss_region == "trusted":
-            mask = resize(trusted_region(frame.hq_mask, frame.hq_depth), shape)
-        return network_input(rgb, lq, channel, self.depth_scale_mm, valid_channel), lq, hq, mask
+    def _network_input(self, frame: Frame, shape: tuple[int, int], valid_channel: bool) -> tuple[np.ndarray, ...]:
+        """(network input (C,h,w), LQ depth (h,w) mm) of `frame` resized to `shape`."""
+        lq = resize(frame.lq_depth, shape)
+        channel = {"hq": frame.mask, "lq": frame.lq_mask, "none": None}[self.input_mask]
+        channel = None if channel is None else resize(channel, shape)
+        return network_input(resize(frame.lq_rgb, shape), lq, channel, self.depth_scale_mm, valid_channel), lq
 
     def __getitem__(self, item: int) -> dict[str, torch.Tensor]:
         frame = self.frame(item)
-        x, lq, hq, mask = self._inputs(frame, self.shape, self.valid_channel)
-        sample = {"input": torch.from_numpy(x)}
-        if self.full_shape is not None:
-            full, lq, hq, mask = self._inputs(frame, self.full_shape, False)
-            sample["full"] = torch.from_numpy(full)
+        x, lq = self._network_input(frame, self.shape, self.valid_channel)
+        sample, shape = {"input": torch.from_numpy(x)}, self.shape
+        if self.full_shape is not None:  # the loss at the frame's size, beside the head's input
+            full, lq = self._network_input(frame, self.full_shape, False)
+            sample["full"], shape = torch.from_numpy(full), self.full_shape
+        region = trusted_region(frame.hq_mask, frame.hq_depth) if self.loss_region == "trusted" else frame.mask
         return sample | {  # the loss region, whatever mask the network sees
             "lq_depth": torch.from_numpy(lq[None].astype(np.float32)),
-            "target": torch.from_numpy(hq[None].astype(np.float32)),
-            "mask": torch.from_numpy(mask[None]),
+            "target": torch.from_numpy(resize(frame.hq_depth, shape)[None].astype(np.float32)),
+            "mask": torch.from_numpy(resize(region, shape)[None]),
         }
 
 

@@ -14,7 +14,7 @@ import torch.nn.functional as F
 from depth_denoise.errors import InputError, StageInputError
 from depth_denoise.model.inputs import DEPTH_CHANNEL, MASK_CHANNEL, input_channels
 from depth_denoise.model.losses import masked_loss
-from depth_denoise.model.refine import BAND_UNIT_MM, RefineHead, masked_upsample, soft_threshold
+from depth_denoise.model.refine import BAND_UNIT_MM, RefineHead, masked_mean, masked_upsample, soft_threshold
 from depth_denoise.model.unet import UNet
 
 OPTIMIZERS = ("rmsprop", "adam")
@@ -71,15 +71,14 @@ class DenoiseModule(pl.LightningModule):
         else:
             mask = torch.ones_like(depth, dtype=torch.bool)
         valid = mask & (depth > 0)
-        mean = (depth * valid).sum(dim=(2, 3), keepdim=True) / valid.sum(dim=(2, 3), keepdim=True).clamp(min=1)
-        return torch.where(mask & ~valid, mean, depth)
+        return torch.where(mask & ~valid, masked_mean(depth, valid), depth)
 
-    def refined_terms(self, x: torch.Tensor, full: torch.Tensor) -> dict[str, torch.Tensor]:
+    def refined_terms(self, x: torch.Tensor, full: torch.Tensor, head: bool = True) -> dict[str, torch.Tensor]:
         """The (B,1,H,W) terms of a refined model's depth, in the network's unit: `base` (the
         coarse base, `residual_base`, upsampled within the mask) and `REFINED_PARTS`: the
         network's `correction` upsampled so, the fine `band` (the full-size LQ depth less that
-        base) soft-thresholded, and the `head`'s correction (which reads the coarse correction as
-        an input: its loss does not train the coarse network)."""
+        base) soft-thresholded, and (where `head`) the `head`'s correction (which reads the coarse
+        correction as an input: its loss does not train the coarse network)."""
         hparams = self.hparams
         unit = BAND_UNIT_MM / hparams.depth_scale_mm
         ones = torch.ones_like(x[:, :1])
@@ -87,21 +86,22 @@ class DenoiseModule(pl.LightningModule):
         full_mask = full[:, MASK_CHANNEL:MASK_CHANNEL + 1] if hparams.mask_channel else torch.ones_like(full[:, :1])
         base = self.residual_base(x)
         size = (full.shape[-2], full.shape[-1])
-        objects_mean = (base * small_mask).sum(dim=(2, 3), keepdim=True) / small_mask.sum(dim=(2, 3), keepdim=True
-                                                                                          ).clamp(min=1)
+        objects_mean = masked_mean(base, small_mask)
         base = masked_upsample(base, small_mask, size, objects_mean)
         correction = masked_upsample(self.net(x), small_mask, size, torch.zeros_like(objects_mean))
         depth = full[:, DEPTH_CHANNEL:DEPTH_CHANNEL + 1]
         valid = (depth > 0).to(depth.dtype)
         band = (depth - base) * valid
         shrunk = soft_threshold(band, hparams.detail_threshold_mm / hparams.depth_scale_mm)
-        features = torch.cat([full[:, :3], full_mask, valid, band / unit, shrunk / unit, correction.detach() / unit],
-                             dim=1)
-        return {"base": base, "correction": correction, "band": shrunk, "head": self.head(features) * unit}
+        terms = {"base": base, "correction": correction, "band": shrunk}
+        if head:
+            features = [full[:, :3], full_mask, valid, band / unit, shrunk / unit, correction.detach() / unit]
+            terms["head"] = self.head(torch.cat(features, dim=1)) * unit
+        return terms
 
     def refined(self, x: torch.Tensor, full: torch.Tensor, parts: tuple[str, ...] = REFINED_PARTS) -> torch.Tensor:
         """(B,1,H,W) mm: the coarse base plus the `parts` of `refined_terms`."""
-        terms = self.refined_terms(x, full)
+        terms = self.refined_terms(x, full, head="head" in parts)
         return self._output(terms["base"] + sum(terms[part] for part in parts))
 
     def _output(self, depth: torch.Tensor) -> torch.Tensor:

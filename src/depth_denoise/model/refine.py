@@ -27,6 +27,12 @@ def soft_threshold(values: torch.Tensor, threshold: float) -> torch.Tensor:
     return torch.sign(values) * F.relu(values.abs() - threshold)
 
 
+def masked_mean(values: torch.Tensor, weights: torch.Tensor) -> torch.Tensor:
+    """(B,1,1,1): the mean of `values` (B,1,h,w) weighted by `weights` (0/1, bool or float), 0 where
+    no weight."""
+    return (values * weights).sum(dim=(2, 3), keepdim=True) / weights.sum(dim=(2, 3), keepdim=True).clamp(min=1)
+
+
 def masked_upsample(values: torch.Tensor, mask: torch.Tensor, size: tuple[int, int],
                     fallback: torch.Tensor) -> torch.Tensor:
     """(B,1,h,w) values → (B,1,H,W) = size, bilinear over the pixels of `mask` (B,1,h,w) 0/1 only
