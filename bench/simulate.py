@@ -12,8 +12,11 @@
   per-frame mean (L1) and the mean over frames of the per-frame MSE, beside the paper's real
   data (9.8 mm, 261 mm²; goal 5-15 mm and 130-520 mm²), the share and mean of the pixels in the
   paper's error bins, and MSE / L1² (the tail: 2.7 in the paper).
-- Flat wall at 0.3-2 m, turned 5°, on the depth stream (Intel's test: RMS after a plane fit): RMS beside Intel's
-  model z² 0.08 / (f b) (goal within ±30 %), the mean bias beside the unit's prediction and as a
+- Flat wall at 0.3-2 m, turned 5°, on the depth stream (Intel's test: RMS after a plane fit):
+  RMS beside Intel's model z² 0.08 / (f b) (goal within ±30 %). For the active-stereo unit that
+  goal is read at 0.1 mm depth units, as Intel advises for near range (the model is the matching's
+  noise, which the default 1 mm unit's rounding hides near the camera), and the 1 mm stream is set
+  beside the model with that rounding added. The mean bias beside the unit's prediction and as a
   share of the distance (Intel's Z-accuracy: ≤ 2 %), the fill rate at 1 m (goal ≥ 99 %), and on a
   black wall (IR reflectance 0.03); a wall turned 30° at 1 m with and without the sub-pixel
   estimator's pull towards whole pixels (its size is assumed: this is what it gives).
@@ -55,6 +58,9 @@ ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "bench" / "out"
 PAPER = {"l1": 9.8, "mse": 261.17, "bin_0_10": 4.3, "bin_10_20": 14.0}  # paper: input vs target
 DISTANCES = (0.3, 0.4, 0.5, 0.7, 1.0, 1.3, 1.6, 2.0)
+#: the depth unit Intel advises for near range (librealsense #6104, #5487): Intel's RMS model is the
+#: matching's noise alone, which the default 1 mm unit's rounding (0.29 mm RMS) hides below 0.4 m
+FINE_UNIT_MM = 0.1
 
 
 def bins(error: np.ndarray, record: Record, where: str) -> None:
@@ -140,24 +146,36 @@ def wall_error(rig: SimulatedRig, distance: float, yaw_deg: float = 5.0) -> np.n
 def flat_wall(rig: SimulatedRig, simulate: dict, rig_params: dict, record: Record, name: str) -> None:
     model = rig.stereo
     wall = f"{name}: flat wall turned 5°"
+    unit = isinstance(model, ActiveStereoModel)
+    if unit:  # the same unit streaming 0.1 mm depth units, as Intel advises for near range
+        stereo = simulate["active_stereo"]
+        fine = SimulatedRig.from_params({**simulate, "active_stereo": {**stereo, "depth_unit_mm": FINE_UNIT_MM}},
+                                        rig_params)
     for distance in DISTANCES:
         error = wall_error(rig, distance)
         rms = plane_residual_rms(error)
         intel = intel_rms_mm(distance, model.depth_imagers(1.0)[0].fx, model.baseline_m)
         record.add(f"{wall} at {distance} m: RMS after a plane fit", rms, "mm")
-        record.add(f"{wall} at {distance} m: RMS against Intel's model ({intel:.2f} mm; goal ±30 %)",
-                   100 * (rms / intel - 1), "%")
+        if not unit:
+            record.add(f"{wall} at {distance} m: RMS against Intel's model ({intel:.2f} mm; goal ±30 %)",
+                       100 * (rms / intel - 1), "%")
+        else:
+            quantized = np.hypot(intel, model.depth_unit_mm / np.sqrt(12))
+            record.add(f"{wall} at {distance} m: RMS against Intel's model with the {model.depth_unit_mm:g} mm depth "
+                       f"unit's rounding ({quantized:.2f} mm)", 100 * (rms / quantized - 1), "%")
+            rms = plane_residual_rms(wall_error(fine, distance))
+            record.add(f"{wall} at {distance} m, {FINE_UNIT_MM:g} mm depth units: RMS after a plane fit", rms, "mm")
+            record.add(f"{wall} at {distance} m, {FINE_UNIT_MM:g} mm depth units: RMS against Intel's model "
+                       f"({intel:.2f} mm; goal ±30 %)", 100 * (rms / intel - 1), "%")
         bias = np.nanmean(error)
-        unit = isinstance(model, ActiveStereoModel)
         predicted = f" (the unit predicts {model.bias_mm(distance):+.1f} mm)" if unit else ""
         record.add(f"{wall} at {distance} m: mean bias{predicted}", bias, "mm")
         record.add(f"{wall} at {distance} m: mean bias relative to the distance (Intel: ≤ 2 %)", bias / distance / 10,
                    "%")
         if distance == 1.0:
             record.add(f"{wall} at 1 m: fill (goal ≥ 99 %)", 100 * np.isfinite(error).mean(), "%")
-    if not isinstance(model, ActiveStereoModel):
+    if not unit:
         return
-    stereo = simulate["active_stereo"]
     materials = {**stereo["materials"], "wall": {**stereo["materials"]["wall"], "reflectance": 0.03}}
     black = SimulatedRig.from_params({**simulate, "active_stereo": {**stereo, "materials": materials}}, rig_params)
     black_fill = np.isfinite(wall_error(black, 1.0)).mean()

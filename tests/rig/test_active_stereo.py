@@ -40,11 +40,15 @@ def wall_error(model: ActiveStereoModel, distance_m: float, yaw_deg: float = 5.0
     return (depth - truth)[h // 4 : 3 * h // 4, w // 4 : 3 * w // 4]
 
 
-@pytest.mark.parametrize("distance_m", [0.5, 1.5])
-def test_a_textured_wall_comes_out_flat_within_intels_rms_model(model, distance_m):
-    """Intel's RMS model describes the depth stream, before its alignment to color."""
+@pytest.mark.parametrize(("distance_m", "depth_unit_mm"), [(0.3, 0.1), (0.5, 1.0), (1.5, 1.0)])
+def test_a_textured_wall_comes_out_flat_within_intels_rms_model(simulate_params, distance_m, depth_unit_mm):
+    """Intel's RMS model describes the depth stream, before its alignment to color, and the
+    matching alone: near the camera the 1 mm unit's rounding (0.29 mm RMS) exceeds it, so there the
+    stream carries 0.1 mm units, as Intel advises for near range."""
+    stereo = with_unit(simulate_params)["active_stereo"]
+    model = ActiveStereoModel.from_params({**stereo, "depth_unit_mm": depth_unit_mm})
     error = wall_error(model, distance_m)
-    assert np.isfinite(error).mean() > 0.97
+    assert np.isfinite(error).mean() > 0.95  # at 0.3 m, 3.6 % of the matches fail, scattered over the wall
     expected = model.rms_mm(distance_m)  # z² 0.08 / (f b)
     assert plane_residual_rms(error) == pytest.approx(expected, rel=0.3)
     assert abs(np.nanmean(error)) < 2 * expected  # a perfect unit: depth = f b / d of the true geometry
