@@ -49,15 +49,16 @@ def with_rerun(error: Exception) -> str:
 
 
 class SectionHooks:
-    """Refuses a top-level parameter section that no pipeline reads (a `--params foo.bar=1` or a
-    parameters file's misspelt section), naming the closest known one."""
+    """Refuses a top-level parameter section that conf/base does not define (a `--params
+    foo.bar=1` or a parameters file's misspelt section), naming the closest known one. conf/base
+    defines the sections the pipelines read (tests/test_config.py), and reading it needs no
+    pipeline: `kedro run --pipeline NAME` loads only that one."""
 
     @hook_impl
     def after_context_created(self, context: Any) -> None:
-        from kedro.framework.project import pipelines
+        from depth_denoise.config import load_parameters  # it reads settings.py, which imports this module
 
-        known = sorted({name.removeprefix("params:").split(".")[0] for pipeline in pipelines.values()
-                        for name in pipeline.all_inputs() if name.startswith("params:")} | {TrackingParams.SECTION})
+        known = sorted(load_parameters(Path(context.config_loader.conf_source), env="base"))
         for section in context.params:
             if section not in known:
                 raise InputError(f"parameter {section} is not known{did_you_mean(section, known)}")
