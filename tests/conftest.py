@@ -16,7 +16,7 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from tests.helpers import PROJECT, SMALL_IMAGERS, TINY, made_once, parameters, run  # noqa: E402
+from tests.helpers import PROJECT, SMALL_DATASET, SMALL_IMAGERS, TINY, made_once, parameters, run  # noqa: E402
 
 
 @pytest.fixture
@@ -59,7 +59,9 @@ def copy_project(root: Path) -> Path:
     root.mkdir()
     shutil.copy(PROJECT / "pyproject.toml", root)
     shutil.copy(PROJECT / ".telemetry", root)
-    shutil.copytree(PROJECT / "src", root / "src", ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
+    # with the bytecode and numba caches (their files keep their times, so they stay valid): a
+    # process started in the copy does not compile the package and its kernels again
+    shutil.copytree(PROJECT / "src", root / "src", ignore=shutil.ignore_patterns("*.egg-info"))
     shutil.copytree(PROJECT / "conf", root / "conf", ignore=shutil.ignore_patterns("local"))
     (root / "conf" / "local").mkdir()
     (root / "conf" / "local" / "parameters_tracking.yml").write_text("tracking: {enabled: false}\n")
@@ -115,3 +117,22 @@ def tiny_project(project: Path, tiny_raw: Path) -> Path:
 def small_project(project: Path, small_raw: Path) -> Path:
     """A project copy whose data/01_raw holds the small simulation (6 frames at 0.25 scale)."""
     return _with_raw(project, small_raw)
+
+
+@pytest.fixture(scope="session")
+def small_data(tmp_path_factory: pytest.TempPathFactory, small_raw: Path) -> Path:
+    """data/ of the small simulation after one `kedro run --pipeline=dataset` with SMALL_DATASET,
+    made once per run for every test worker: tests copy it and never write into it."""
+    with made_once(tmp_path_factory, "small_dataset") as (folder, make):
+        if make:
+            folder.mkdir()
+            run(_with_raw(copy_project(folder / "project"), small_raw), "dataset", SMALL_DATASET)
+    return folder / "project" / "data"
+
+
+@pytest.fixture
+def small_dataset_project(project: Path, small_data: Path) -> Path:
+    """A project copy whose data/ holds the small simulation and its dataset (SMALL_DATASET)."""
+    shutil.rmtree(project / "data")
+    shutil.copytree(small_data, project / "data")
+    return project

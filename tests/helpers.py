@@ -31,6 +31,9 @@ SMALL_IMAGERS = {"imager": {"width": 424, "height": 240, "fx": 212.0, "fy": 212.
                  "projector": {"dot_sigma_px": 0.7}, "matcher": {"num_disparities": 48, "block_size": 7}}
 TINY = {"num_frames": 3, "num_calibration_frames": 0, "num_unseen_frames": 0, "resolution_scale": 0.1, "workers": 1,
         "active_stereo": SMALL_IMAGERS}
+#: the dataset parameters of the session's small dataset (`small_dataset_project`): split, no augmentation
+SMALL_DATASET = {"dataset": {"workers": 1, "augment": {"num_augmentations": 0},
+                             "split": {"fractions": [0.5, 0.17, 0.33]}}}
 NOISE_FREE = {
     "lq_model": "additive",
     "additive": {"subpixel": 0.0, "waviness_px": 0.0, "dropout": 0.0, "projector_shadow_dropout": 0.0,

@@ -239,7 +239,7 @@ def test_workers_end_when_their_parent_is_killed(tmp_path):
         "import os, sys, time\n"
         "from depth_denoise.parallel import ordered_map\n"
         "def work(item):\n"
-        "    print(os.getpid(), flush=True)\n"
+        "    os.write(1, f'{os.getpid()}\\n'.encode())  # one write: the two workers' lines never interleave\n"
         "    time.sleep(60)\n"
         "if __name__ == '__main__':\n"
         "    sys.path.insert(0, os.path.dirname(__file__))\n"

@@ -13,7 +13,7 @@ from mlflow import MlflowClient
 
 from depth_denoise.model.module import load_model
 from depth_denoise.tracking import LOCAL_STORE
-from tests.helpers import TINY, run
+from tests.helpers import SMALL_DATASET, TINY, run
 
 METRIC_MAP = {"l1", "l1_0_10", "l1_10_20", "l1_20_inf", "mse", "rmse"}
 
@@ -152,16 +152,15 @@ def test_two_processes_train_with_ddp_and_evaluate_reads_their_checkpoint(small_
 
 
 @pytest.mark.slow
-def test_hyperparameter_search_is_resumable_and_writes_the_best(small_project):
+def test_hyperparameter_search_is_resumable_and_writes_the_best(small_dataset_project):
     import yaml
 
-    project = small_project  # 6 frames
+    project = small_dataset_project  # 6 frames
     params = {
-        "dataset": {"workers": 1, "augment": {"num_augmentations": 0}, "split": {"fractions": [0.5, 0.17, 0.33]}},
+        **SMALL_DATASET,
         "train": {"loader_workers": 0, "batch_size": 2},
         "hpo": {"trials": 2, "max_epochs": 1, "space": {"channels": [4], "image_scale": [0.25]}},
     }
-    run(project, "dataset", params)
     run(project, "hpo", params)
     run(project, "hpo", params)  # the same study goes on
     best = yaml.safe_load((project / "data" / "06_models" / "best_params.yml").read_text())
@@ -192,13 +191,14 @@ def test_hyperparameter_search_is_resumable_and_writes_the_best(small_project):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("input_mask", ["lq", "none"])
-def test_the_network_can_see_the_lq_mask_or_no_mask(small_project, input_mask):
+def test_the_network_can_see_the_lq_mask_or_no_mask(small_dataset_project, input_mask):
+    small_project = small_dataset_project
     params = {
-        "dataset": {"workers": 1, "augment": {"num_augmentations": 0}, "split": {"fractions": [0.5, 0.17, 0.33]}},
+        **SMALL_DATASET,
         "train": {"max_epochs": 1, "loader_workers": 0, "batch_size": 2, "input_mask": input_mask,
                   "model": {"channels": 4}},
     }
-    for pipeline in ("dataset", "train", "evaluate"):
+    for pipeline in ("train", "evaluate"):
         run(small_project, pipeline, params)
     module = load_model(small_project / "data" / "06_models" / "best.ckpt")
     assert module.hparams.mask_channel == (input_mask != "none")

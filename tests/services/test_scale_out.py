@@ -18,7 +18,7 @@ import pytest
 import yaml
 
 from depth_denoise.frames import FrameStore
-from tests.helpers import run
+from tests.helpers import SMALL_DATASET, run
 from tests.services.conftest import free_port, wait_for_port
 
 STORES = {"aligned_frames": "02_aligned", "masked_frames": "03_masked", "augmented_frames": "04_augmented"}
@@ -91,10 +91,7 @@ def test_frame_stores_in_s3_written_by_dask_workers_read_back_byte_identical(sma
     run(project, "dataset", DATASET)
     local = {name: local_digest(project / "data" / layer / "frames.zarr") for name, layer in STORES.items()}
 
-    urls = on_s3(project, "local-cluster")
-    run(project, "dataset", {"dataset": {**DATASET["dataset"], "workers": 2, "cluster": "local"}})
-    assert {name: s3_digest(url) for name, url in urls.items()} == local
-
+    # Dask's local cluster writes the same bytes as one process: tests/test_parallel.py
     urls = on_s3(project, "tcp-cluster")
     address, processes = dask_cluster(2)
     try:
@@ -158,15 +155,14 @@ def test_an_unreachable_bucket_is_one_line_naming_the_url_and_nothing_local_is_t
 
 
 @pytest.mark.slow
-def test_runs_started_at_once_add_distinct_trials_to_one_study_in_postgresql(small_project, postgres):
-    project = small_project
+def test_runs_started_at_once_add_distinct_trials_to_one_study_in_postgresql(small_dataset_project, postgres):
+    project = small_dataset_project
     params = {
-        "dataset": {"workers": 1, "augment": {"num_augmentations": 0}, "split": {"fractions": [0.5, 0.17, 0.33]}},
+        **SMALL_DATASET,
         "train": {"loader_workers": 0, "batch_size": 2},
         "hpo": {"trials": 1, "max_epochs": 1, "space": {"channels": [4], "image_scale": [0.25]},
                 "storage": postgres, "study_name": "shared"},
     }
-    run(project, "dataset", params)
     copies = [project, project.parent / "machine_b"]
     shutil.copytree(project, copies[1])
     for copy in copies:
