@@ -16,7 +16,7 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from tests.helpers import PROJECT, SMALL_DATASET, SMALL_IMAGERS, TINY, made_once, parameters, run  # noqa: E402
+from tests.helpers import PROJECT, SMALL_DATASET, TINY, made_once, parameters, run, with_small_imagers  # noqa: E402
 
 
 @pytest.fixture
@@ -29,11 +29,8 @@ def rig_params() -> dict:
 def simulate_params() -> dict:
     """conf/base simulate parameters, scaled down to tiny images for speed, the D435's IR pair
     too (the sensor's own tests, tests/rig/test_active_stereo.py, use conf/base's)."""
-    params = parameters("simulate")
-    params.update(num_frames=3, num_unseen_frames=0, resolution_scale=0.1, workers=1)
-    stereo = params["active_stereo"]
-    params["active_stereo"] = {**stereo, **{key: {**stereo[key], **value} for key, value in SMALL_IMAGERS.items()}}
-    return params
+    params = {**parameters("simulate"), "num_frames": 3, "num_unseen_frames": 0, "resolution_scale": 0.1, "workers": 1}
+    return with_small_imagers(params)
 
 
 @pytest.fixture

@@ -44,6 +44,13 @@ NOISE_FREE = {
 
 
 
+def with_small_imagers(simulate: dict) -> dict:
+    """The simulate parameters `simulate` with the D435's IR pair of SMALL_IMAGERS."""
+    stereo = simulate["active_stereo"]
+    return {**simulate, "active_stereo": {**stereo, **{key: {**stereo[key], **value}
+                                                      for key, value in SMALL_IMAGERS.items()}}}
+
+
 def parameters(name: str) -> dict:
     """The project's parameter section `name`, read as `kedro run` reads it."""
     return load_parameters(PROJECT / "conf")[name]

@@ -8,14 +8,15 @@ from depth_denoise.calibration.extrinsic import corner_points, refine_icp
 from depth_denoise.frames import RawPair, load_raw_pair, save_raw_pair
 from depth_denoise.geometry import Camera, rotation_angle_deg
 from depth_denoise.rig.simulated import SimulatedRig
-from tests.helpers import made_once, parameters
+from tests.helpers import made_once, parameters, with_small_imagers
 
 
 @pytest.fixture(scope="session")
 def rendered(tmp_path_factory):
-    """Ten calibration captures of the simulated rig at conf/base resolution, rendered once per
-    run (saved for the other test workers)."""
-    simulate = {**parameters("simulate"), "resolution_scale": 0.25}
+    """Ten calibration captures of the simulated rig at conf/base resolution, the D435's IR pair
+    at a third of its size (SMALL_IMAGERS: a ninth of the matching's time), rendered once per run
+    (saved for the other test workers)."""
+    simulate = with_small_imagers({**parameters("simulate"), "resolution_scale": 0.25})
     dataset = parameters("dataset")
     rig = SimulatedRig.from_params(simulate, parameters("rig"), dataset["calibration"]["board"])
     with made_once(tmp_path_factory, "calibration_captures") as (folder, make):
