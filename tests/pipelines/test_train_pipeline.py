@@ -131,18 +131,19 @@ def test_online_augmentation_stores_no_frames_and_trains_on_as_many_drawn_in_the
 
 
 @pytest.mark.slow
-def test_two_processes_train_with_ddp_and_evaluate_reads_their_checkpoint(small_project):
+def test_two_processes_train_with_ddp_and_evaluate_reads_their_checkpoint(small_dataset_project):
+    small_project = small_dataset_project
     params = {
-        "dataset": {"workers": 1, "augment": {"num_augmentations": 1}, "split": {"fractions": [0.5, 0.17, 0.33]}},
+        **SMALL_DATASET,
         "train": {"max_epochs": 2, "loader_workers": 0, "batch_size": 2, "model": {"channels": 4},
                   "devices": 2, "strategy": "ddp"},  # two CPU processes, gloo, started by torchrun
     }
     (small_project / "conf" / "local" / "parameters_tracking.yml").unlink()  # tracked: rank 0 logs into the run
-    for pipeline in ("dataset", "train", "evaluate"):
+    for pipeline in ("train", "evaluate"):
         run(small_project, pipeline, params)
     models = small_project / "data" / "06_models"
     summary = json.loads((models / "model.json").read_text())
-    assert summary["epochs"] == 2 and summary["train_samples"] == 6 and summary["test_l1_mm"] > 0
+    assert summary["epochs"] == 2 and summary["train_samples"] == 3 and summary["test_l1_mm"] > 0
     assert json.loads((models / "launch" / "request.json").read_text())["params"]["devices"] == 2
     client = MlflowClient(f"sqlite:///{small_project / LOCAL_STORE}")
     assert len(client.get_metric_history(summary["tracking_run"], "train/loss_epoch")) == 2  # once per epoch
