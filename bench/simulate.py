@@ -147,26 +147,23 @@ def flat_wall(rig: SimulatedRig, simulate: dict, rig_params: dict, record: Recor
     model = rig.stereo
     wall = f"{name}: flat wall turned 5°"
     unit = isinstance(model, ActiveStereoModel)
-    if unit:  # the same unit streaming 0.1 mm depth units, as Intel advises for near range
-        stereo = simulate["active_stereo"]
-        fine = SimulatedRig.from_params({**simulate, "active_stereo": {**stereo, "depth_unit_mm": FINE_UNIT_MM}},
-                                        rig_params)
+    stereo = simulate["active_stereo"]
+    fine = SimulatedRig.from_params({**simulate, "active_stereo": {**stereo, "depth_unit_mm": FINE_UNIT_MM}},
+                                    rig_params) if unit else None  # the unit at 0.1 mm depth units
     for distance in DISTANCES:
         error = wall_error(rig, distance)
         rms = plane_residual_rms(error)
         intel = intel_rms_mm(distance, model.depth_imagers(1.0)[0].fx, model.baseline_m)
-        record.add(f"{wall} at {distance} m: RMS after a plane fit", rms, "mm")
-        if not unit:
-            record.add(f"{wall} at {distance} m: RMS against Intel's model ({intel:.2f} mm; goal ±30 %)",
-                       100 * (rms / intel - 1), "%")
-        else:
+        at = f"{wall} at {distance} m"
+        record.add(f"{at}: RMS after a plane fit", rms, "mm")
+        if unit:  # the goal is read at 0.1 mm units; the 1 mm stream against the model with its rounding
             quantized = np.hypot(intel, model.depth_unit_mm / np.sqrt(12))
-            record.add(f"{wall} at {distance} m: RMS against Intel's model with the {model.depth_unit_mm:g} mm depth "
-                       f"unit's rounding ({quantized:.2f} mm)", 100 * (rms / quantized - 1), "%")
+            record.add(f"{at}: RMS against Intel's model with the {model.depth_unit_mm:g} mm depth unit's rounding "
+                       f"({quantized:.2f} mm)", 100 * (rms / quantized - 1), "%")
+            at += f", {FINE_UNIT_MM:g} mm depth units"
             rms = plane_residual_rms(wall_error(fine, distance))
-            record.add(f"{wall} at {distance} m, {FINE_UNIT_MM:g} mm depth units: RMS after a plane fit", rms, "mm")
-            record.add(f"{wall} at {distance} m, {FINE_UNIT_MM:g} mm depth units: RMS against Intel's model "
-                       f"({intel:.2f} mm; goal ±30 %)", 100 * (rms / intel - 1), "%")
+            record.add(f"{at}: RMS after a plane fit", rms, "mm")
+        record.add(f"{at}: RMS against Intel's model ({intel:.2f} mm; goal ±30 %)", 100 * (rms / intel - 1), "%")
         bias = np.nanmean(error)
         predicted = f" (the unit predicts {model.bias_mm(distance):+.1f} mm)" if unit else ""
         record.add(f"{wall} at {distance} m: mean bias{predicted}", bias, "mm")
