@@ -6,6 +6,8 @@ from __future__ import annotations
 import fcntl
 import json
 import os
+import subprocess
+import sys
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -61,6 +63,23 @@ def run(project: Path, pipeline: str, params: dict | None = None, nodes: list[st
     bootstrap_project(project)
     with KedroSession.create(project_path=project, runtime_params=params or {}) as session:
         session.run(pipeline_name=pipeline, node_names=nodes, to_outputs=to_outputs)
+
+
+def run_beside(project: Path, other: Path, pipeline: str) -> None:
+    """`kedro run --pipeline <pipeline>` in the project `other` as its own process and, once it
+    runs its first node, `run(project, pipeline)` here at the same time (two machines at once);
+    both read their parameters from their conf/local. Raises with the command's output if it fails."""
+    kedro = Path(sys.executable).with_name("kedro")
+    process = subprocess.Popen([str(kedro), "run", "--pipeline", pipeline], cwd=other, stdout=subprocess.PIPE,
+                               stderr=subprocess.STDOUT, text=True)
+    started = []
+    for line in process.stdout:
+        started.append(line)
+        if "Running node" in line:
+            break
+    run(project, pipeline)
+    output, _ = process.communicate(timeout=600)
+    assert process.returncode == 0, "".join(started) + output
 
 
 CAMERA = Camera(width=240, height=180, fx=220.0, fy=220.0, cx=119.5, cy=89.5)

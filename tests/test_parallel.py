@@ -1,4 +1,5 @@
 import hashlib
+import math
 from pathlib import Path
 
 import pytest
@@ -7,13 +8,11 @@ from depth_denoise.parallel import Parallel, ordered_map, resolve_workers
 from tests.helpers import TINY, run
 
 
-def square(value: int) -> int:
-    return value * value
-
-
 @pytest.mark.parametrize("workers", [1, 2])
 def test_results_come_back_in_input_order(workers):
-    assert list(ordered_map(square, range(20), workers)) == [v * v for v in range(20)]
+    # a function of the standard library: a spawned worker imports its module, and this file's
+    # imports (torch, Kedro) would cost each worker seconds
+    assert list(ordered_map(math.factorial, range(20), workers)) == [math.factorial(v) for v in range(20)]
 
 
 def test_workers_are_checked():

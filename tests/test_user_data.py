@@ -137,7 +137,8 @@ SCRIPT = """
 import sys
 import time
 
-import torch  # noqa: F401 - a heavy import, as kedro's: every spawned worker repeats it while it starts
+if __name__ == "__mp_main__":  # a spawned worker re-imports this file: a start as slow as a heavy import's
+    time.sleep(1.5)            # (kedro's, torch's: 1-2 s here), without its CPU
 
 from depth_denoise.parallel import ordered_map
 

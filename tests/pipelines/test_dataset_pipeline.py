@@ -16,7 +16,7 @@ from kedro.framework.startup import bootstrap_project
 
 from depth_denoise.frames import FrameStore, RawFrames
 from depth_denoise.geometry import Camera, DepthStream, overlap_box
-from tests.helpers import NOISE_FREE, TINY, run
+from tests.helpers import NOISE_FREE, SMALL_IMAGERS, TINY, run
 
 
 def aligned(project: Path) -> FrameStore:
@@ -183,9 +183,10 @@ def test_a_frame_without_the_native_depth_the_rig_records_names_the_file(tiny_pr
 def test_kedro_command_line_runs_the_pipelines(project):
     """`kedro run` itself, as a user types it (DESIGN.md's `--to-outputs=aligned_frames`)."""
     kedro = Path(sys.executable).with_name("kedro")
-    params = ("simulate.num_frames=2,simulate.num_calibration_frames=0,simulate.num_unseen_frames=0,"
-              "simulate.resolution_scale=0.1,"
-              "simulate.workers=1,dataset.workers=1")
+    small_imagers = [f"simulate.active_stereo.{part}.{key}={value}" for part, values in SMALL_IMAGERS.items()
+                     for key, value in values.items()]
+    params = ",".join(["simulate.num_frames=2", "simulate.num_calibration_frames=0", "simulate.num_unseen_frames=0",
+                       "simulate.resolution_scale=0.1", "simulate.workers=1", "dataset.workers=1", *small_imagers])
     env = {**os.environ, "KEDRO_DISABLE_TELEMETRY": "true"}
     result = subprocess.run([str(kedro), "run", "--params", params, "--to-outputs", "aligned_frames"], cwd=project,
                             env=env, capture_output=True, text=True, timeout=300)

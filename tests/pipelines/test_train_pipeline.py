@@ -1,9 +1,5 @@
 import json
-import os
 import shutil
-import subprocess
-import sys
-from pathlib import Path
 
 import cv2
 import numpy as np
@@ -13,7 +9,7 @@ from mlflow import MlflowClient
 
 from depth_denoise.model.module import load_model
 from depth_denoise.tracking import LOCAL_STORE
-from tests.helpers import SMALL_DATASET, TINY, run
+from tests.helpers import SMALL_DATASET, TINY, run, run_beside
 
 METRIC_MAP = {"l1", "l1_0_10", "l1_10_20", "l1_20_inf", "mse", "rmse"}
 
@@ -169,20 +165,15 @@ def test_hyperparameter_search_is_resumable_and_writes_the_best(small_dataset_pr
     assert best["train"]["model"]["channels"] == 4 and best["train"]["image_scale"] == 0.25
     assert (project / "data" / "06_models" / "hpo.db").stat().st_size > 0
 
-    # two machines (here: two project copies, run at once) add to one study in a shared journal file
+    # two machines (here: a kedro run of one project copy and this process's run of another, at
+    # once) add to one study in a shared journal file
     journal = project.parent / "shared" / "hpo.log"
     copies = [project, project.parent / "machine_b"]
     shutil.copytree(project, copies[1])
     local = {**params, "hpo": {**params["hpo"], "storage": f"journal:{journal}"}}
     for copy in copies:
         (copy / "conf" / "local" / "parameters.yml").write_text(yaml.safe_dump(local))
-    kedro = Path(sys.executable).parent / "kedro"
-    runs = [subprocess.Popen([str(kedro), "run", "--pipeline", "hpo"], cwd=copy, stdout=subprocess.PIPE,
-                             stderr=subprocess.STDOUT, text=True, env={**os.environ, "KEDRO_DISABLE_TELEMETRY": "1"})
-            for copy in copies]
-    for process in runs:
-        output, _ = process.communicate(timeout=600)
-        assert process.returncode == 0, output
+    run_beside(*copies, "hpo")
     storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(journal)))
     trials = optuna.load_study(study_name="depth_denoise", storage=storage).trials
     assert len(trials) == 4 and sorted(t.number for t in trials) == [0, 1, 2, 3]

@@ -18,11 +18,10 @@ import pytest
 import yaml
 
 from depth_denoise.frames import FrameStore
-from tests.helpers import SMALL_DATASET, run
+from tests.helpers import SMALL_DATASET, run, run_beside
 from tests.services.conftest import free_port, wait_for_port
 
 STORES = {"aligned_frames": "02_aligned", "masked_frames": "03_masked", "augmented_frames": "04_augmented"}
-DATASET = {"dataset": {"workers": 1, "cluster": None, "split": {"fractions": [0.5, 0.25, 0.25]}}}
 KEDRO = Path(sys.executable).parent / "kedro"
 
 
@@ -86,16 +85,15 @@ def dask_cluster(workers: int) -> tuple[str, list[subprocess.Popen]]:
 
 
 @pytest.mark.slow
-def test_frame_stores_in_s3_written_by_dask_workers_read_back_byte_identical(small_project, s3):
-    project = small_project  # 6 frames
-    run(project, "dataset", DATASET)
+def test_frame_stores_in_s3_written_by_dask_workers_read_back_byte_identical(small_dataset_project, s3):
+    project = small_dataset_project  # 6 frames and the stores one process wrote of them (SMALL_DATASET)
     local = {name: local_digest(project / "data" / layer / "frames.zarr") for name, layer in STORES.items()}
 
     # Dask's local cluster writes the same bytes as one process: tests/test_parallel.py
     urls = on_s3(project, "tcp-cluster")
     address, processes = dask_cluster(2)
     try:
-        run(project, "dataset", {"dataset": {**DATASET["dataset"], "workers": 2, "cluster": address}})
+        run(project, "dataset", {"dataset": {**SMALL_DATASET["dataset"], "workers": 2, "cluster": address}})
     finally:
         for process in processes:
             process.terminate()
@@ -108,7 +106,7 @@ def test_a_run_killed_midway_leaves_an_s3_store_the_next_stage_refuses_and_a_rer
     import s3fs
 
     project = small_project
-    (project / "conf" / "local" / "parameters.yml").write_text(yaml.safe_dump(DATASET))
+    (project / "conf" / "local" / "parameters.yml").write_text(yaml.safe_dump(SMALL_DATASET))
     urls = on_s3(project, "killed")
     aligned = urls["aligned_frames"].removeprefix("s3://")
     filesystem = s3fs.S3FileSystem(skip_instance_cache=True)
@@ -167,11 +165,7 @@ def test_runs_started_at_once_add_distinct_trials_to_one_study_in_postgresql(sma
     shutil.copytree(project, copies[1])
     for copy in copies:
         (copy / "conf" / "local" / "parameters.yml").write_text(yaml.safe_dump(params))
-    runs = [subprocess.Popen([str(KEDRO), "run", "--pipeline", "hpo"], cwd=copy, stdout=subprocess.PIPE,
-                             stderr=subprocess.STDOUT, text=True) for copy in copies]
-    for process in runs:
-        output, _ = process.communicate(timeout=600)
-        assert process.returncode == 0, output
+    run_beside(*copies, "hpo")  # a kedro run and this process's at once
     run(project, "hpo", params)  # a third run resumes the study
     trials = optuna.load_study(study_name="shared", storage=postgres).trials
     assert sorted(t.number for t in trials) == [0, 1, 2]
