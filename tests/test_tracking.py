@@ -7,33 +7,43 @@ from pathlib import Path
 
 import pytest
 import yaml
+from kedro.framework.startup import bootstrap_project
 from mlflow import MlflowClient
 
 from depth_denoise.commands import main
 from depth_denoise.frames import FrameStore
 from depth_denoise.tracking import LOCAL_STORE
-from tests.helpers import run
+from tests.helpers import made_once, run
 
 TRAIN = {"max_epochs": 2, "loader_workers": 0, "batch_size": 2, "model": {"channels": 4}}
 DATASET = {"workers": 1, "augment": {"num_augmentations": 0}, "split": {"fractions": [0.5, 0.17, 0.33]}}
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture(scope="session")
 def prepared(tmp_path_factory, small_raw) -> Path:
     """The small simulation's project after `kedro run --pipeline=dataset` (not tracked: it
-    neither trains nor evaluates), with tracking turned on; tests copy it."""
+    neither trains nor evaluates), with tracking turned on, made once per run for every test
+    worker; tests copy it."""
     from tests.conftest import _with_raw, copy_project
 
-    project = _with_raw(copy_project(tmp_path_factory.mktemp("tracking") / "project"), small_raw)
-    (project / "conf" / "local" / "parameters_tracking.yml").unlink()
-    run(project, "dataset", {"dataset": DATASET})
-    assert not (project / LOCAL_STORE).exists()
+    with made_once(tmp_path_factory, "tracking") as (folder, make):
+        project = folder / "project"
+        if make:
+            folder.mkdir()
+            _with_raw(copy_project(project), small_raw)
+            (project / "conf" / "local" / "parameters_tracking.yml").unlink()
+            run(project, "dataset", {"dataset": DATASET})
+            assert not (project / LOCAL_STORE).exists()
     return project
 
 
 @pytest.fixture
 def tracked_project(prepared, tmp_path) -> Path:
-    return Path(shutil.copytree(prepared, tmp_path / "project", symlinks=True))
+    """A copy of `prepared`, bootstrapped: Kedro sets up logging then (once per process), before
+    the test's log capture starts."""
+    project = Path(shutil.copytree(prepared, tmp_path / "project", symlinks=True))
+    bootstrap_project(project)
+    return project
 
 
 def _runs(project: Path) -> tuple[MlflowClient, list]:
