@@ -44,6 +44,25 @@ def extrinsic(rig_params: dict) -> np.ndarray:
     return np.array(rig_params["extrinsic"], dtype=float)
 
 
+def pytest_configure(config: pytest.Config) -> None:
+    """Before the test workers start (and before any test copies the project, __pycache__
+    included): Numba's cached functions of the alignment and the mask compiled into src/. Without
+    them every process of a fresh clone's project copies (kedro run, a stage's spawned workers,
+    Dask's) compiles them again, about 5 CPU-s each."""
+    if "PYTEST_XDIST_WORKER" in os.environ:
+        return
+    from depth_denoise.geometry import Camera
+    from depth_denoise.geometry.projection import warp_within
+    from depth_denoise.masking.mask import MaskParams, support_plane
+
+    camera = Camera(width=8, height=6, fx=8.0, fy=8.0, cx=3.5, cy=2.5)
+    depth = np.full(camera.shape, 500.0, np.float32)
+    for colors in (np.zeros((*camera.shape, 3), np.uint8), None):
+        warp_within(depth, camera, camera, np.eye(4), colors)
+    points = np.random.default_rng(0).uniform(0, 1, (50, 3)) * [1, 1, 0.01]
+    support_plane(points, MaskParams.from_params(parameters("dataset")["mask"]))
+
+
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     """The slow tests first: the workers of `pytest -n` then share the short ones at the end
     instead of one worker finishing a long test alone."""
