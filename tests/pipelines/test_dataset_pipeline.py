@@ -61,7 +61,7 @@ def test_simulate_then_dataset_aligns_hq_onto_lq(project):
 
 
 @pytest.mark.slow
-def test_simulate_writes_the_data_contract_and_workers_do_not_change_the_bytes(project):
+def test_simulate_writes_the_data_contract_and_workers_do_not_change_the_bytes(project, tiny_raw):
     run(project, "simulate", {"simulate": {**TINY, "workers": 2, "num_calibration_frames": 1}})
     raw = project / "data" / "01_raw"
     parallel = {path.name: dict(np.load(path)) for path in sorted((raw / "frames").glob("*.npz"))}
@@ -73,9 +73,8 @@ def test_simulate_writes_the_data_contract_and_workers_do_not_change_the_bytes(p
     true_extrinsic = json.loads((raw / "ground_truth" / "extrinsic.json").read_text())["T_lq_from_hq"]
     np.testing.assert_allclose(true_extrinsic, yaml.safe_load((project / "conf" / "base" / "parameters_rig.yml")
                                                               .read_text())["rig"]["extrinsic"])
-    run(project, "simulate", {"simulate": TINY})
-    for name, arrays in parallel.items():
-        again = np.load(raw / "frames" / name)
+    for name, arrays in parallel.items():  # the session's simulation: the same parameters, one worker
+        again = np.load(tiny_raw / "frames" / name)
         for key, values in arrays.items():
             np.testing.assert_array_equal(values, again[key])
 
