@@ -137,12 +137,15 @@ def small_project(project: Path, small_raw: Path) -> Path:
 
 @pytest.fixture(scope="session")
 def small_data(tmp_path_factory: pytest.TempPathFactory, small_raw: Path) -> Path:
-    """data/ of the small simulation after one `kedro run --pipeline=dataset` with SMALL_DATASET,
-    made once per run for every test worker: tests copy it and never write into it."""
+    """data/ of the small simulation after one `kedro run --pipeline=dataset` with SMALL_DATASET
+    and tracking on (the pipeline is not tracked: tests/test_tracking.py checks), made once per
+    run for every test worker: tests copy it and never write into it."""
     with made_once(tmp_path_factory, "small_dataset") as (folder, make):
         if make:
             folder.mkdir()
-            run(_with_raw(copy_project(folder / "project"), small_raw), "dataset", SMALL_DATASET)
+            project = _with_raw(copy_project(folder / "project"), small_raw)
+            (project / "conf" / "local" / "parameters_tracking.yml").unlink()
+            run(project, "dataset", SMALL_DATASET)
     return folder / "project" / "data"
 
 

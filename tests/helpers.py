@@ -8,6 +8,7 @@ import json
 import os
 import subprocess
 import sys
+import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -68,18 +69,18 @@ def run(project: Path, pipeline: str, params: dict | None = None, nodes: list[st
 def run_beside(project: Path, other: Path, pipeline: str) -> None:
     """`kedro run --pipeline <pipeline>` in the project `other` as its own process and, once it
     runs its first node, `run(project, pipeline)` here at the same time (two machines at once);
-    both read their parameters from their conf/local. Raises with the command's output if it fails."""
-    kedro = Path(sys.executable).with_name("kedro")
-    process = subprocess.Popen([str(kedro), "run", "--pipeline", pipeline], cwd=other, stdout=subprocess.PIPE,
-                               stderr=subprocess.STDOUT, text=True)
-    started = []
-    for line in process.stdout:
-        started.append(line)
-        if "Running node" in line:
-            break
+    both read their parameters from their conf/local. Raises with the command's output if it
+    fails. The output goes to a file (other/run.log): a pipe nobody reads while this process runs
+    would fill and stall the command."""
+    log = other / "run.log"
+    with log.open("w") as out:
+        process = subprocess.Popen([str(Path(sys.executable).with_name("kedro")), "run", "--pipeline", pipeline],
+                                   cwd=other, stdout=out, stderr=subprocess.STDOUT, text=True)
+    while process.poll() is None and "Running node" not in log.read_text():
+        time.sleep(0.05)
     run(project, pipeline)
-    output, _ = process.communicate(timeout=600)
-    assert process.returncode == 0, "".join(started) + output
+    process.wait(timeout=600)
+    assert process.returncode == 0, log.read_text()[-5000:]
 
 
 CAMERA = Camera(width=240, height=180, fx=220.0, fy=220.0, cx=119.5, cy=89.5)

@@ -2,7 +2,6 @@
 
 import json
 import logging
-import shutil
 from pathlib import Path
 
 import pytest
@@ -13,37 +12,24 @@ from mlflow import MlflowClient
 from depth_denoise.commands import main
 from depth_denoise.frames import FrameStore
 from depth_denoise.tracking import LOCAL_STORE
-from tests.helpers import made_once, run
+from tests.helpers import SMALL_DATASET, run
 
 TRAIN = {"max_epochs": 2, "loader_workers": 0, "batch_size": 2, "model": {"channels": 4}}
-DATASET = {"workers": 1, "augment": {"num_augmentations": 0}, "split": {"fractions": [0.5, 0.17, 0.33]}}
 
 
-@pytest.fixture(scope="session")
-def prepared(tmp_path_factory, small_raw) -> Path:
-    """The small simulation's project after `kedro run --pipeline=dataset` (not tracked: it
-    neither trains nor evaluates), with tracking turned on, made once per run for every test
-    worker; tests copy it."""
-    from tests.conftest import _with_raw, copy_project
-
-    with made_once(tmp_path_factory, "tracking") as (folder, make):
-        project = folder / "project"
-        if make:
-            folder.mkdir()
-            _with_raw(copy_project(project), small_raw)
-            (project / "conf" / "local" / "parameters_tracking.yml").unlink()
-            run(project, "dataset", {"dataset": DATASET})
-            assert not (project / LOCAL_STORE).exists()
-    return project
+def test_the_dataset_pipeline_is_not_tracked(small_data):
+    """The session's small dataset is made with tracking on (tests/conftest.py): no run, no store."""
+    assert not (small_data.parent / LOCAL_STORE).exists()
 
 
 @pytest.fixture
-def tracked_project(prepared, tmp_path) -> Path:
-    """A copy of `prepared`, bootstrapped: Kedro sets up logging then (once per process), before
-    the test's log capture starts."""
-    project = Path(shutil.copytree(prepared, tmp_path / "project", symlinks=True))
-    bootstrap_project(project)
-    return project
+def tracked_project(small_dataset_project) -> Path:
+    """The small simulation's project after `kedro run --pipeline=dataset`, with tracking turned
+    on, bootstrapped: Kedro sets up logging then (once per process), before the test's log capture
+    starts."""
+    (small_dataset_project / "conf" / "local" / "parameters_tracking.yml").unlink()
+    bootstrap_project(small_dataset_project)
+    return small_dataset_project
 
 
 def _runs(project: Path) -> tuple[MlflowClient, list]:
@@ -63,8 +49,8 @@ def _artifacts(client: MlflowClient, run_id: str, folder: str = "") -> set[str]:
 def test_a_training_and_an_evaluation_are_runs_with_parameters_losses_figures_and_artifacts(tracked_project,
                                                                                               capsys, monkeypatch):
     project = tracked_project
-    run(project, "train", {"dataset": DATASET, "train": TRAIN})
-    run(project, "evaluate", {"dataset": DATASET, "train": TRAIN})
+    run(project, "train", {**SMALL_DATASET, "train": TRAIN})
+    run(project, "evaluate", {**SMALL_DATASET, "train": TRAIN})
     client, (trained, evaluated) = _runs(project)
 
     assert trained.info.status == "FINISHED" and trained.data.tags["kedro.pipeline"] == "train"
@@ -108,7 +94,7 @@ def test_a_training_and_an_evaluation_are_runs_with_parameters_losses_figures_an
 @pytest.mark.slow
 def test_a_search_is_a_parent_run_with_a_child_run_per_trial(tracked_project):
     hpo = {"trials": 2, "max_epochs": 1, "space": {"channels": [4], "image_scale": [0.25]}}
-    run(tracked_project, "hpo", {"dataset": DATASET, "train": TRAIN, "hpo": hpo})
+    run(tracked_project, "hpo", {**SMALL_DATASET, "train": TRAIN, "hpo": hpo})
     client, runs = _runs(tracked_project)
     parents = [r for r in runs if "mlflow.parentRunId" not in r.data.tags]
     children = [r for r in runs if r.data.tags.get("mlflow.parentRunId") == parents[0].info.run_id]
@@ -125,7 +111,7 @@ def test_a_search_is_a_parent_run_with_a_child_run_per_trial(tracked_project):
 
 @pytest.mark.slow
 def test_an_unreachable_tracking_server_is_one_warning_and_the_run_goes_on(tracked_project, caplog):
-    params = {"dataset": DATASET, "train": {**TRAIN, "max_epochs": 1},
+    params = {**SMALL_DATASET, "train": {**TRAIN, "max_epochs": 1},
               "tracking": {"uri": "http://127.0.0.1:9"}}  # nothing listens on the discard port
     with caplog.at_level(logging.WARNING):
         run(tracked_project, "train", params)
