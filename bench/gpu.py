@@ -64,7 +64,7 @@ def chain(record: Record) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         denoiser = Denoiser(untrained_checkpoint(base["model"], Path(tmp) / "model.ckpt"), base["image_scale"],
                             detail_threshold_mm=base["detail_threshold_mm"])
-        denoiser.module.to("cuda" if torch.cuda.is_available() else "cpu")
+        denoiser.network.to("cuda" if torch.cuda.is_available() else "cpu")
         for scale in (2 / 3, 1.0):
             rig = SimulatedRig.from_params({**parameters("simulate"), "resolution_scale": scale, "num_frames": 1,
                                             "num_unseen_frames": 0}, parameters("rig"))

@@ -72,7 +72,7 @@ def model_latency(train: dict, threads: int, rgb: np.ndarray, depth: np.ndarray,
         checkpoint = untrained_checkpoint(model, Path(tmp) / "model.ckpt")
         threshold = train["detail_threshold_mm"]
         torch_chain = Denoiser(checkpoint, scale, detail_threshold_mm=threshold)
-        onnx = export(torch_chain.module, camera, scale, Path(tmp) / "denoiser.onnx", "onnx")
+        onnx = export(torch_chain.network, camera, scale, Path(tmp) / "denoiser.onnx", "onnx")
         onnx_chain = Denoiser(checkpoint, scale, backend="onnx", exported=onnx, detail_threshold_mm=threshold)
         options = onnxruntime.SessionOptions()
         options.intra_op_num_threads = threads
@@ -81,7 +81,7 @@ def model_latency(train: dict, threads: int, rgb: np.ndarray, depth: np.ndarray,
         if model.get("refine_channels"):  # the head's input at the frame's size
             inputs["full"] = torch.zeros(1, input_channels(False), *camera.shape)
         with torch.no_grad():
-            network_torch = median_ms(lambda: torch_chain.module(*inputs.values()), REPEATS)
+            network_torch = median_ms(lambda: torch_chain.network(*inputs.values()), REPEATS)
         feeds = {name: x.numpy() for name, x in inputs.items()}
         network_onnx = median_ms(lambda: onnx_chain._session.run(None, feeds), REPEATS)
         chain_torch, chain_onnx = (median_ms(lambda c=chain: denoise_lq_frame(rgb, depth, camera, c, lq_params, "lq"),

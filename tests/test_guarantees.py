@@ -23,7 +23,7 @@ from depth_denoise.geometry import Camera
 from depth_denoise.hooks import ErrorHooks, with_rerun
 from depth_denoise.locks import DataLock, remove_stale_partials
 from depth_denoise.masking import LqMaskParams, MaskParams, mask_store
-from depth_denoise.model.module import load_model
+from depth_denoise.model.network import load_network
 from depth_denoise.model.params import TrainParams
 from depth_denoise.parallel import Parallel
 from depth_denoise.rig.configuration import rig_extrinsic
@@ -299,7 +299,7 @@ class Unsafe:
 def test_a_checkpoint_torch_refuses_is_a_clear_error(tmp_path):
     torch.save({"state_dict": {}, "payload": Unsafe()}, tmp_path / "unsafe.ckpt")
     with pytest.raises(InputError, match="unsafe.ckpt: torch refuses to load it"):
-        load_model(tmp_path / "unsafe.ckpt")
+        load_network(tmp_path / "unsafe.ckpt")
     with pytest.raises(InputError, match="absent.ckpt: no checkpoint here") as absent:
-        load_model(tmp_path / "absent.ckpt")
+        load_network(tmp_path / "absent.ckpt")
     assert with_rerun(absent.value).endswith("no checkpoint here: rerun kedro run --pipeline=train")

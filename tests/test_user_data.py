@@ -195,7 +195,7 @@ def test_a_checkpoint_of_another_architecture_than_model_json_says_is_refused(tm
     (tmp_path / "model.json").write_text(json.dumps(summary))
     with pytest.raises(ValueError, match=r"best.ckpt: channels is 4 but .*model.json says 8"):
         Denoiser.from_summary(summary, tmp_path)
-    assert Denoiser.from_summary({**summary, "hyperparameters": {"channels": 4}}, tmp_path).module.hparams.channels == 4
+    assert Denoiser.from_summary({**summary, "hyperparameters": {"channels": 4}}, tmp_path).network.channels == 4
 
 
 def test_a_split_with_a_frame_in_two_lists_or_an_unknown_frame_is_refused(tmp_path):

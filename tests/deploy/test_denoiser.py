@@ -14,7 +14,7 @@ def checkpoint(tmp_path, correction_bias: float = 0.0, **hparams):
     """A checkpoint of an untrained model (a residual one's correction is zero), its output
     layer's bias set to `correction_bias` (metres)."""
     model = DenoiseModule(channels=4, **hparams)
-    torch.nn.init.constant_(model.net.out.bias, correction_bias)
+    torch.nn.init.constant_(model.network.net.out.bias, correction_bias)
     trainer = pl.Trainer(max_epochs=1, logger=False, enable_checkpointing=False, enable_progress_bar=False)
     trainer.strategy.connect(model)
     trainer.save_checkpoint(tmp_path / "model.ckpt")
@@ -103,7 +103,7 @@ def test_a_refined_model_runs_at_the_frames_size_and_its_ablations_take_its_head
     np.testing.assert_array_equal(out, denoiser(rgb, depth, mask, ablation="no_refinement"))
     inside = mask & np.isfinite(depth)
     assert np.abs(out[inside] - depth[inside]).max() < 2.0 + 1e-3  # the LQ depth's detail, shrunk by 2 mm
-    torch.nn.init.constant_(denoiser.module.head.out.bias, 0.5)  # in 10 mm units
+    torch.nn.init.constant_(denoiser.network.head.out.bias, 0.5)  # in 10 mm units
     np.testing.assert_allclose(denoiser(rgb, depth, mask)[mask], out[mask] + 5.0, atol=1e-3)
     with pytest.raises(InputError, match="color image is none: this model reads RGB .* in its refinement head"):
         denoiser(None, depth, mask)
@@ -119,11 +119,12 @@ def test_a_checkpoint_of_the_design_before_the_head_loads_and_runs_as_it_did(tmp
     old = torch.load(new, weights_only=False)
     for key in ("refine_channels", "detail_threshold_mm"):
         del old["hyper_parameters"][key]
+    old["state_dict"] = {key.removeprefix("network."): value for key, value in old["state_dict"].items()}  # its layout
     (tmp_path / "old").mkdir()
     torch.save(old, tmp_path / "old" / "model.ckpt")
     before = Denoiser.from_summary({"checkpoint": "model.ckpt", "image_scale": 0.5, "detail_threshold_mm": 2.0,
                                     "hyperparameters": old["hyper_parameters"]}, tmp_path / "old")
-    assert not before.module.refines and before.ablations == ("fine_band_only", "network_no_band")
+    assert not before.network.refines and before.ablations == ("fine_band_only", "network_no_band")
     now = Denoiser(new, 0.5, detail_threshold_mm=2.0)
     np.testing.assert_array_equal(before(rgb, depth, mask), now(rgb, depth, mask))
     with pytest.raises(InputError, match="refine_channels is 0 but .*model.json says 8"):

@@ -20,14 +20,14 @@ def test_onnx_and_torchscript_agree_with_pytorch_within_a_hundredth_of_a_millime
     """The coarse model, and one with a refinement head (two inputs: the network's and the full-size one)."""
     torch.manual_seed(0)
     module = DenoiseModule(channels=4, residual=True, refine_channels=refine_channels, detail_threshold_mm=2.0)
-    torch.nn.init.normal_(module.net.out.weight, std=0.01)  # a correction that is not zero
+    torch.nn.init.normal_(module.network.net.out.weight, std=0.01)  # a correction that is not zero
     if refine_channels:
-        torch.nn.init.normal_(module.head.out.weight, std=0.1)
+        torch.nn.init.normal_(module.network.head.out.weight, std=0.1)
     trainer = pl.Trainer(max_epochs=1, logger=False, enable_checkpointing=False, enable_progress_bar=False)
     trainer.strategy.connect(module)
     trainer.save_checkpoint(tmp_path / "best.ckpt")
-    onnx = export(Denoiser(tmp_path / "best.ckpt", 0.5).module, CAMERA, 0.5, tmp_path / "denoiser.onnx", "onnx")
-    script = export(Denoiser(tmp_path / "best.ckpt", 0.5).module, CAMERA, 0.5, tmp_path / "denoiser.pt",
+    onnx = export(Denoiser(tmp_path / "best.ckpt", 0.5).network, CAMERA, 0.5, tmp_path / "denoiser.onnx", "onnx")
+    script = export(Denoiser(tmp_path / "best.ckpt", 0.5).network, CAMERA, 0.5, tmp_path / "denoiser.pt",
                     "torchscript")
     rng = np.random.default_rng(0)
     rgb = rng.integers(0, 255, (*CAMERA.shape, 3), dtype=np.uint8)
@@ -52,9 +52,9 @@ def test_the_exported_model_is_one_file_that_loads_from_anywhere(tmp_path):
 
     from depth_denoise.errors import InputError
 
-    module = DenoiseModule(channels=4)
+    network = DenoiseModule(channels=4).network
     (tmp_path / "models").mkdir()
-    written = export(module, CAMERA, 0.5, tmp_path / "models", "onnx")  # a folder: the file inside it
+    written = export(network, CAMERA, 0.5, tmp_path / "models", "onnx")  # a folder: the file inside it
     assert written == tmp_path / "models" / "denoiser.onnx"
     assert [p.name for p in (tmp_path / "models").iterdir()] == ["denoiser.onnx"]  # no data file, no temporary
     (tmp_path / "elsewhere").mkdir()
@@ -64,4 +64,4 @@ def test_the_exported_model_is_one_file_that_loads_from_anywhere(tmp_path):
     assert depth.shape == (1, 1, 32, 48)
     (tmp_path / "a_file").write_text("")  # a path that cannot be written, whoever runs the test
     with pytest.raises(InputError, match="a_file/denoiser.onnx: cannot write the exported model"):
-        export(module, CAMERA, 0.5, tmp_path / "a_file" / "denoiser.onnx", "onnx")
+        export(network, CAMERA, 0.5, tmp_path / "a_file" / "denoiser.onnx", "onnx")

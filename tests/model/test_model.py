@@ -6,7 +6,8 @@ from depth_denoise.frames import Frame, FrameStore, FrameStream, write_frame_sto
 from depth_denoise.geometry import Camera
 from depth_denoise.model.data import FrameDataset
 from depth_denoise.model.losses import masked_loss
-from depth_denoise.model.module import DenoiseModule, load_model
+from depth_denoise.model.module import DenoiseModule
+from depth_denoise.model.network import load_network
 from depth_denoise.model.unet import UNet
 
 
@@ -77,20 +78,19 @@ def test_a_reloaded_checkpoint_predicts_identically(tmp_path):
     trainer = pl.Trainer(max_epochs=1, logger=False, enable_checkpointing=False, enable_progress_bar=False)
     trainer.strategy.connect(model)
     trainer.save_checkpoint(tmp_path / "model.ckpt")
-    reloaded = load_model(tmp_path / "model.ckpt")
+    reloaded, hyperparameters = load_network(tmp_path / "model.ckpt")  # by torch alone: no Lightning
     model.eval()
-    reloaded.eval()
     x = batch()["input"]
     with torch.no_grad():
         torch.testing.assert_close(model(x), reloaded(x), rtol=0, atol=0)
-    assert reloaded.hparams.channels == 4
+    assert reloaded.channels == 4 and hyperparameters == dict(model.hparams)
 
 
 def test_a_checkpoint_of_another_architecture_is_refused(tmp_path):
     torch.save({"state_dict": {"conv.weight": torch.zeros(1)}, "hyper_parameters": {"channels": 4}},
                tmp_path / "other.ckpt")
     with pytest.raises(ValueError, match="not a depth_denoise checkpoint of this architecture"):
-        load_model(tmp_path / "other.ckpt")
+        load_network(tmp_path / "other.ckpt")
 
 
 def test_the_dataset_refuses_unknown_frames_and_unmasked_stores(tmp_path):

@@ -51,7 +51,7 @@ def test_the_head_sharpens_a_step_edge_the_coarse_network_cannot_reach():
     data = step_edge([column], seed=1000)
     with torch.no_grad():
         refined = model(data["input"], data["full"])
-        coarse = model.refined(data["input"], data["full"], ("correction", "band"))
+        coarse = model.network.refined(data["input"], data["full"], ("correction", "band"))
     edge = slice(column - 3, column + FATTENING_PX + 3)
     refined_error = (refined - data["target"])[..., edge].abs().mean().item()
     coarse_error = (coarse - data["target"])[..., edge].abs().mean().item()
@@ -65,7 +65,7 @@ def test_an_untrained_head_is_the_fixed_chain():
     data = step_edge([41], seed=0)
     with torch.no_grad():
         torch.testing.assert_close(model(data["input"], data["full"]),
-                                   model.refined(data["input"], data["full"], ("correction", "band")))
+                                   model.network.refined(data["input"], data["full"], ("correction", "band")))
 
 
 def test_a_refined_model_without_its_full_size_input_is_refused():

@@ -7,7 +7,7 @@ import optuna
 import pytest
 from mlflow import MlflowClient
 
-from depth_denoise.model.module import load_model
+from depth_denoise.model.network import load_network
 from depth_denoise.tracking import LOCAL_STORE
 from tests.helpers import SMALL_DATASET, TINY, run, run_beside
 
@@ -28,7 +28,7 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
     assert summary["checkpoint"] == "best.ckpt" and summary["epochs"] == 2 and summary["train_samples"] == 14
     assert summary["test_l1_mm"] > 0 and summary["samples_per_s"] > 0
     assert summary["detail_threshold_mm"] == 3.5  # the chain that evaluate, predict and the CLI run
-    assert load_model(models / "best.ckpt").hparams.channels == 4
+    assert load_network(models / "best.ckpt")[0].channels == 4
     reporting = project / "data" / "08_reporting"
     assert (models / "logs").is_dir() and (reporting / "loss_curve.png").stat().st_size > 0
     run(project, "train", params)  # retraining keeps only what the new run reports
@@ -101,7 +101,7 @@ def test_a_refinement_head_trains_at_the_frames_size_on_the_trusted_region_and_i
     data = small_project / "data"
     masked, augmented = (FrameStore(data / layer / "frames.zarr") for layer in ("03_masked", "04_augmented"))
     assert augmented.lq_camera.shape == masked.lq_camera.shape and augmented.has_hq_mask
-    assert load_model(data / "06_models" / "best.ckpt").refines
+    assert load_network(data / "06_models" / "best.ckpt")[0].refines
     metrics = json.loads((data / "08_reporting" / "metrics.json").read_text())
     assert set(metrics["ablations"]) == {"fine_band_only", "network_no_band", "no_refinement"}
     assert "no_refinement" in metrics["deployed"]["vs"] and metrics["deployed"]["it_ot_percent"] > 0
@@ -143,7 +143,7 @@ def test_two_processes_train_with_ddp_and_evaluate_reads_their_checkpoint(small_
     assert json.loads((models / "launch" / "request.json").read_text())["params"]["devices"] == 2
     client = MlflowClient(f"sqlite:///{small_project / LOCAL_STORE}")
     assert len(client.get_metric_history(summary["tracking_run"], "train/loss_epoch")) == 2  # once per epoch
-    assert load_model(models / "best.ckpt").hparams.channels == 4
+    assert load_network(models / "best.ckpt")[0].channels == 4
     metrics = json.loads((small_project / "data" / "08_reporting" / "metrics.json").read_text())
     assert metrics["prediction_target"]["l1"]["median"] > 0
 
@@ -192,9 +192,9 @@ def test_the_network_can_see_the_lq_mask_or_no_mask(small_dataset_project, input
     }
     for pipeline in ("train", "evaluate"):
         run(small_project, pipeline, params)
-    module = load_model(small_project / "data" / "06_models" / "best.ckpt")
-    assert module.hparams.mask_channel == (input_mask != "none")
-    assert module.net.inc[0].in_channels == (5 if input_mask == "lq" else 4)
+    network, _ = load_network(small_project / "data" / "06_models" / "best.ckpt")
+    assert network.mask_channel == (input_mask != "none")
+    assert network.net.inc[0].in_channels == (5 if input_mask == "lq" else 4)
     metrics = json.loads((small_project / "data" / "08_reporting" / "metrics.json").read_text())
     assert metrics["deployed"]["prediction_target"]["l1"]["median"] > 0
 

@@ -13,32 +13,32 @@ from scipy import ndimage
 from depth_denoise.errors import InputError
 from depth_denoise.geometry import rescale
 from depth_denoise.model.inputs import network_input
-from depth_denoise.model.module import load_model
+from depth_denoise.model.network import load_network
 from depth_denoise.params import check_choice, check_number
 
 Ablation = Literal["fine_band_only", "network_no_band", "no_refinement"]
 ABLATIONS = get_args(Ablation)
-#: what each ablation of a refined model keeps of `REFINED_PARTS` (the head is always left out)
+#: what each ablation of a refined model keeps of `model.network.REFINED_PARTS` (the head is always left out)
 REFINED_ABLATIONS = {"fine_band_only": ("band",), "network_no_band": ("correction",),
                      "no_refinement": ("correction", "band")}
 RESIDUAL_ABLATIONS = ("fine_band_only", "network_no_band")  # those of a residual model without a head
 
 
 class Denoiser:
-    """A trained `DenoiseModule` applied to one frame at a time: the images are scaled by
+    """A trained `DenoiseNetwork` applied to one frame at a time: the images are scaled by
     `image_scale` (as in training) and the network's depth interpolated back to the frame's size.
     A residual model adds the LQ depth's fine band (the LQ depth less its image at the network's
     scale, interpolated: what that scale cannot see) shrunk towards 0 by `detail_threshold_mm`
     (soft thresholding, as in wavelet shrinkage: a small fine detail is the D435's noise, a large
     one an edge); 0 keeps all of it. An absolute model's depth is interpolated alone. A model with
-    a refinement head does all of this itself, at the frame's size (`DenoiseModule.refined`,
+    a refinement head does all of this itself, at the frame's size (`DenoiseNetwork.refined`,
     its own threshold), and learns what the threshold misses."""
 
     def __init__(self, checkpoint: Path, image_scale: float, backend: str = "torch",
                  exported: Path | None = None, detail_threshold_mm: float = 0.0) -> None:
-        """`backend` torch runs the checkpoint's module; onnx runs `exported` (the same network
+        """`backend` torch runs the checkpoint's network; onnx runs `exported` (the same network
         exported by `depth-denoise export --format onnx`) with onnxruntime."""
-        self.module = load_model(checkpoint).eval()
+        self.network, self.hyperparameters = load_network(checkpoint)
         self.image_scale = image_scale
         check_number(detail_threshold_mm, "train.detail_threshold_mm", minimum=0)
         self.detail_threshold_mm = float(detail_threshold_mm)
@@ -55,7 +55,7 @@ class Denoiser:
         """The network's depth (h,w) mm for input (1,C,h,w) (and a refined model's full-size
         input (1,C',H,W): then (H,W)), by the chosen backend."""
         if self._session is None:
-            return self.module(*inputs)[0, 0].float().cpu().numpy()
+            return self.network(*inputs)[0, 0].float().cpu().numpy()
         names = [given.name for given in self._session.get_inputs()]
         return self._session.run(None, {name: x.numpy() for name, x in zip(names, inputs, strict=True)})[0][0, 0]
 
@@ -71,10 +71,10 @@ class Denoiser:
             raise InputError(f"{source}: checkpoint {summary.get('checkpoint')!r} is not a file of {models_dir}")
         denoiser = cls(checkpoint, summary["image_scale"], detail_threshold_mm=summary.get("detail_threshold_mm", 0.0))
         trained = summary.get("hyperparameters", {})  # what the training run recorded (absent in older ones)
-        differ = sorted(key for key, value in trained.items() if denoiser.module.hparams.get(key) != value)
+        differ = sorted(key for key, value in trained.items() if denoiser.hyperparameters.get(key) != value)
         if differ:
             key = differ[0]
-            raise InputError(f"{checkpoint}: {key} is {denoiser.module.hparams.get(key)!r} but {source} says "
+            raise InputError(f"{checkpoint}: {key} is {denoiser.hyperparameters.get(key)!r} but {source} says "
                              f"{trained[key]!r}: the checkpoint is not the one that training wrote (train again, "
                              "or give the model.json of this checkpoint)")
         return denoiser
@@ -83,14 +83,14 @@ class Denoiser:
     def ablations(self) -> tuple[str, ...]:
         """The `ABLATIONS` this model has parts for: all three for a refined model, the first two
         for a residual one, none otherwise."""
-        if self.module.refines:
+        if self.network.refines:
             return tuple(REFINED_ABLATIONS)
-        return RESIDUAL_ABLATIONS if self.module.hparams.residual else ()
+        return RESIDUAL_ABLATIONS if self.network.residual else ()
 
     @property
     def needs_mask(self) -> bool:
         """Whether the model was trained with a mask channel (train.input_mask hq or lq)."""
-        return bool(self.module.hparams.get("mask_channel", True))
+        return self.network.mask_channel
 
     @torch.no_grad()
     def __call__(self, lq_rgb: np.ndarray, lq_depth: np.ndarray, mask: np.ndarray | None = None,
@@ -111,8 +111,8 @@ class Denoiser:
             given = "none" if lq_rgb is None else "x".join(map(str, lq_rgb.shape))
             raise InputError(f"the frame's color image is {given}: this model reads RGB (H,W,3) of the depth's "
                              f"{lq_depth.shape[1]}x{lq_depth.shape[0]} size" + (", at that size in its refinement head"
-                                                                                 if self.module.refines else ""))
-        hparams, scale = self.module.hparams, self.image_scale
+                                                                                 if self.network.refines else ""))
+        network, scale = self.network, self.image_scale
         if not self.needs_mask:
             mask = np.ones(lq_depth.shape, dtype=bool)
         elif mask is None:
@@ -120,18 +120,19 @@ class Denoiser:
         small_mask = rescale(mask, scale)
         rgb, depth = rescale(lq_rgb, scale), rescale(lq_depth, scale)
         channel = small_mask if self.needs_mask else None
-        x = torch.from_numpy(network_input(rgb, depth, channel, hparams.depth_scale_mm, hparams.valid_channel))[None]
-        x = x.to(self.module.device)
-        if self.module.refines:
+        x = torch.from_numpy(network_input(rgb, depth, channel, network.depth_scale_mm, network.valid_channel))[None]
+        device = next(network.parameters()).device
+        x = x.to(device)
+        if network.refines:
             full = torch.from_numpy(network_input(lq_rgb, lq_depth, mask if self.needs_mask else None,
-                                                  hparams.depth_scale_mm, False))[None].to(self.module.device)
+                                                  network.depth_scale_mm, False))[None].to(device)
             if ablation is None:
                 depth = self._forward(x, full)
             else:
-                depth = self.module.refined(x, full, REFINED_ABLATIONS[ablation])[0, 0].float().cpu().numpy()
+                depth = network.refined(x, full, REFINED_ABLATIONS[ablation])[0, 0].float().cpu().numpy()
             return np.where(mask, depth, np.nan).astype(np.float32)
         if ablation == "fine_band_only":
-            depth = self.module.residual_base(x)[0, 0].float().cpu().numpy() * hparams.depth_scale_mm
+            depth = network.residual_base(x)[0, 0].float().cpu().numpy() * network.depth_scale_mm
         else:
             depth = self._forward(x)
         # each pixel outside the mask takes its nearest inside value before interpolating, so the
@@ -140,8 +141,8 @@ class Denoiser:
             if small_mask.any() else slice(None)
         size = lq_depth.shape[::-1]
         full = _upsample(depth[nearest], size)
-        if hparams.residual and ablation != "network_no_band":
-            base = self.module.residual_base(x)[0, 0].float().cpu().numpy() * hparams.depth_scale_mm
+        if network.residual and ablation != "network_no_band":
+            base = network.residual_base(x)[0, 0].float().cpu().numpy() * network.depth_scale_mm
             detail = _shrink(lq_depth - _upsample(base[nearest], size), self.detail_threshold_mm)
             full = np.where(np.isfinite(lq_depth), full + detail, full)
         return np.where(mask, full, np.nan).astype(np.float32)

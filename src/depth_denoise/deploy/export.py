@@ -14,7 +14,7 @@ import torch
 from depth_denoise.errors import InputError
 from depth_denoise.geometry import Camera
 from depth_denoise.model.inputs import input_channels
-from depth_denoise.model.module import DenoiseModule
+from depth_denoise.model.network import DenoiseNetwork
 
 logger = logging.getLogger(__name__)
 
@@ -26,8 +26,8 @@ def network_size(camera: Camera, image_scale: float) -> tuple[int, int]:
     return max(1, round(camera.height * image_scale)), max(1, round(camera.width * image_scale))
 
 
-def export(module: DenoiseModule, camera: Camera, image_scale: float, out: Path, kind: str) -> Path:
-    """Write the module's forward (network input (1,C,h,w) → depth (1,1,h,w) mm; a refined
+def export(network: DenoiseNetwork, camera: Camera, image_scale: float, out: Path, kind: str) -> Path:
+    """Write the network's forward (network input (1,C,h,w) → depth (1,1,h,w) mm; a refined
     model's inputs `input` and `full` (1,C',H,W) at the camera's size → (1,1,H,W)) as `kind`
     (onnx or torchscript) to `out` (a folder: `FORMATS[kind]` inside it). An ONNX model is one
     self-contained file below ONNX's 2 GB limit, above it with its weights beside it in
@@ -35,26 +35,25 @@ def export(module: DenoiseModule, camera: Camera, image_scale: float, out: Path,
     failed export leaves no file; a path that cannot be written is one error naming it."""
     if kind not in FORMATS:
         raise InputError(f"--format must be one of {tuple(FORMATS)}, got {kind!r}")
-    hparams = module.hparams
-    mask_channel = hparams.get("mask_channel", True)
-    inputs = (torch.zeros(1, input_channels(hparams.valid_channel, mask_channel), *network_size(camera, image_scale)),)
-    if module.refines:
+    mask_channel = network.mask_channel
+    inputs = (torch.zeros(1, input_channels(network.valid_channel, mask_channel), *network_size(camera, image_scale)),)
+    if network.refines:
         inputs += (torch.zeros(1, input_channels(False, mask_channel), *camera.shape),)
     names = ["input", "full"][:len(inputs)]
     out = Path(out) / FORMATS[kind] if Path(out).is_dir() else Path(out)
     staging = out.with_name(f".{out.name}.partial")
-    module = module.eval()
+    network = network.eval()
     try:
         shutil.rmtree(staging, ignore_errors=True)
         staging.mkdir(parents=True)
         with torch.no_grad(), warnings.catch_warnings():
             warnings.simplefilter("ignore")
             if kind == "onnx":
-                program = torch.onnx.export(module, inputs, dynamo=True, input_names=names, output_names=["depth"],
+                program = torch.onnx.export(network, inputs, dynamo=True, input_names=names, output_names=["depth"],
                                             verbose=False)
                 program.save(staging / out.name)  # external data (named after the model) only above 2 GB
             else:
-                torch.jit.save(module.to_torchscript(method="trace", example_inputs=inputs), str(staging / out.name))
+                torch.jit.save(torch.jit.trace(network, inputs), str(staging / out.name))
         for file in sorted(staging.iterdir(), key=lambda path: path.name == out.name):
             os.replace(file, out.parent / file.name)
     except OSError as error:

@@ -145,7 +145,7 @@ def export_trained(kind: str, out: Path | None, checkpoint: Path | None, models:
     the models folder (data/06_models/denoiser.onnx or denoiser.pt), also stored with the MLflow
     run that trained model.json's checkpoint where that run was tracked."""
     denoiser, camera = trained_denoiser(checkpoint, models)
-    exported = export(denoiser.module, camera or _parameters_camera(params), denoiser.image_scale, out or models, kind)
+    exported = export(denoiser.network, camera or _parameters_camera(params), denoiser.image_scale, out or models, kind)
     run_id = json.loads((models / "model.json").read_text()).get("tracking_run") if checkpoint is None else None
     if run_id:  # model.json's checkpoint was trained in a tracked run: the export joins its artifacts
         attach(TrackingParams.from_project(params), Path("."), run_id, exported, "06_models")
