@@ -240,6 +240,15 @@ def results_doc(record: dict[str, Any]) -> str:
            f"{test['deployed']['mask_iou_ground_truth']['mean']:.3f} (test) and "
            f"{unseen['deployed']['mask_iou_ground_truth']['mean']:.3f} (unseen); against the HQ-derived mask "
            f"{test['deployed']['mask_iou']['mean']:.3f} and {unseen['deployed']['mask_iou']['mean']:.3f}.")
+    left_out = [section["deployed"]["outside_lq_mask"] for _, section in splits(metrics)]
+
+    def both(key: str, scale: float = 100.0) -> str:
+        return " and ".join(f"{scale * outside[key]:.1f} %" for outside in left_out)
+
+    iou += (f" It leaves out {both('pixel_share')} of the evaluated pixels (test, unseen), which hold "
+            f"{both('input_squared_error_share')} of the input's squared error (summed over the pixels): the "
+            "deployed chain keeps the LQ depth there, where the paper's chain, given the HQ-derived mask, leaves "
+            f"{both('prediction_it_ot_percent', 1.0)} of it (IT/OT there).")
 
     paper = ["**Beside the paper**: its Table (real D435 and Zivid data, its UNet) against `paper_protocol` (the "
              "input, the paper's chain and the target area-resized to half our evaluated frames' resolution, as the "

@@ -76,3 +76,35 @@ def test_a_report_of_an_older_metrics_file_names_the_sections_it_lacks(tmp_path)
     (reporting / "metrics.json").write_text(json.dumps(old))
     text = report_text(reporting)
     assert "input" in text and "has no ablations, regions (written by an older version" in text
+
+
+def test_the_evaluated_pixels_the_lq_mask_leaves_out_hold_the_deployed_chains_remaining_error(tmp_path):
+    """The LQ-only mask covers the box's left half; the paper's chain and the deployed chain inside
+    its mask are exact, the deployed chain keeps the input (5 mm off) outside it: all its error
+    lies there, as the `outside_lq_mask` shares say."""
+    from depth_denoise.evaluation.score import BootstrapParams, headline, measure, report
+    from depth_denoise.frames import Frame, FrameStore, FrameStream, write_frame_store
+    from tests.helpers import CAMERA, box, render
+
+    rendered, labels = render([box((0.1, 0.1, 0.1), (0.0, 0.0, 0.0))])
+    mask = labels == 1
+    columns = np.nonzero(mask.any(axis=0))[0]
+    lq_mask = mask.copy()
+    lq_mask[:, (columns[0] + columns[-1]) // 2:] = False
+    lq = rendered.hq_depth + np.float32(5.0)
+    frame = Frame(lq_rgb=rendered.lq_rgb, lq_depth=lq, hq_rgb=rendered.hq_rgb, hq_depth=rendered.hq_depth,
+                  mask=mask, lq_mask=lq_mask)
+    write_frame_store(tmp_path / "masked.zarr", FrameStream(["a"], CAMERA, np.eye(4), iter([frame]), with_mask=True,
+                                                            with_lq_mask=True))
+    save_npz_atomic(tmp_path / "predictions" / "a.npz", {"prediction": rendered.hq_depth,
+                                                         "deployed": np.where(lq_mask, rendered.hq_depth, lq)})
+    table = measure(FrameStore(tmp_path / "masked.zarr"), {"test": ["a"]}, NpzFolder(tmp_path / "predictions"), None)
+    metrics = report(table, "best.ckpt", BootstrapParams(samples=50, seed=0))
+    outside = metrics["deployed"]["outside_lq_mask"]
+    left_out = (mask & ~lq_mask).sum() / mask.sum()
+    assert 0.3 < left_out < 0.7
+    assert outside["pixel_share"] == pytest.approx(left_out)
+    assert outside["input_squared_error_share"] == pytest.approx(left_out, rel=1e-4)  # the same 5 mm everywhere
+    assert metrics["deployed"]["it_ot_percent"] == pytest.approx(100 * left_out, rel=1e-4)
+    assert outside["prediction_it_ot_percent"] == 0
+    assert f"the LQ-only mask leaves out {left_out:.1%} of the pixels" in headline(metrics)

@@ -46,6 +46,7 @@ logger = logging.getLogger(__name__)
 
 TRUTH = "truth"  # the simulated truth scored as a method against the aligned HQ: the floor
 TARGET_EDGE, TARGET_INTERIOR = "target_edge", "target_interior"  # the evaluated pixels in and off the edge band
+TARGET_OUTSIDE_LQ_MASK = "target_outside_lq_mask"  # the evaluated pixels the LQ-only mask leaves out
 PAPER_PROTOCOL, PAPER_SCALE = "paper_protocol", 0.5  # input, prediction and target resized as the paper scored
 NOT_BASELINES = (INPUT, PREDICTION, DEPLOYED, TRUTH, *ABLATIONS)
 TEST, TEST_UNSEEN = "test", "test_unseen"  # the split's lists the evaluation reports on
@@ -134,7 +135,9 @@ def measure(store: FrameStore, sections: dict[str, list[str]], predictions: NpzF
     scale); `ground_truth` (the
     noise-free depth) over the HQ-derived mask, where the truth is also scored as the method
     `truth` against the target (the floor); `ground_truth_full_mask` over the whole true object
-    mask, where an estimate without depth (outside its mask) counts as the input left unchanged."""
+    mask, where an estimate without depth (outside its mask) counts as the input left unchanged;
+    where the store has LQ-only masks, the input and the prediction over the evaluated pixels that
+    mask leaves out (`target_outside_lq_mask`: the deployed chain keeps the input there)."""
     rows = []
     frames = [(section, frame_id) for section, frame_ids in sections.items() for frame_id in frame_ids]
     for section, frame_id in tqdm(frames, desc="metrics", unit="frame"):
@@ -153,6 +156,9 @@ def measure(store: FrameStore, sections: dict[str, list[str]], predictions: NpzF
             references[TARGET_TRUSTED] = (lq, hq, trusted_region(frame.hq_mask, hq),
                                           {name: e for name, e in (estimates | floor).items() if name != PREDICTION})
         ious = {} if frame.lq_mask is None else {"mask_iou": _iou(frame.lq_mask, frame.mask)}
+        if frame.lq_mask is not None:
+            references[TARGET_OUTSIDE_LQ_MASK] = (lq, hq, frame.mask & ~frame.lq_mask,
+                                                  {name: estimates[name] for name in (INPUT, PREDICTION)})
         if truth is not None:
             depth, true_mask = truth
             ious |= {} if frame.lq_mask is None else {"mask_iou_ground_truth": _iou(frame.lq_mask, true_mask)}
@@ -264,22 +270,27 @@ def _trusted(rows: pd.DataFrame, methods: list[str], evaluated_pixels: int,
     return result
 
 
+def _shares(table: pd.DataFrame, reference: str) -> dict[str, float | None]:
+    """The part of the evaluated pixels that `reference` scores: its share of their pixels and of
+    the input's squared error on them (both summed over the frames' pixels)."""
+    def totals(rows: pd.DataFrame) -> tuple[float, float]:
+        inputs = rows[rows["method"] == INPUT]
+        return float(inputs["pixels"].sum()), float((inputs["mse"].fillna(0) * inputs["pixels"]).sum())
+
+    (pixels, squared_error), (all_pixels, total) = (totals(table[table["reference"] == name])
+                                                    for name in (reference, TARGET))
+    return {"input_squared_error_share": squared_error / total if total > 0 else None,
+            "pixel_share": pixels / max(all_pixels, 1)}
+
+
 def _regions(table: pd.DataFrame, methods: list[str]) -> dict[str, Any]:
     """Per region of the evaluated pixels (`edge`: the edge band, `interior`: the rest): its
-    share of the input's squared error and each method's IT/OT there."""
-    def squared_error(rows: pd.DataFrame) -> float:
-        inputs = rows[rows["method"] == INPUT]
-        return float((inputs["mse"].fillna(0) * inputs["pixels"]).sum())
-
-    total = squared_error(table[table["reference"] == TARGET])
+    share of the pixels and of the input's squared error, and each method's IT/OT there."""
     result = {}
     for name, reference in (("edge", TARGET_EDGE), ("interior", TARGET_INTERIOR)):
         rows = table[table["reference"] == reference]
-        result[name] = {"input_squared_error_share": squared_error(rows) / total if total > 0 else None,
-                        "pixel_share": float(rows.loc[rows["method"] == INPUT, "pixels"].sum()
-                                             / max(table.loc[(table["reference"] == TARGET)
-                                                             & (table["method"] == INPUT), "pixels"].sum(), 1)),
-                        "it_ot_percent": {m: it_ot_percent(rows.dropna(subset=["mse"]), m) for m in methods}}
+        result[name] = _shares(table, reference) | {
+            "it_ot_percent": {m: it_ot_percent(rows.dropna(subset=["mse"]), m) for m in methods}}
     return result
 
 
@@ -294,7 +305,9 @@ def _paired(rows: pd.DataFrame, method: str, other: str, bootstrap: BootstrapPar
 
 
 def _deployed(table: pd.DataFrame, bootstrap: BootstrapParams) -> dict[str, Any]:
-    """The deployed chain on the same pixels as the rest, and its LQ mask's IoU per frame."""
+    """The deployed chain on the same pixels as the rest, its LQ mask's IoU per frame, and the
+    evaluated pixels that mask leaves out (`outside_lq_mask`: their shares, as `_shares`, and the
+    prediction's IT/OT there, where the deployed chain keeps the input)."""
     target = table[(table["reference"] == TARGET) & (table["method"] == DEPLOYED)]
     scored = _with_it_ot(table[table["reference"] == TARGET], DEPLOYED, bootstrap)
     result = {"prediction_target": {key: scored[key] for key in METRICS}, "it_ot_percent": scored["it_ot_percent"],
@@ -305,6 +318,10 @@ def _deployed(table: pd.DataFrame, bootstrap: BootstrapParams) -> dict[str, Any]
         ious = truth.loc[truth["method"] == DEPLOYED, "mask_iou_ground_truth"]
         result["mask_iou_ground_truth"] = {"median": float(ious.median()), "mean": float(ious.mean())}
         result[GROUND_TRUTH] = _with_it_ot(truth, DEPLOYED, bootstrap)
+    outside = table[table["reference"] == TARGET_OUTSIDE_LQ_MASK]
+    if not outside.empty:
+        result["outside_lq_mask"] = _shares(table, TARGET_OUTSIDE_LQ_MASK) | {
+            "prediction_it_ot_percent": it_ot_percent(outside.dropna(subset=["mse"]), PREDICTION)}
     return result
 
 
@@ -347,6 +364,13 @@ def headline(metrics: dict[str, Any]) -> str:
             lines.append(f"  LQ-only mask IoU: {deployed['mask_iou']['mean']:.3f} mean vs the HQ-derived mask"
                          + (f", {deployed['mask_iou_ground_truth']['mean']:.3f} vs the true mask"
                             if "mask_iou_ground_truth" in deployed else ""))
+            if "outside_lq_mask" in deployed:
+                outside = deployed["outside_lq_mask"]
+                share, kept = outside["input_squared_error_share"], outside["prediction_it_ot_percent"]
+                lines.append(f"  the LQ-only mask leaves out {outside['pixel_share']:.1%} of the pixels"
+                             + (f", {share:.1%} of the input's squared error (kept by the deployed chain"
+                                if share is not None else " (the deployed chain keeps the input there")
+                             + (f"; the paper's chain leaves {kept:.1f} % of it)" if kept is not None else ")"))
         for title, table in tables:
             lines.append(f"  {'median ' + title:<26}" + "".join(f"{n:>10}" for n in (*METRICS, "mean mse", "IT/OT %"))
                          + f"{'L1 95 % CI':>16}{'IT/OT 95 % CI':>16}")
