@@ -16,7 +16,17 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from tests.helpers import PROJECT, SMALL_DATASET, TINY, made_once, parameters, run, with_small_imagers  # noqa: E402
+from tests.helpers import (  # noqa: E402
+    PROJECT,
+    SMALL_DATASET,
+    TINY,
+    TRACKING_OFF,
+    made_once,
+    parameters,
+    run,
+    tracked,
+    with_small_imagers,
+)
 
 
 @pytest.fixture
@@ -71,7 +81,7 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
 
 def copy_project(root: Path) -> Path:
     """`root`: a copy of the project (pyproject.toml, conf/, src/) with empty data folders, its
-    runs not tracked (conf/local/parameters_tracking.yml: tests/test_tracking.py turns it on)."""
+    runs not tracked (`TRACKING_OFF`; `helpers.tracked` turns it on)."""
     root.mkdir()
     shutil.copy(PROJECT / "pyproject.toml", root)
     shutil.copy(PROJECT / ".telemetry", root)
@@ -80,7 +90,7 @@ def copy_project(root: Path) -> Path:
     shutil.copytree(PROJECT / "src", root / "src", ignore=shutil.ignore_patterns("*.egg-info"))
     shutil.copytree(PROJECT / "conf", root / "conf", ignore=shutil.ignore_patterns("local"))
     (root / "conf" / "local").mkdir()
-    (root / "conf" / "local" / "parameters_tracking.yml").write_text("tracking: {enabled: false}\n")
+    (root / TRACKING_OFF).write_text("tracking: {enabled: false}\n")
     for layer in ("01_raw", "02_aligned", "03_masked", "04_augmented", "05_model_input", "06_models",
                   "07_model_output", "08_reporting", "09_tracking"):
         (root / "data" / layer).mkdir(parents=True)
@@ -143,9 +153,7 @@ def small_data(tmp_path_factory: pytest.TempPathFactory, small_raw: Path) -> Pat
     with made_once(tmp_path_factory, "small_dataset") as (folder, make):
         if make:
             folder.mkdir()
-            project = _with_raw(copy_project(folder / "project"), small_raw)
-            (project / "conf" / "local" / "parameters_tracking.yml").unlink()
-            run(project, "dataset", SMALL_DATASET)
+            run(tracked(_with_raw(copy_project(folder / "project"), small_raw)), "dataset", SMALL_DATASET)
     return folder / "project" / "data"
 
 

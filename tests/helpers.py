@@ -47,6 +47,16 @@ NOISE_FREE = {
 
 
 
+#: what `conftest.copy_project` writes to turn a project copy's tracking off
+TRACKING_OFF = Path("conf") / "local" / "parameters_tracking.yml"
+
+
+def tracked(project: Path) -> Path:
+    """`project`, a `conftest.copy_project` copy, with its runs tracked as conf/base configures."""
+    (project / TRACKING_OFF).unlink()
+    return project
+
+
 def with_small_imagers(simulate: dict) -> dict:
     """The simulate parameters `simulate` with the D435's IR pair of SMALL_IMAGERS."""
     stereo = simulate["active_stereo"]

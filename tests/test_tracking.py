@@ -12,7 +12,7 @@ from mlflow import MlflowClient
 from depth_denoise.commands import main
 from depth_denoise.frames import FrameStore
 from depth_denoise.tracking import LOCAL_STORE
-from tests.helpers import SMALL_DATASET, run
+from tests.helpers import SMALL_DATASET, run, tracked
 
 TRAIN = {"max_epochs": 2, "loader_workers": 0, "batch_size": 2, "model": {"channels": 4}}
 
@@ -27,8 +27,7 @@ def tracked_project(small_dataset_project) -> Path:
     """The small simulation's project after `kedro run --pipeline=dataset`, with tracking turned
     on, bootstrapped: Kedro sets up logging then (once per process), before the test's log capture
     starts."""
-    (small_dataset_project / "conf" / "local" / "parameters_tracking.yml").unlink()
-    bootstrap_project(small_dataset_project)
+    bootstrap_project(tracked(small_dataset_project))
     return small_dataset_project
 
 

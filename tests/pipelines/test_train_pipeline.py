@@ -9,7 +9,7 @@ from mlflow import MlflowClient
 
 from depth_denoise.model.network import load_network
 from depth_denoise.tracking import LOCAL_STORE
-from tests.helpers import SMALL_DATASET, TINY, run, run_beside
+from tests.helpers import SMALL_DATASET, TINY, run, run_beside, tracked
 
 METRIC_MAP = {"l1", "l1_0_10", "l1_10_20", "l1_20_inf", "mse", "rmse"}
 
@@ -134,7 +134,7 @@ def test_two_processes_train_with_ddp_and_evaluate_reads_their_checkpoint(small_
         "train": {"max_epochs": 2, "loader_workers": 0, "batch_size": 2, "model": {"channels": 4},
                   "devices": 2, "strategy": "ddp"},  # two CPU processes, gloo, started by torchrun
     }
-    (small_project / "conf" / "local" / "parameters_tracking.yml").unlink()  # tracked: rank 0 logs into the run
+    tracked(small_project)  # rank 0 logs into the run
     for pipeline in ("train", "evaluate"):
         run(small_project, pipeline, params)
     models = small_project / "data" / "06_models"

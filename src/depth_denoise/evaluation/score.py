@@ -155,13 +155,15 @@ def measure(store: FrameStore, sections: dict[str, list[str]], predictions: NpzF
         if frame.hq_mask is not None:
             references[TARGET_TRUSTED] = (lq, hq, trusted_region(frame.hq_mask, hq),
                                           {name: e for name, e in (estimates | floor).items() if name != PREDICTION})
-        ious = {} if frame.lq_mask is None else {"mask_iou": _iou(frame.lq_mask, frame.mask)}
+        ious = {}
         if frame.lq_mask is not None:
+            ious["mask_iou"] = _iou(frame.lq_mask, frame.mask)
             references[TARGET_OUTSIDE_LQ_MASK] = (lq, hq, frame.mask & ~frame.lq_mask,
                                                   {name: estimates[name] for name in (INPUT, PREDICTION)})
         if truth is not None:
             depth, true_mask = truth
-            ious |= {} if frame.lq_mask is None else {"mask_iou_ground_truth": _iou(frame.lq_mask, true_mask)}
+            if frame.lq_mask is not None:
+                ious["mask_iou_ground_truth"] = _iou(frame.lq_mask, true_mask)
             filled = {name: np.where(np.isfinite(e), e, lq) for name, e in estimates.items()}
             references |= {GROUND_TRUTH: (lq, depth, frame.mask, estimates),
                            GROUND_TRUTH_FULL: (lq, depth, true_mask, filled)}
@@ -364,13 +366,14 @@ def headline(metrics: dict[str, Any]) -> str:
             lines.append(f"  LQ-only mask IoU: {deployed['mask_iou']['mean']:.3f} mean vs the HQ-derived mask"
                          + (f", {deployed['mask_iou_ground_truth']['mean']:.3f} vs the true mask"
                             if "mask_iou_ground_truth" in deployed else ""))
-            if "outside_lq_mask" in deployed:
-                outside = deployed["outside_lq_mask"]
-                share, kept = outside["input_squared_error_share"], outside["prediction_it_ot_percent"]
-                lines.append(f"  the LQ-only mask leaves out {outside['pixel_share']:.1%} of the pixels"
-                             + (f", {share:.1%} of the input's squared error (kept by the deployed chain"
-                                if share is not None else " (the deployed chain keeps the input there")
-                             + (f"; the paper's chain leaves {kept:.1f} % of it)" if kept is not None else ")"))
+            outside = deployed.get("outside_lq_mask")
+            if outside is not None:  # its IT/OT is None where nothing is left out or the input has no error
+                line = f"  the LQ-only mask leaves out {outside['pixel_share']:.1%} of the pixels"
+                if outside["prediction_it_ot_percent"] is not None:
+                    line += (f", {outside['input_squared_error_share']:.1%} of the input's squared error (kept by "
+                             f"the deployed chain; the paper's chain leaves {outside['prediction_it_ot_percent']:.1f}"
+                             " % of it)")
+                lines.append(line)
         for title, table in tables:
             lines.append(f"  {'median ' + title:<26}" + "".join(f"{n:>10}" for n in (*METRICS, "mean mse", "IT/OT %"))
                          + f"{'L1 95 % CI':>16}{'IT/OT 95 % CI':>16}")

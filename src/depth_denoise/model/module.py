@@ -20,11 +20,16 @@ class DenoiseModule(pl.LightningModule):
     on top of it. Its checkpoint holds the network's weights under `network.` and every argument
     as hyperparameters: `load_network` reads it without Lightning."""
 
-    def __init__(self, channels: int = 32, bilinear: bool = True, input_skips: bool = True, relu_output: bool = True,
-                 valid_channel: bool = False, residual: bool = True, loss: str = "l1", optimizer: str = "rmsprop",
-                 learning_rate: float = 1e-3, lr_patience: int = 5, depth_scale_mm: float = 1000.0,
-                 mask_channel: bool = True, refine_channels: int = 0, refine_loss: str = "l2",
-                 detail_threshold_mm: float = 0.0) -> None:
+    def __init__(self, channels: int = ARCHITECTURE["channels"], bilinear: bool = ARCHITECTURE["bilinear"],
+                 input_skips: bool = ARCHITECTURE["input_skips"], relu_output: bool = ARCHITECTURE["relu_output"],
+                 valid_channel: bool = ARCHITECTURE["valid_channel"], residual: bool = ARCHITECTURE["residual"],
+                 loss: str = "l1", optimizer: str = "rmsprop", learning_rate: float = 1e-3, lr_patience: int = 5,
+                 depth_scale_mm: float = ARCHITECTURE["depth_scale_mm"],
+                 mask_channel: bool = ARCHITECTURE["mask_channel"],
+                 refine_channels: int = ARCHITECTURE["refine_channels"], refine_loss: str = "l2",
+                 detail_threshold_mm: float = ARCHITECTURE["detail_threshold_mm"]) -> None:
+        """The network's arguments default to `ARCHITECTURE`'s values (what a checkpoint lacking
+        one meant), in the order older checkpoints and model.json files list them."""
         super().__init__()
         self.save_hyperparameters()
         self.network = DenoiseNetwork(**{key: self.hparams[key] for key in ARCHITECTURE})
