@@ -88,18 +88,22 @@ def test_the_evaluated_pixels_the_lq_mask_leaves_out_hold_the_deployed_chains_re
 
     rendered, labels = render([box((0.1, 0.1, 0.1), (0.0, 0.0, 0.0))])
     mask = labels == 1
+    lq = rendered.hq_depth + np.float32(5.0)
+
+    def scored(lq_mask: np.ndarray, folder) -> dict:
+        frame = Frame(lq_rgb=rendered.lq_rgb, lq_depth=lq, hq_rgb=rendered.hq_rgb, hq_depth=rendered.hq_depth,
+                      mask=mask, lq_mask=lq_mask)
+        write_frame_store(folder / "masked.zarr", FrameStream(["a"], CAMERA, np.eye(4), iter([frame]), with_mask=True,
+                                                              with_lq_mask=True))
+        save_npz_atomic(folder / "predictions" / "a.npz", {"prediction": rendered.hq_depth,
+                                                           "deployed": np.where(lq_mask, rendered.hq_depth, lq)})
+        table = measure(FrameStore(folder / "masked.zarr"), {"test": ["a"]}, NpzFolder(folder / "predictions"), None)
+        return report(table, "best.ckpt", BootstrapParams(samples=50, seed=0))
+
     columns = np.nonzero(mask.any(axis=0))[0]
     lq_mask = mask.copy()
     lq_mask[:, (columns[0] + columns[-1]) // 2:] = False
-    lq = rendered.hq_depth + np.float32(5.0)
-    frame = Frame(lq_rgb=rendered.lq_rgb, lq_depth=lq, hq_rgb=rendered.hq_rgb, hq_depth=rendered.hq_depth,
-                  mask=mask, lq_mask=lq_mask)
-    write_frame_store(tmp_path / "masked.zarr", FrameStream(["a"], CAMERA, np.eye(4), iter([frame]), with_mask=True,
-                                                            with_lq_mask=True))
-    save_npz_atomic(tmp_path / "predictions" / "a.npz", {"prediction": rendered.hq_depth,
-                                                         "deployed": np.where(lq_mask, rendered.hq_depth, lq)})
-    table = measure(FrameStore(tmp_path / "masked.zarr"), {"test": ["a"]}, NpzFolder(tmp_path / "predictions"), None)
-    metrics = report(table, "best.ckpt", BootstrapParams(samples=50, seed=0))
+    metrics = scored(lq_mask, tmp_path / "half")
     outside = metrics["deployed"]["outside_lq_mask"]
     left_out = (mask & ~lq_mask).sum() / mask.sum()
     assert 0.3 < left_out < 0.7
@@ -108,3 +112,9 @@ def test_the_evaluated_pixels_the_lq_mask_leaves_out_hold_the_deployed_chains_re
     assert metrics["deployed"]["it_ot_percent"] == pytest.approx(100 * left_out, rel=1e-4)
     assert outside["prediction_it_ot_percent"] == 0
     assert f"the LQ-only mask leaves out {left_out:.1%} of the pixels" in headline(metrics)
+
+    whole = scored(mask, tmp_path / "whole")  # a mask that leaves nothing out
+    assert whole["deployed"]["outside_lq_mask"] == {"input_squared_error_share": 0.0, "pixel_share": 0.0,
+                                                    "prediction_it_ot_percent": None}
+    assert whole["deployed"]["it_ot_percent"] == 0
+    assert "the LQ-only mask leaves out 0.0% of the pixels\n" in headline(whole)

@@ -322,8 +322,9 @@ def _deployed(table: pd.DataFrame, bootstrap: BootstrapParams) -> dict[str, Any]
         result[GROUND_TRUTH] = _with_it_ot(truth, DEPLOYED, bootstrap)
     outside = table[table["reference"] == TARGET_OUTSIDE_LQ_MASK]
     if not outside.empty:
+        left_out = outside.dropna(subset=["mse"])  # the frames with such pixels: maybe none
         result["outside_lq_mask"] = _shares(table, TARGET_OUTSIDE_LQ_MASK) | {
-            "prediction_it_ot_percent": it_ot_percent(outside.dropna(subset=["mse"]), PREDICTION)}
+            "prediction_it_ot_percent": it_ot_percent(left_out, PREDICTION) if not left_out.empty else None}
     return result
 
 
