@@ -27,11 +27,14 @@ def valid_depth(depth: np.ndarray) -> np.ndarray:
 
 
 @lru_cache(maxsize=4)
-def pixel_rays(camera: Camera) -> np.ndarray:
-    """(3, H*W) ray of every pixel, row-major, scaled to z = 1: (x/z, y/z, 1)."""
-    x = (np.arange(camera.width) - camera.cx) / camera.fx
-    y = (np.arange(camera.height) - camera.cy) / camera.fy
-    return np.stack([np.tile(x, camera.height), np.repeat(y, camera.width), np.ones(camera.width * camera.height)])
+def pixel_rays(camera: Camera, dtype: type = np.float64) -> np.ndarray:
+    """(3, H*W) ray of every pixel, row-major, scaled to z = 1: (x/z, y/z, 1), in `dtype` (computed
+    in float64)."""
+    rays = np.empty((3, camera.height, camera.width), dtype)
+    rays[0] = (np.arange(camera.width) - camera.cx) / camera.fx
+    rays[1] = ((np.arange(camera.height) - camera.cy) / camera.fy)[:, None]
+    rays[2] = 1.0
+    return rays.reshape(3, -1)
 
 
 def unproject(
@@ -97,14 +100,8 @@ def reproject(
 def _warp_rays(source: Camera, target: Camera, T_bytes: bytes) -> tuple[np.ndarray, np.ndarray]:
     """K_target R applied to every source pixel's ray (3, H*W) float32, and K_target t in mm (3,)."""
     T = np.frombuffer(T_bytes).reshape(4, 4)
-    rays = (target.matrix @ T[:3, :3]).astype(np.float32) @ _pixel_rays32(source)
+    rays = (target.matrix @ T[:3, :3]).astype(np.float32) @ pixel_rays(source, np.float32)
     return rays, (MM_PER_M * target.matrix @ T[:3, 3]).astype(np.float32)
-
-
-@lru_cache(maxsize=4)
-def _pixel_rays32(camera: Camera) -> np.ndarray:
-    """`pixel_rays` in float32, for the warp's float32 pass."""
-    return pixel_rays(camera).astype(np.float32)
 
 
 def warp(

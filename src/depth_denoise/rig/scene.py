@@ -107,10 +107,11 @@ class Board:
     image: np.ndarray
 
 
-@lru_cache(maxsize=4)
+@lru_cache(maxsize=8)  # a supersampled calibration capture casts six cameras
 def _camera_rays(camera: Camera) -> tuple[np.ndarray, np.ndarray]:
-    """(H*W,3) float32 pixel rays with z = 1 in the camera frame, and their inverse lengths."""
-    rays = pixel_rays(camera).T.astype(np.float32)
+    """(H*W,3) float32 pixel rays with z = 1 in the camera frame (C order: a product with a 3x3
+    matrix then takes BLAS's fast path), and their inverse lengths."""
+    rays = np.ascontiguousarray(pixel_rays(camera, np.float32).T)
     return rays, 1.0 / np.sqrt(np.einsum("ij,ij->i", rays, rays))
 
 
@@ -163,9 +164,11 @@ class Scene:
     def cast(self, camera: Camera, T_world_from_camera: np.ndarray) -> RayHits:
         """Ray cast every pixel of `camera` posed at `T_world_from_camera` (4x4, metres)."""
         camera_rays, inverse_length = _camera_rays(camera)
-        directions = camera_rays @ T_world_from_camera[:3, :3].T.astype(np.float32)
         origin = T_world_from_camera[:3, 3].astype(np.float32)
-        rays = np.hstack((np.broadcast_to(origin, directions.shape), directions))
+        rays = np.empty((len(camera_rays), 6), np.float32)  # origin, direction
+        rays[:, :3] = origin
+        rays[:, 3:] = camera_rays @ np.ascontiguousarray(T_world_from_camera[:3, :3].T, dtype=np.float32)
+        directions = rays[:, 3:]
         result = self._raycaster.cast_rays(o3d.core.Tensor(rays))
         t_hit = result["t_hit"].numpy()  # rays have z = 1 in the camera frame: t is the depth
         hit = np.isfinite(t_hit)
