@@ -17,14 +17,12 @@ import cv2
 import numpy as np
 import open3d as o3d
 import pytest
-import pytorch_lightning as pl
 from kedro.framework.session import KedroSession
 from kedro.framework.startup import bootstrap_project
 
 from depth_denoise.config import load_parameters
 from depth_denoise.frames import Frame
 from depth_denoise.geometry import Camera, look_at
-from depth_denoise.model.module import DenoiseModule
 
 PROJECT = Path(__file__).resolve().parents[1]
 
@@ -69,10 +67,20 @@ def parameters(name: str) -> dict:
     return load_parameters(PROJECT / "conf")[name]
 
 
+#: one figure of each kind where conf/base draws several (4 mask overlays, 3 augmentations, 3
+#: error maps; a PNG costs about 0.4 s): what `run` passes unless the test's own `params` set them
+ONE_FIGURE_EACH = {"dataset": {"mask_overlays": 1, "augmentation_figures": 1}, "evaluate": {"error_maps": 1}}
+
+
 def run(project: Path, pipeline: str, params: dict | None = None, nodes: list[str] | None = None,
         to_outputs: list[str] | None = None) -> None:
+    """`kedro run --pipeline <pipeline>` of `project` in this process, with the runtime `params`
+    over ONE_FIGURE_EACH."""
+    params = params or {}
+    runtime = {**params, **{section: {**figures, **params.get(section, {})}
+                            for section, figures in ONE_FIGURE_EACH.items()}}
     bootstrap_project(project)
-    with KedroSession.create(project_path=project, runtime_params=params or {}) as session:
+    with KedroSession.create(project_path=project, runtime_params=runtime) as session:
         session.run(pipeline_name=pipeline, node_names=nodes, to_outputs=to_outputs)
 
 
@@ -148,6 +156,12 @@ SMALL_RIG = "rig: {lq: {width: 40, height: 30, fx: 30.0, fy: 30.0, cx: 19.5, cy:
 
 def trained_project(project: Path) -> Path:
     """A project copy holding an (untrained) model as data/06_models/best.ckpt + model.json."""
+    # imported here, not above: the controller of `pytest -n` loads this file through conftest.py
+    # and runs no test (Lightning takes it 4.5 s)
+    import pytorch_lightning as pl
+
+    from depth_denoise.model.module import DenoiseModule
+
     models = project / "data" / "06_models"
     trainer = pl.Trainer(max_epochs=1, logger=False, enable_checkpointing=False, enable_progress_bar=False)
     trainer.strategy.connect(DenoiseModule(channels=4))

@@ -26,7 +26,7 @@ def aligned(project: Path) -> FrameStore:
 def test_simulate_then_dataset_aligns_hq_onto_lq(project):
     # at 480x270 a pixel spans ~2 mm of slanted table: resampling error stays below 1 mm
     simulate = {**TINY, **NOISE_FREE, "resolution_scale": 0.25, "num_calibration_frames": 3}
-    run(project, "__default__", {"simulate": simulate, "dataset": {"workers": 1}},
+    run(project, "__default__", {"simulate": simulate, "dataset": {"workers": 1, "mask_overlays": 4}},
         to_outputs=["mask_overlays", "ground_truth"])
     calibration = json.loads((project / "data" / "02_aligned" / "extrinsic.json").read_text())
     assert calibration["method"] == "board_pose" and calibration["num_frames"] == 3
