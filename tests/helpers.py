@@ -3,6 +3,7 @@ synthetic scenes for masking."""
 
 from __future__ import annotations
 
+import copy
 import fcntl
 import json
 import os
@@ -11,6 +12,7 @@ import sys
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
+from functools import cache
 from pathlib import Path
 
 import cv2
@@ -62,9 +64,14 @@ def with_small_imagers(simulate: dict) -> dict:
                                                       for key, value in SMALL_IMAGERS.items()}}}
 
 
+@cache
+def _project_parameters() -> dict:
+    return load_parameters(PROJECT / "conf")  # OmegaConf takes about 0.08 s: once per test process
+
+
 def parameters(name: str) -> dict:
-    """The project's parameter section `name`, read as `kedro run` reads it."""
-    return load_parameters(PROJECT / "conf")[name]
+    """The project's parameter section `name`, read as `kedro run` reads it (a copy: tests change it)."""
+    return copy.deepcopy(_project_parameters()[name])
 
 
 #: one figure of each kind where conf/base draws several (4 mask overlays, 3 augmentations, 3
