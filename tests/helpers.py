@@ -14,6 +14,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from functools import cache
 from pathlib import Path
+from typing import Any
 
 import cv2
 import numpy as np
@@ -161,18 +162,25 @@ def made_once(tmp_path_factory: pytest.TempPathFactory, name: str) -> Iterator[t
 SMALL_RIG = "rig: {lq: {width: 40, height: 30, fx: 30.0, fy: 30.0, cx: 19.5, cy: 14.5}}\n"
 
 
-def trained_project(project: Path) -> Path:
-    """A project copy holding an (untrained) model as data/06_models/best.ckpt + model.json."""
+def save_checkpoint(module: Any, path: Path) -> Path:
+    """`path`: the `DenoiseModule` `module` (untrained, or as the test set it) saved as training
+    saves a checkpoint (Lightning's file)."""
     # imported here, not above: the controller of `pytest -n` loads this file through conftest.py
     # and runs no test (Lightning takes it 4.5 s)
     import pytorch_lightning as pl
 
+    trainer = pl.Trainer(max_epochs=1, logger=False, enable_checkpointing=False, enable_progress_bar=False)
+    trainer.strategy.connect(module)
+    trainer.save_checkpoint(path)
+    return path
+
+
+def trained_project(project: Path) -> Path:
+    """A project copy holding an (untrained) model as data/06_models/best.ckpt + model.json."""
     from depth_denoise.model.module import DenoiseModule
 
     models = project / "data" / "06_models"
-    trainer = pl.Trainer(max_epochs=1, logger=False, enable_checkpointing=False, enable_progress_bar=False)
-    trainer.strategy.connect(DenoiseModule(channels=4))
-    trainer.save_checkpoint(models / "best.ckpt")
+    save_checkpoint(DenoiseModule(channels=4), models / "best.ckpt")
     (models / "model.json").write_text(json.dumps({"checkpoint": "best.ckpt", "image_scale": 0.25}))
     return project
 

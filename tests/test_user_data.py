@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from depth_denoise.commands import main
-from tests.helpers import SMALL_RIG, lq_png_pair, trained_project
+from tests.helpers import SMALL_RIG, lq_png_pair, save_checkpoint, trained_project
 
 
 @pytest.fixture
@@ -182,14 +182,10 @@ def test_workers_end_with_their_parent_killed_at_any_moment_of_their_start(tmp_p
 def test_a_checkpoint_of_another_architecture_than_model_json_says_is_refused(tmp_path):
     import json
 
-    import pytorch_lightning as pl
-
     from depth_denoise.deploy import Denoiser
     from depth_denoise.model.module import DenoiseModule
 
-    trainer = pl.Trainer(max_epochs=1, logger=False, enable_checkpointing=False, enable_progress_bar=False)
-    trainer.strategy.connect(DenoiseModule(channels=4))
-    trainer.save_checkpoint(tmp_path / "best.ckpt")
+    save_checkpoint(DenoiseModule(channels=4), tmp_path / "best.ckpt")
     eight = dict(DenoiseModule(channels=8).hparams)
     summary = {"checkpoint": "best.ckpt", "image_scale": 0.25, "hyperparameters": eight}
     (tmp_path / "model.json").write_text(json.dumps(summary))

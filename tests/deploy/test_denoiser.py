@@ -2,12 +2,12 @@
 
 import numpy as np
 import pytest
-import pytorch_lightning as pl
 import torch
 
 from depth_denoise.deploy import Denoiser
 from depth_denoise.errors import InputError
 from depth_denoise.model.module import DenoiseModule
+from tests.helpers import save_checkpoint
 
 
 def checkpoint(tmp_path, correction_bias: float = 0.0, **hparams):
@@ -15,10 +15,7 @@ def checkpoint(tmp_path, correction_bias: float = 0.0, **hparams):
     layer's bias set to `correction_bias` (metres)."""
     model = DenoiseModule(channels=4, **hparams)
     torch.nn.init.constant_(model.network.net.out.bias, correction_bias)
-    trainer = pl.Trainer(max_epochs=1, logger=False, enable_checkpointing=False, enable_progress_bar=False)
-    trainer.strategy.connect(model)
-    trainer.save_checkpoint(tmp_path / "model.ckpt")
-    return tmp_path / "model.ckpt"
+    return save_checkpoint(model, tmp_path / "model.ckpt")
 
 
 def frame(height: int = 45, width: int = 61):

@@ -4,13 +4,13 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import pytorch_lightning as pl
 import torch
 
 from depth_denoise.deploy import Denoiser
 from depth_denoise.deploy.export import export
 from depth_denoise.geometry import Camera
 from depth_denoise.model.module import DenoiseModule
+from tests.helpers import save_checkpoint
 
 CAMERA = Camera(width=96, height=64, fx=80.0, fy=80.0, cx=48.0, cy=32.0)
 
@@ -23,9 +23,7 @@ def test_onnx_and_torchscript_agree_with_pytorch_within_a_hundredth_of_a_millime
     torch.nn.init.normal_(module.network.net.out.weight, std=0.01)  # a correction that is not zero
     if refine_channels:
         torch.nn.init.normal_(module.network.head.out.weight, std=0.1)
-    trainer = pl.Trainer(max_epochs=1, logger=False, enable_checkpointing=False, enable_progress_bar=False)
-    trainer.strategy.connect(module)
-    trainer.save_checkpoint(tmp_path / "best.ckpt")
+    save_checkpoint(module, tmp_path / "best.ckpt")
     onnx = export(Denoiser(tmp_path / "best.ckpt", 0.5).network, CAMERA, 0.5, tmp_path / "denoiser.onnx", "onnx")
     script = export(Denoiser(tmp_path / "best.ckpt", 0.5).network, CAMERA, 0.5, tmp_path / "denoiser.pt",
                     "torchscript")

@@ -9,6 +9,7 @@ from depth_denoise.model.losses import masked_loss
 from depth_denoise.model.module import DenoiseModule
 from depth_denoise.model.network import load_network
 from depth_denoise.model.unet import UNet
+from tests.helpers import save_checkpoint
 
 
 @pytest.mark.parametrize(("height", "width"), [(37, 53), (48, 64), (17, 31)])
@@ -72,12 +73,8 @@ def test_a_few_steps_overfit_a_fixed_tiny_batch(residual):
 
 
 def test_a_reloaded_checkpoint_predicts_identically(tmp_path):
-    import pytorch_lightning as pl
-
     model = DenoiseModule(channels=4, residual=False)
-    trainer = pl.Trainer(max_epochs=1, logger=False, enable_checkpointing=False, enable_progress_bar=False)
-    trainer.strategy.connect(model)
-    trainer.save_checkpoint(tmp_path / "model.ckpt")
+    save_checkpoint(model, tmp_path / "model.ckpt")
     reloaded, hyperparameters = load_network(tmp_path / "model.ckpt")  # by torch alone: no Lightning
     model.eval()
     x = batch()["input"]

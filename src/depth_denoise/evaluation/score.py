@@ -158,12 +158,12 @@ def measure(store: FrameStore, sections: dict[str, list[str]], predictions: NpzF
         ious = {}
         if frame.lq_mask is not None:
             ious["mask_iou"] = _iou(frame.lq_mask, frame.mask)
+            if truth is not None:
+                ious["mask_iou_ground_truth"] = _iou(frame.lq_mask, truth[1])
             references[TARGET_OUTSIDE_LQ_MASK] = (lq, hq, frame.mask & ~frame.lq_mask,
                                                   {name: estimates[name] for name in (INPUT, PREDICTION)})
         if truth is not None:
             depth, true_mask = truth
-            if frame.lq_mask is not None:
-                ious["mask_iou_ground_truth"] = _iou(frame.lq_mask, true_mask)
             filled = {name: np.where(np.isfinite(e), e, lq) for name, e in estimates.items()}
             references |= {GROUND_TRUTH: (lq, depth, frame.mask, estimates),
                            GROUND_TRUTH_FULL: (lq, depth, true_mask, filled)}

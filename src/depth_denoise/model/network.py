@@ -84,8 +84,7 @@ class DenoiseNetwork(nn.Module):
         base) soft-thresholded, and (where `head`) the `head`'s correction (which reads the coarse
         correction as an input: its loss does not train the coarse network)."""
         unit = BAND_UNIT_MM / self.depth_scale_mm
-        ones = torch.ones_like(x[:, :1])
-        small_mask = x[:, MASK_CHANNEL:MASK_CHANNEL + 1] if self.mask_channel else ones
+        small_mask = x[:, MASK_CHANNEL:MASK_CHANNEL + 1] if self.mask_channel else torch.ones_like(x[:, :1])
         full_mask = full[:, MASK_CHANNEL:MASK_CHANNEL + 1] if self.mask_channel else torch.ones_like(full[:, :1])
         base = self.residual_base(x)
         size = (full.shape[-2], full.shape[-1])
