@@ -2,7 +2,18 @@ import numpy as np
 import open3d as o3d
 import pytest
 
-from depth_denoise.geometry import Camera, overlap_box, reproject, transform, unproject, valid_depth, warp
+from depth_denoise.geometry import (
+    Camera,
+    look_at,
+    overlap_box,
+    reproject,
+    transform,
+    unproject,
+    valid_depth,
+    warp,
+    warp_surface,
+)
+from tests.helpers import box, cast_depth
 
 CAMERA = Camera(width=64, height=48, fx=60.0, fy=62.0, cx=31.3, cy=23.6)
 
@@ -139,6 +150,62 @@ def test_warp_does_not_carry_depth_across_a_discontinuity():
     depth[:, 32:] = 600.0  # a step
     warped, _ = warp(depth, CAMERA, CAMERA, np.eye(4))
     np.testing.assert_allclose(warped, depth, atol=1e-3)
+
+
+@pytest.mark.parametrize("scale", [0.1, 0.25])
+def test_warp_surface_gives_a_planes_depth_at_each_pixel_centre_and_the_nearest_samples_color(
+        rig_params, extrinsic, scale):
+    lq = Camera.from_dict(rig_params["lq"]).scaled(scale)
+    hq = Camera.from_dict(rig_params["hq"]).scaled(scale)
+    normal = np.array([0.1, -0.6, -0.8]) / np.linalg.norm([0.1, -0.6, -0.8])  # a table seen from above
+    truth = plane_depth(lq, normal, -700.0)
+    depth = plane_depth(hq, *lq_plane(normal, -700.0, extrinsic))
+    depth[5:9, 10:30] = np.nan
+    rows, columns = np.mgrid[: hq.height, : hq.width]
+    where = np.stack([columns % 256, columns // 256, rows % 256, rows // 256], -1).astype(np.uint8)  # each pixel's own
+    warped, colors = warp_surface(depth, hq, lq, extrinsic, where)
+    plain, _ = reproject(*unproject(depth, hq), lq, T=extrinsic)
+    seen = np.isfinite(warped)
+    # the outline of what the source saw, less up to half a pixel
+    assert seen.sum() > 0.97 * np.isfinite(plain).sum() and not (seen & ~np.isfinite(plain)).any()
+    assert np.abs(warped - truth)[seen].max() < 0.01  # exact for a plane, up to float32
+    # the color is the source pixel's nearest (within a pixel) to where the target's centre falls
+    v, u = np.nonzero(seen)
+    points = transform(lq.lift(u, v, truth[v, u] / 1000.0), np.linalg.inv(extrinsic))
+    source_u, source_v = hq.project(points)
+    colors = colors[seen].astype(int)
+    assert np.abs(colors[:, 0] + 256 * colors[:, 1] - source_u).max() <= 1.0
+    assert np.abs(colors[:, 2] + 256 * colors[:, 3] - source_v).max() <= 1.0
+    assert (colors[~seen[seen]] == 0).all() and (warp_surface(depth, hq, lq, extrinsic)[1] is None)
+
+
+def test_warp_surface_shows_no_background_through_a_surface_the_source_saw_at_a_grazing_angle():
+    """A plate seen at 5 degrees by the source camera and at about 20 by the target 15 cm beside
+    it: the source samples it sparsely, and a point splat lets the wall behind show through."""
+    camera = Camera(width=160, height=120, fx=150.0, fy=150.0, cx=79.5, cy=59.5)
+    plate = box((0.002, 0.2, 0.15), (0.0, 0.0, -0.075))
+    plate.rotate(o3d.core.Tensor(o3d.geometry.get_rotation_matrix_from_xyz((0.0, 0.0, np.deg2rad(-5.0)))),
+                 o3d.core.Tensor(np.zeros(3)))
+    wall = box((2.0, 0.001, 2.0), (0.0, 0.4, -1.0))
+    source_pose = look_at(np.array([0.0, -0.6, 0.0]), np.array([0.0, 0.0, 0.0]))
+    target_pose = look_at(np.array([0.15, -0.58, 0.0]), np.array([0.0, 0.0, 0.0]))
+    source, _ = cast_depth([plate, wall], camera, source_pose)
+    truth, labels = cast_depth([plate, wall], camera, target_pose)
+    T = np.linalg.inv(target_pose) @ source_pose
+    on_plate = labels == 0
+    splat, _ = warp(source, camera, camera, T)
+    surface, _ = warp_surface(source, camera, camera, T)
+    def wall_through(depth: np.ndarray) -> int:  # plate pixels given the wall's depth
+        return int((on_plate & (depth > truth + 50.0)).sum())
+
+    def plate_right(depth: np.ndarray) -> int:  # plate pixels given the plate's depth
+        return int((on_plate & (np.abs(depth - truth) < 5.0)).sum())
+
+    assert wall_through(splat) > 0.5 * on_plate.sum()  # what the scene is for: the splat's failure
+    assert wall_through(surface) <= wall_through(splat) / 20
+    assert plate_right(surface) > 0.8 * on_plate.sum() and plate_right(surface) > 3 * plate_right(splat)
+    both = np.isfinite(surface) & np.isfinite(truth)
+    assert np.median(np.abs(surface - truth)[both]) < 1.0  # the wall too
 
 
 def test_overlap_box_is_seen_by_both_cameras(rig_params, extrinsic):

@@ -11,6 +11,7 @@ from depth_denoise.geometry.projection import (
     unproject,
     valid_depth,
     warp,
+    warp_surface,
     warp_within,
 )
 from depth_denoise.geometry.registration import DepthStream, align_to_color
@@ -55,5 +56,6 @@ __all__ = [
     "valid_depth",
     "validate_extrinsic",
     "warp",
+    "warp_surface",
     "warp_within",
 ]

@@ -19,6 +19,9 @@ from depth_denoise.geometry.camera import Camera
 MM_PER_M = 1000.0
 #: neighbours in the source image within this relative depth of a point lie on its surface
 SURFACE_CONTINUITY = 0.02
+#: `warp_surface`: a 2x2 block of source pixels is a surface unless it would be seen at less than this
+#: angle (degrees) to the line of sight: a depth step, space the source did not see
+GRAZING_DEG = 3.0
 
 
 def valid_depth(depth: np.ndarray) -> np.ndarray:
@@ -129,6 +132,38 @@ def warp(
     return out, _gather(_check_rgb(rgb, depth.shape).reshape(-1, rgb.shape[2]), winners, target.shape)
 
 
+def warp_surface(
+    depth: np.ndarray, source: Camera, target: Camera, T: np.ndarray, rgb: np.ndarray | None = None,
+    grazing_deg: float = GRAZING_DEG,
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """`warp` for a source that samples the scene more densely than the target (the HQ camera
+    into the LQ view): the depth (H,W) mm seen by `source`, moved by the 4x4 T (source → target
+    frame, metres), rendered into `target` as a surface.
+
+    The surface is two triangles per 2x2 block of source pixels whose depths differ by no more
+    than a surface seen at `grazing_deg` to the line of sight would (about 2 px / (f tan θ),
+    relative, f the source's focal length in px); larger differences are depth steps. Each
+    target pixel gets the nearest triangle's depth at its centre (perspective-correct, exact for a
+    plane) and the color of that triangle's vertex nearest to it. A point splat leaves gaps where
+    the target sees a surface less foreshortened than the source did, and the background shows
+    through them. A block across a depth step is space the source did not see: where such a
+    block lies in front of a pixel's surface, the target's line of sight crossed that space, an
+    unseen surface may hide the one rendered, and the pixel is left NaN. Returns target depth
+    (mm, NaN) and rgb (0 where no depth)."""
+    if depth.shape != source.shape:
+        raise InputError(f"depth has shape {depth.shape}, camera expects {source.shape}")
+    if target.height * target.width >= 2**31:
+        raise InputError(f"a {target.width}x{target.height} image is too large to rasterize")
+    rays, offset = _warp_rays(source, target, np.ascontiguousarray(T, dtype=np.float64).tobytes())
+    flat = np.ascontiguousarray(depth.reshape(-1), dtype=np.float32)
+    step = 2.0 / (min(source.fx, source.fy) * np.tan(np.deg2rad(grazing_deg)))
+    out, nearest_vertex = _render_surface(rays, flat, offset, source.width, target.width, target.height, step)
+    if rgb is None:
+        return out.reshape(target.shape), None
+    colors = _gather(_check_rgb(rgb, depth.shape).reshape(-1, rgb.shape[2]), nearest_vertex, target.shape)
+    return out.reshape(target.shape), colors
+
+
 def _check_rgb(rgb: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     if rgb.ndim != 3 or rgb.shape[:2] != shape or not 1 <= rgb.shape[2] <= 4 or rgb.dtype != np.uint8:
         raise InputError(f"colors must be (H,W,C<=4) uint8 matching depth {shape}, got {rgb.shape} {rgb.dtype}")
@@ -228,6 +263,85 @@ def _centre_depths(rays: np.ndarray, depth: np.ndarray, offset: np.ndarray, winn
             correction = dz2 / dv2 * offset_v
         out[pixel] = z - correction if abs(correction) < continuity * z else z
     return out
+
+
+#: a triangle whose bounding box spans more target pixels than this along an axis is not drawn (a
+#: depth step's block spans the two surfaces' parallax: 31 px for 0.5 m against 1 m at 480x270)
+MAX_TRIANGLE_PX = 512
+#: a pixel centre this close to a triangle's edge (in pixels, about) is inside it: a vertex that
+#: lands on a pixel centre up to float32 rounding covers that pixel
+EDGE_TOLERANCE = 1e-4
+
+
+@njit(cache=True, nogil=True)
+def _render_surface(rays: np.ndarray, depth: np.ndarray, offset: np.ndarray, source_width: int, width: int,
+                    height: int, step: float) -> tuple[np.ndarray, np.ndarray]:
+    """`warp_surface`'s renderer: the source pixels' points rays[:, i] · depth[i] + offset (homogeneous
+    image coordinates, z in mm) as triangles, two per 2x2 block of the source grid (row-major,
+    `source_width` wide), z-buffered into a width x height target. Returns each target pixel's
+    depth (H*W,) float32 mm (NaN: none, or behind a block spanning a depth step) and the index of
+    its triangle's vertex nearest to it (-1: none)."""
+    count = depth.size
+    u = np.empty(count, np.float64)
+    v = np.empty(count, np.float64)
+    z = np.full(count, np.nan, np.float64)
+    for point in range(count):
+        if depth[point] > 0:
+            uz, vz, zz = _point(rays, depth, offset, point)
+            if zz > 0:
+                u[point], v[point], z[point] = uz / zz, vz / zz, zz
+    nearest = np.full(width * height, np.inf, np.float64)
+    unseen = np.full(width * height, np.inf, np.float64)  # the nearest block spanning a depth step
+    vertex = np.full(width * height, -1, np.int64)
+    for row in range(count // source_width - 1):
+        for column in range(source_width - 1):
+            a = row * source_width + column
+            b, c = a + 1, a + source_width
+            _draw_triangle(u, v, z, a, b, c, nearest, unseen, vertex, width, height, step)
+            _draw_triangle(u, v, z, b, c + 1, c, nearest, unseen, vertex, width, height, step)
+    out = np.full(width * height, np.nan, np.float32)
+    for pixel in range(width * height):
+        if vertex[pixel] >= 0 and not unseen[pixel] < nearest[pixel] * (1.0 - step):
+            out[pixel] = nearest[pixel]
+        else:
+            vertex[pixel] = -1
+    return out, vertex
+
+
+@njit(cache=True, nogil=True)
+def _draw_triangle(u: np.ndarray, v: np.ndarray, z: np.ndarray, a: int, b: int, c: int, nearest: np.ndarray,
+                   unseen: np.ndarray, vertex: np.ndarray, width: int, height: int, step: float) -> None:
+    """Rasterize the triangle of points a, b, c (target image coordinates u, v and depth z) at
+    the pixel centres it covers (edges included): into `nearest` and `vertex` where it is a
+    surface (its depths within `step`, relative, of the smallest), else into `unseen`."""
+    za, zb, zc = z[a], z[b], z[c]
+    if not (za > 0 and zb > 0 and zc > 0):
+        return
+    low = min(za, zb, zc)
+    surface = max(za, zb, zc) - low < step * low
+    area = (u[b] - u[a]) * (v[c] - v[a]) - (u[c] - u[a]) * (v[b] - v[a])
+    if abs(area) < 1e-12:
+        return
+    x0 = max(int(np.ceil(min(u[a], u[b], u[c]) - EDGE_TOLERANCE)), 0)
+    x1 = min(int(np.floor(max(u[a], u[b], u[c]) + EDGE_TOLERANCE)), width - 1)
+    y0 = max(int(np.ceil(min(v[a], v[b], v[c]) - EDGE_TOLERANCE)), 0)
+    y1 = min(int(np.floor(max(v[a], v[b], v[c]) + EDGE_TOLERANCE)), height - 1)
+    if x1 - x0 > MAX_TRIANGLE_PX or y1 - y0 > MAX_TRIANGLE_PX:
+        return
+    for y in range(y0, y1 + 1):
+        for x in range(x0, x1 + 1):
+            wa = ((u[b] - x) * (v[c] - y) - (u[c] - x) * (v[b] - y)) / area
+            wb = ((u[c] - x) * (v[a] - y) - (u[a] - x) * (v[c] - y)) / area
+            wc = 1.0 - wa - wb
+            if min(wa, wb, wc) < -EDGE_TOLERANCE:
+                continue
+            at = 1.0 / (wa / za + wb / zb + wc / zc)  # 1/z is affine in the image for a plane
+            pixel = y * width + x
+            if not surface:
+                unseen[pixel] = min(unseen[pixel], at)
+            elif at < nearest[pixel]:
+                nearest[pixel] = at
+                vertex[pixel] = a if wa >= wb and wa >= wc else (b if wb >= wc else c)
 
 
 @njit(cache=True, nogil=True)
