@@ -143,7 +143,7 @@ def trusted_block(metrics: dict[str, Any]) -> str:
     ratio = [section[TARGET_TRUSTED]["pixel_ratio"] for _, section in splits(metrics)]
     lines = ["**The trusted region** (`target_trusted`): where the aligned HQ depth can be trusted, edges included: "
              "the HQ-derived mask before its LQ refinement, less the pixels whose 3x3 neighbourhood of aligned HQ "
-             "depth spans more than 10 mm (two surfaces competed for them in the alignment's z-buffer). It holds "
+             "depth spans more than 10 mm (a depth step: which surface the pixel sees is uncertain). It holds "
              f"{100 * ratio[0]:.0f} % (test) and {100 * ratio[1]:.0f} % (unseen) as many pixels as the evaluated "
              "ones; `train.loss_region trusted` trains on it. Median L1 over frames (mm) and IT/OT:", "",
              "| against the aligned HQ, trusted region | test: L1 | test: IT/OT | unseen: L1 | unseen: IT/OT |",
@@ -207,8 +207,10 @@ def results_doc(record: dict[str, Any]) -> str:
     against_truth = test["deployed"]["ground_truth"]["it_ot_percent"]
     floor_text = [f"**The floor**: the aligned HQ depth is not the truth. On the same pixels it differs from the "
                   f"simulated truth by {floor['mse']['mean']:.0f} mm² (mean over frames; median L1 "
-                  f"{floor['l1']['median']:.1f} mm): small almost everywhere and large at edges, where the HQ "
-                  "z-buffer and the LQ view disagree. Scored against the aligned HQ the truth itself leaves "
+                  f"{floor['l1']['median']:.1f} mm): small almost everywhere and large at depth steps, where a "
+                  "pixel may take the other surface's depth (on the trusted region, which leaves the steps out, "
+                  f"{test[TARGET_TRUSTED]['target_floor']['it_ot_percent']:.1f} %). Scored against the aligned HQ "
+                  "the truth itself leaves "
                   f"{floor['it_ot_percent']:.0f} % of the input's squared error; against the truth (the table below) "
                   f"the deployed chain leaves {against_truth:.1f} %."]
     regions = ["**Where the error is**: the edge band (pixels within 2 px of a depth edge of the aligned HQ or of "

@@ -22,6 +22,7 @@ def depth_steps(depth: np.ndarray, step_mm: float = DEPTH_EDGE_MM) -> np.ndarray
 def trusted_region(hq_mask: np.ndarray, hq_depth: np.ndarray, step_mm: float = DEPTH_EDGE_MM) -> np.ndarray:
     """(H,W) bool: the pixels of `hq_mask` (the HQ-derived mask before its LQ refinement, edges
     included) where the aligned `hq_depth` (H,W) mm is valid and none of its 3x3 neighbours
-    differs by more than `step_mm`: a pixel that two surfaces at different depths compete for in
-    the alignment's z-buffer has neighbours of both, and its depth is either one or a mix."""
+    differs by more than `step_mm`: a pixel beside a depth step may take either surface's depth,
+    as the step runs between the HQ's samples and the extrinsic places it a fraction of a pixel
+    off."""
     return hq_mask & np.isfinite(hq_depth) & ~depth_steps(hq_depth, step_mm)
