@@ -11,6 +11,7 @@ from depth_denoise.geometry import (
     unproject,
     valid_depth,
     warp,
+    warp_checked,
     warp_surface,
 )
 from tests.helpers import box, cast_depth
@@ -153,33 +154,28 @@ def test_warp_does_not_carry_depth_across_a_discontinuity():
 
 
 @pytest.mark.parametrize("scale", [0.1, 0.25])
-def test_warp_surface_gives_a_planes_depth_at_each_pixel_centre_and_the_nearest_samples_color(
-        rig_params, extrinsic, scale):
+def test_warp_surface_gives_a_planes_depth_and_warp_checked_keeps_the_splat_there(rig_params, extrinsic, scale):
     lq = Camera.from_dict(rig_params["lq"]).scaled(scale)
     hq = Camera.from_dict(rig_params["hq"]).scaled(scale)
     normal = np.array([0.1, -0.6, -0.8]) / np.linalg.norm([0.1, -0.6, -0.8])  # a table seen from above
     truth = plane_depth(lq, normal, -700.0)
     depth = plane_depth(hq, *lq_plane(normal, -700.0, extrinsic))
     depth[5:9, 10:30] = np.nan
-    rows, columns = np.mgrid[: hq.height, : hq.width]
-    where = np.stack([columns % 256, columns // 256, rows % 256, rows // 256], -1).astype(np.uint8)  # each pixel's own
-    warped, colors = warp_surface(depth, hq, lq, extrinsic, where)
-    plain, _ = reproject(*unproject(depth, hq), lq, T=extrinsic)
-    seen = np.isfinite(warped)
+    rgb = np.random.default_rng(3).integers(0, 256, (*hq.shape, 3), dtype=np.uint8)
+    surface = warp_surface(depth, hq, lq, extrinsic)
+    splat, splat_rgb = warp(depth, hq, lq, extrinsic, rgb)
+    seen = np.isfinite(surface)
     # the outline of what the source saw, less up to half a pixel
-    assert seen.sum() > 0.97 * np.isfinite(plain).sum() and not (seen & ~np.isfinite(plain)).any()
-    assert np.abs(warped - truth)[seen].max() < 0.01  # exact for a plane, up to float32
-    # the color is the source pixel's nearest (within a pixel) to where the target's centre falls
-    v, u = np.nonzero(seen)
-    points = transform(lq.lift(u, v, truth[v, u] / 1000.0), np.linalg.inv(extrinsic))
-    source_u, source_v = hq.project(points)
-    colors = colors[seen].astype(int)
-    assert np.abs(colors[:, 0] + 256 * colors[:, 1] - source_u).max() <= 1.0
-    assert np.abs(colors[:, 2] + 256 * colors[:, 3] - source_v).max() <= 1.0
-    assert (colors[~seen[seen]] == 0).all() and (warp_surface(depth, hq, lq, extrinsic)[1] is None)
+    assert seen.sum() > 0.97 * np.isfinite(splat).sum() and not (seen & ~np.isfinite(splat)).any()
+    assert np.abs(surface - truth)[seen].max() < 0.01  # exact for a plane, up to float32
+    checked, checked_rgb = warp_checked(depth, hq, lq, extrinsic, rgb)
+    np.testing.assert_array_equal(np.isfinite(checked), seen)  # on a plane the two agree wherever both render
+    np.testing.assert_array_equal(checked[seen], splat[seen])
+    np.testing.assert_array_equal(checked_rgb[seen], splat_rgb[seen])
+    assert (checked_rgb[~seen] == 0).all()
 
 
-def test_warp_surface_shows_no_background_through_a_surface_the_source_saw_at_a_grazing_angle():
+def test_warp_checked_shows_no_background_through_a_surface_the_source_saw_at_a_grazing_angle():
     """A plate seen at 5 degrees by the source camera and at about 20 by the target 15 cm beside
     it: the source samples it sparsely, and a point splat lets the wall behind show through."""
     camera = Camera(width=160, height=120, fx=150.0, fy=150.0, cx=79.5, cy=59.5)
@@ -193,19 +189,22 @@ def test_warp_surface_shows_no_background_through_a_surface_the_source_saw_at_a_
     truth, labels = cast_depth([plate, wall], camera, target_pose)
     T = np.linalg.inv(target_pose) @ source_pose
     on_plate = labels == 0
-    splat, _ = warp(source, camera, camera, T)
-    surface, _ = warp_surface(source, camera, camera, T)
+
     def wall_through(depth: np.ndarray) -> int:  # plate pixels given the wall's depth
         return int((on_plate & (depth > truth + 50.0)).sum())
 
     def plate_right(depth: np.ndarray) -> int:  # plate pixels given the plate's depth
         return int((on_plate & (np.abs(depth - truth) < 5.0)).sum())
 
+    splat, _ = warp(source, camera, camera, T)
+    surface = warp_surface(source, camera, camera, T)
+    checked, _ = warp_checked(source, camera, camera, T)
     assert wall_through(splat) > 0.5 * on_plate.sum()  # what the scene is for: the splat's failure
     assert wall_through(surface) <= wall_through(splat) / 20
     assert plate_right(surface) > 0.8 * on_plate.sum() and plate_right(surface) > 3 * plate_right(splat)
-    both = np.isfinite(surface) & np.isfinite(truth)
-    assert np.median(np.abs(surface - truth)[both]) < 1.0  # the wall too
+    assert wall_through(checked) <= wall_through(splat) / 20 and plate_right(checked) > 0.8 * plate_right(splat)
+    both = np.isfinite(checked) & np.isfinite(truth)
+    assert np.median(np.abs(checked - truth)[both]) < 1.0  # the wall too
 
 
 def test_overlap_box_is_seen_by_both_cameras(rig_params, extrinsic):

@@ -11,7 +11,7 @@ import numpy as np
 from depth_denoise.errors import InputError
 from depth_denoise.frames.raw import RawFrames, RawPair, check_depth_range, load_raw_pair
 from depth_denoise.frames.store import Frame, FrameStream, FrameTasks
-from depth_denoise.geometry import Camera, DepthStream, overlap_box, warp_surface
+from depth_denoise.geometry import Camera, DepthStream, overlap_box, warp_checked
 from depth_denoise.parallel import Parallel
 from depth_denoise.params import Section
 
@@ -58,7 +58,7 @@ class Alignment:
     def align(self, pair: RawPair) -> Frame:
         """Aligned frame: LQ images (cropped) with the HQ depth and rgb rendered in the LQ view."""
         camera = self.output_camera
-        hq_depth, hq_rgb = warp_surface(pair.hq_depth, self.hq, camera, self.T_lq_from_hq, pair.hq_rgb)
+        hq_depth, hq_rgb = warp_checked(pair.hq_depth, self.hq, camera, self.T_lq_from_hq, pair.hq_rgb)
         u0, v0 = (0, 0) if self.box is None else self.box[:2]
         rows, cols = slice(v0, v0 + camera.height), slice(u0, u0 + camera.width)
         return Frame(

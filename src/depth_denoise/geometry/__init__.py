@@ -11,6 +11,7 @@ from depth_denoise.geometry.projection import (
     unproject,
     valid_depth,
     warp,
+    warp_checked,
     warp_surface,
     warp_within,
 )
@@ -56,6 +57,7 @@ __all__ = [
     "valid_depth",
     "validate_extrinsic",
     "warp",
+    "warp_checked",
     "warp_surface",
     "warp_within",
 ]

@@ -133,23 +133,19 @@ def warp(
 
 
 def warp_surface(
-    depth: np.ndarray, source: Camera, target: Camera, T: np.ndarray, rgb: np.ndarray | None = None,
-    grazing_deg: float = GRAZING_DEG,
-) -> tuple[np.ndarray, np.ndarray | None]:
-    """`warp` for a source that samples the scene more densely than the target (the HQ camera
-    into the LQ view): the depth (H,W) mm seen by `source`, moved by the 4x4 T (source → target
-    frame, metres), rendered into `target` as a surface.
+    depth: np.ndarray, source: Camera, target: Camera, T: np.ndarray, grazing_deg: float = GRAZING_DEG,
+) -> np.ndarray:
+    """The depth (H,W) mm seen by `source`, moved by the 4x4 T (source → target frame, metres),
+    rendered into `target` as a surface: (H,W) float32 mm, NaN where none.
 
     The surface is two triangles per 2x2 block of source pixels whose depths differ by no more
     than a surface seen at `grazing_deg` to the line of sight would (about 2 px / (f tan θ),
     relative, f the source's focal length in px); larger differences are depth steps. Each
     target pixel gets the nearest triangle's depth at its centre (perspective-correct, exact for a
-    plane) and the color of that triangle's vertex nearest to it. A point splat leaves gaps where
-    the target sees a surface less foreshortened than the source did, and the background shows
-    through them. A block across a depth step is space the source did not see: where such a
-    block lies in front of a pixel's surface, the target's line of sight crossed that space, an
-    unseen surface may hide the one rendered, and the pixel is left NaN. Returns target depth
-    (mm, NaN) and rgb (0 where no depth)."""
+    plane). Unlike a point splat, no background shows through the gaps between the samples of a
+    surface the source saw at a grazing angle. A block across a depth step is space the source
+    did not see: where such a block lies in front of a pixel's surface, the target's line of
+    sight crossed that space, an unseen surface may hide the one rendered, and the pixel is NaN."""
     if depth.shape != source.shape:
         raise InputError(f"depth has shape {depth.shape}, camera expects {source.shape}")
     if target.height * target.width >= 2**31:
@@ -157,11 +153,24 @@ def warp_surface(
     rays, offset = _warp_rays(source, target, np.ascontiguousarray(T, dtype=np.float64).tobytes())
     flat = np.ascontiguousarray(depth.reshape(-1), dtype=np.float32)
     step = 2.0 / (min(source.fx, source.fy) * np.tan(np.deg2rad(grazing_deg)))
-    out, nearest_vertex = _render_surface(rays, flat, offset, source.width, target.width, target.height, step)
-    if rgb is None:
-        return out.reshape(target.shape), None
-    colors = _gather(_check_rgb(rgb, depth.shape).reshape(-1, rgb.shape[2]), nearest_vertex, target.shape)
-    return out.reshape(target.shape), colors
+    return _render_surface(rays, flat, offset, source.width, target.width, target.height, step).reshape(target.shape)
+
+
+def warp_checked(
+    depth: np.ndarray, source: Camera, target: Camera, T: np.ndarray, rgb: np.ndarray | None = None,
+    continuity: float = SURFACE_CONTINUITY,
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """`warp` (the align stage's HQ → LQ) kept only where `warp_surface` agrees with it within
+    `continuity` (relative): elsewhere the splat's winner is background seen through a sparsely
+    sampled surface, a pixel beside a depth step that either surface may win, or one behind
+    space the source did not see. Returns depth (H,W) mm, NaN there, and rgb, 0 there."""
+    warped, colors = warp(depth, source, target, T, rgb, continuity)
+    surface = warp_surface(depth, source, target, T)
+    agree = np.abs(warped - surface) < continuity * surface  # False where either is NaN
+    warped[~agree] = np.nan
+    if colors is not None:
+        colors[~agree] = 0
+    return warped, colors
 
 
 def _check_rgb(rgb: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
@@ -275,12 +284,11 @@ EDGE_TOLERANCE = 1e-4
 
 @njit(cache=True, nogil=True)
 def _render_surface(rays: np.ndarray, depth: np.ndarray, offset: np.ndarray, source_width: int, width: int,
-                    height: int, step: float) -> tuple[np.ndarray, np.ndarray]:
+                    height: int, step: float) -> np.ndarray:
     """`warp_surface`'s renderer: the source pixels' points rays[:, i] · depth[i] + offset (homogeneous
     image coordinates, z in mm) as triangles, two per 2x2 block of the source grid (row-major,
     `source_width` wide), z-buffered into a width x height target. Returns each target pixel's
-    depth (H*W,) float32 mm (NaN: none, or behind a block spanning a depth step) and the index of
-    its triangle's vertex nearest to it (-1: none)."""
+    depth (H*W,) float32 mm: NaN where none, or behind a block spanning a depth step."""
     count = depth.size
     u = np.empty(count, np.float64)
     v = np.empty(count, np.float64)
@@ -292,27 +300,24 @@ def _render_surface(rays: np.ndarray, depth: np.ndarray, offset: np.ndarray, sou
                 u[point], v[point], z[point] = uz / zz, vz / zz, zz
     nearest = np.full(width * height, np.inf, np.float64)
     unseen = np.full(width * height, np.inf, np.float64)  # the nearest block spanning a depth step
-    vertex = np.full(width * height, -1, np.int64)
     for row in range(count // source_width - 1):
         for column in range(source_width - 1):
             a = row * source_width + column
             b, c = a + 1, a + source_width
-            _draw_triangle(u, v, z, a, b, c, nearest, unseen, vertex, width, height, step)
-            _draw_triangle(u, v, z, b, c + 1, c, nearest, unseen, vertex, width, height, step)
+            _draw_triangle(u, v, z, a, b, c, nearest, unseen, width, height, step)
+            _draw_triangle(u, v, z, b, c + 1, c, nearest, unseen, width, height, step)
     out = np.full(width * height, np.nan, np.float32)
     for pixel in range(width * height):
-        if vertex[pixel] >= 0 and not unseen[pixel] < nearest[pixel] * (1.0 - step):
+        if nearest[pixel] < np.inf and not unseen[pixel] < nearest[pixel] * (1.0 - step):
             out[pixel] = nearest[pixel]
-        else:
-            vertex[pixel] = -1
-    return out, vertex
+    return out
 
 
 @njit(cache=True, nogil=True)
 def _draw_triangle(u: np.ndarray, v: np.ndarray, z: np.ndarray, a: int, b: int, c: int, nearest: np.ndarray,
-                   unseen: np.ndarray, vertex: np.ndarray, width: int, height: int, step: float) -> None:
+                   unseen: np.ndarray, width: int, height: int, step: float) -> None:
     """Rasterize the triangle of points a, b, c (target image coordinates u, v and depth z) at
-    the pixel centres it covers (edges included): into `nearest` and `vertex` where it is a
+    the pixel centres it covers (edges included): into `nearest` where it is a
     surface (its depths within `step`, relative, of the smallest), else into `unseen`."""
     za, zb, zc = z[a], z[b], z[c]
     if not (za > 0 and zb > 0 and zc > 0):
@@ -337,11 +342,10 @@ def _draw_triangle(u: np.ndarray, v: np.ndarray, z: np.ndarray, a: int, b: int, 
                 continue
             at = 1.0 / (wa / za + wb / zb + wc / zc)  # 1/z is affine in the image for a plane
             pixel = y * width + x
-            if not surface:
+            if surface:
+                nearest[pixel] = min(nearest[pixel], at)
+            else:
                 unseen[pixel] = min(unseen[pixel], at)
-            elif at < nearest[pixel]:
-                nearest[pixel] = at
-                vertex[pixel] = a if wa >= wb and wa >= wc else (b if wb >= wc else c)
 
 
 @njit(cache=True, nogil=True)
