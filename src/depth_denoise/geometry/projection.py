@@ -290,8 +290,8 @@ def _render_surface(rays: np.ndarray, depth: np.ndarray, offset: np.ndarray, sou
     `source_width` wide), z-buffered into a width x height target. Returns each target pixel's
     depth (H*W,) float32 mm: NaN where none, or behind a block spanning a depth step."""
     count = depth.size
-    u = np.empty(count, np.float64)
-    v = np.empty(count, np.float64)
+    u = np.full(count, np.nan, np.float64)
+    v = np.full(count, np.nan, np.float64)
     z = np.full(count, np.nan, np.float64)
     for point in range(count):
         if depth[point] > 0:
@@ -304,6 +304,8 @@ def _render_surface(rays: np.ndarray, depth: np.ndarray, offset: np.ndarray, sou
         for column in range(source_width - 1):
             a = row * source_width + column
             b, c = a + 1, a + source_width
+            if _no_centre_between(u[a], u[b], u[c], u[c + 1]) or _no_centre_between(v[a], v[b], v[c], v[c + 1]):
+                continue  # most blocks of a denser source hold no target pixel centre
             _draw_triangle(u, v, z, a, b, c, nearest, unseen, width, height, step)
             _draw_triangle(u, v, z, b, c + 1, c, nearest, unseen, width, height, step)
     out = np.full(width * height, np.nan, np.float32)
@@ -311,6 +313,13 @@ def _render_surface(rays: np.ndarray, depth: np.ndarray, offset: np.ndarray, sou
         if nearest[pixel] < np.inf and not unseen[pixel] < nearest[pixel] * (1.0 - step):
             out[pixel] = nearest[pixel]
     return out
+
+
+@njit(cache=True, nogil=True)
+def _no_centre_between(p: float, q: float, r: float, s: float) -> bool:
+    """Whether no whole number (a pixel centre's coordinate) lies between the least and the
+    greatest of p, q, r, s (False when one is NaN: the triangles decide)."""
+    return np.floor(max(p, q, r, s) + EDGE_TOLERANCE) < np.ceil(min(p, q, r, s) - EDGE_TOLERANCE)
 
 
 @njit(cache=True, nogil=True)
