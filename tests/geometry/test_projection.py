@@ -117,15 +117,21 @@ def lq_plane(normal_lq: np.ndarray, offset_lq_mm: float, extrinsic: np.ndarray) 
     return R.T @ normal_lq, offset_lq_mm - normal_lq @ t
 
 
-@pytest.mark.parametrize("scale", [0.1, 0.25])
-def test_warp_gives_the_surface_depth_at_each_pixel_centre(rig_params, extrinsic, scale):
+def tilted_table(rig_params: dict, extrinsic: np.ndarray, scale: float):
+    """The LQ and HQ cameras at `scale`, the LQ view's depth (mm) of a table seen from above, the
+    HQ's with a hole, and random HQ colors."""
     lq = Camera.from_dict(rig_params["lq"]).scaled(scale)
     hq = Camera.from_dict(rig_params["hq"]).scaled(scale)
-    normal = np.array([0.1, -0.6, -0.8]) / np.linalg.norm([0.1, -0.6, -0.8])  # a table seen from above
+    normal = np.array([0.1, -0.6, -0.8]) / np.linalg.norm([0.1, -0.6, -0.8])
     truth = plane_depth(lq, normal, -700.0)
     depth = plane_depth(hq, *lq_plane(normal, -700.0, extrinsic))
     depth[5:9, 10:30] = np.nan
-    rgb = np.random.default_rng(3).integers(0, 256, (*hq.shape, 3), dtype=np.uint8)
+    return lq, hq, truth, depth, np.random.default_rng(3).integers(0, 256, (*hq.shape, 3), dtype=np.uint8)
+
+
+@pytest.mark.parametrize("scale", [0.1, 0.25])
+def test_warp_gives_the_surface_depth_at_each_pixel_centre(rig_params, extrinsic, scale):
+    lq, hq, truth, depth, rgb = tilted_table(rig_params, extrinsic, scale)
     plain, plain_rgb = reproject(*unproject(depth, hq, rgb), lq, T=extrinsic)
     warped, warped_rgb = warp(depth, hq, lq, extrinsic, rgb)
     both = np.isfinite(warped) & np.isfinite(plain)
@@ -155,13 +161,7 @@ def test_warp_does_not_carry_depth_across_a_discontinuity():
 
 @pytest.mark.parametrize("scale", [0.1, 0.25])
 def test_warp_surface_gives_a_planes_depth_and_warp_checked_keeps_the_splat_there(rig_params, extrinsic, scale):
-    lq = Camera.from_dict(rig_params["lq"]).scaled(scale)
-    hq = Camera.from_dict(rig_params["hq"]).scaled(scale)
-    normal = np.array([0.1, -0.6, -0.8]) / np.linalg.norm([0.1, -0.6, -0.8])  # a table seen from above
-    truth = plane_depth(lq, normal, -700.0)
-    depth = plane_depth(hq, *lq_plane(normal, -700.0, extrinsic))
-    depth[5:9, 10:30] = np.nan
-    rgb = np.random.default_rng(3).integers(0, 256, (*hq.shape, 3), dtype=np.uint8)
+    lq, hq, truth, depth, rgb = tilted_table(rig_params, extrinsic, scale)
     surface = warp_surface(depth, hq, lq, extrinsic)
     splat, splat_rgb = warp(depth, hq, lq, extrinsic, rgb)
     seen = np.isfinite(surface)
