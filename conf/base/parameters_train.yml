@@ -11,7 +11,7 @@ train:
                               # training's loader workers draw the K motions of each pair as it reads them
   detail_threshold_mm: 6.0  # a residual model's output keeps the LQ depth's fine band (below the network's
                            # scale) shrunk by this soft threshold: smaller detail is noise, larger an edge
-                           # (0 keeps it all); chosen on the validation split by bench/baselines.py
+                           # (0 keeps it all); bench/baselines.py searches it on the validation split
   input_mask: hq  # the mask channel: hq (the paper: the HQ-derived mask), lq (the LQ-only mask a
                   # D435 alone gives) or none (4 input channels, the whole frame); the loss region
                   # is train.loss_region's in every case
