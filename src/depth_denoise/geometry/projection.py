@@ -316,10 +316,18 @@ def _render_surface(rays: np.ndarray, depth: np.ndarray, offset: np.ndarray, sou
 
 
 @njit(cache=True, nogil=True)
+def _centres(low: float, high: float) -> tuple[float, float]:
+    """The first and the last whole number (a pixel centre's coordinate) within [low, high],
+    widened by EDGE_TOLERANCE; the first exceeds the last where none is (not for NaN)."""
+    return np.ceil(low - EDGE_TOLERANCE), np.floor(high + EDGE_TOLERANCE)
+
+
+@njit(cache=True, nogil=True)
 def _no_centre_between(p: float, q: float, r: float, s: float) -> bool:
-    """Whether no whole number (a pixel centre's coordinate) lies between the least and the
-    greatest of p, q, r, s (False when one is NaN: the triangles decide)."""
-    return np.floor(max(p, q, r, s) + EDGE_TOLERANCE) < np.ceil(min(p, q, r, s) - EDGE_TOLERANCE)
+    """Whether no pixel centre's coordinate lies between the least and the greatest of p, q, r, s
+    (False when one is NaN: the triangles decide)."""
+    first, last = _centres(min(p, q, r, s), max(p, q, r, s))
+    return last < first
 
 
 @njit(cache=True, nogil=True)
@@ -336,10 +344,10 @@ def _draw_triangle(u: np.ndarray, v: np.ndarray, z: np.ndarray, a: int, b: int, 
     area = (u[b] - u[a]) * (v[c] - v[a]) - (u[c] - u[a]) * (v[b] - v[a])
     if abs(area) < 1e-12:
         return
-    x0 = max(int(np.ceil(min(u[a], u[b], u[c]) - EDGE_TOLERANCE)), 0)
-    x1 = min(int(np.floor(max(u[a], u[b], u[c]) + EDGE_TOLERANCE)), width - 1)
-    y0 = max(int(np.ceil(min(v[a], v[b], v[c]) - EDGE_TOLERANCE)), 0)
-    y1 = min(int(np.floor(max(v[a], v[b], v[c]) + EDGE_TOLERANCE)), height - 1)
+    first_x, last_x = _centres(min(u[a], u[b], u[c]), max(u[a], u[b], u[c]))
+    first_y, last_y = _centres(min(v[a], v[b], v[c]), max(v[a], v[b], v[c]))
+    x0, x1 = max(int(first_x), 0), min(int(last_x), width - 1)
+    y0, y1 = max(int(first_y), 0), min(int(last_y), height - 1)
     if x1 - x0 > MAX_TRIANGLE_PX or y1 - y0 > MAX_TRIANGLE_PX:
         return
     for y in range(y0, y1 + 1):
