@@ -14,8 +14,8 @@ ROWS = (("input (the D435)", "input"), ("bilateral", "baselines/bilateral"),
         ("`fine_band_only` (the deployed chain, the network's correction zero)", "ablations/fine_band_only"),
         ("`network_no_band` (the deployed chain without the fine band)", "ablations/network_no_band"),
         ("`no_refinement` (the deployed chain without its refinement head)", "ablations/no_refinement"),
-        ("**deployed** (LQ-only mask: a D435 alone)", "deployed"),
-        ("the paper's chain (HQ-derived mask)", "prediction"),
+        ("**deployed** (a D435 alone: the LQ-only mask, where the model takes a mask)", "deployed"),
+        ("the paper's chain (the HQ-derived mask, where the model takes one)", "prediction"),
         ("the floor: the simulated truth", "target_floor"))
 #: the rows of the paired differences and of the tables against the ground truth
 PAIRED = (("bilateral", "bilateral"), ("RealSense chain", "realsense"), ("RealSense chain, native", "realsense_native"),
@@ -59,6 +59,22 @@ def learned(section: dict[str, Any]) -> tuple[int, int]:
     deployed = section["deployed"]["it_ot_percent"]
     band = section["ablations"]["fine_band_only"]["it_ot_percent"]
     return round(100 - deployed), round(band - deployed)
+
+
+def left_out(metrics: dict[str, Any]) -> str:
+    """What the LQ-only mask leaves out of the evaluated pixels, or that the model takes no mask."""
+    if metrics["deployed"].get("mask") == "none":
+        return ("The model takes no mask: the deployed chain denoises the whole frame, and its figures are the "
+                "paper's chain's.")
+    outside = [section["deployed"]["outside_lq_mask"] for _, section in splits(metrics)]
+
+    def both(key: str, scale: float = 100.0) -> str:
+        return " and ".join(f"{scale * part[key]:.1f} %" for part in outside)
+
+    return (f"It leaves out {both('pixel_share')} of the evaluated pixels (test, unseen), which hold "
+            f"{both('input_squared_error_share')} of the input's squared error (summed over the pixels): the "
+            "deployed chain keeps the LQ depth there, where the paper's chain, given the HQ-derived mask, leaves "
+            f"{both('prediction_it_ot_percent', 1.0)} of it (IT/OT there).")
 
 
 def source(record: dict[str, Any]) -> str:
@@ -242,15 +258,7 @@ def results_doc(record: dict[str, Any]) -> str:
            f"{test['deployed']['mask_iou_ground_truth']['mean']:.3f} (test) and "
            f"{unseen['deployed']['mask_iou_ground_truth']['mean']:.3f} (unseen); against the HQ-derived mask "
            f"{test['deployed']['mask_iou']['mean']:.3f} and {unseen['deployed']['mask_iou']['mean']:.3f}.")
-    left_out = [section["deployed"]["outside_lq_mask"] for _, section in splits(metrics)]
-
-    def both(key: str, scale: float = 100.0) -> str:
-        return " and ".join(f"{scale * outside[key]:.1f} %" for outside in left_out)
-
-    iou += (f" It leaves out {both('pixel_share')} of the evaluated pixels (test, unseen), which hold "
-            f"{both('input_squared_error_share')} of the input's squared error (summed over the pixels): the "
-            "deployed chain keeps the LQ depth there, where the paper's chain, given the HQ-derived mask, leaves "
-            f"{both('prediction_it_ot_percent', 1.0)} of it (IT/OT there).")
+    iou += " " + left_out(metrics)
 
     paper = ["**Beside the paper**: its Table (real D435 and Zivid data, its UNet) against `paper_protocol` (the "
              "input, the paper's chain and the target area-resized to half our evaluated frames' resolution, as the "

@@ -1,7 +1,7 @@
 # A small model that trains in a few minutes on 2 CPU cores; --env paper is the paper's.
 train:
   seed: 0
-  max_epochs: 15
+  max_epochs: 20  # the checkpoint kept is the one of the lowest validation loss
   batch_size: 4
   loader_workers: 2  # worker processes reading the zarr stores
   image_scale: 0.25  # images are scaled by this before the network (the paper's best: 0.5; here 0.25
@@ -12,9 +12,10 @@ train:
   detail_threshold_mm: 6.0  # a residual model's output keeps the LQ depth's fine band (below the network's
                            # scale) shrunk by this soft threshold: smaller detail is noise, larger an edge
                            # (0 keeps it all); bench/baselines.py searches it on the validation split
-  input_mask: hq  # the mask channel: hq (the paper: the HQ-derived mask), lq (the LQ-only mask a
-                  # D435 alone gives) or none (4 input channels, the whole frame); the loss region
-                  # is train.loss_region's in every case
+  input_mask: none  # the mask channel: none (4 input channels: the network denoises the whole frame and
+                    # a D435 alone needs no mask), hq (the paper's: the HQ-derived mask; deployed, the
+                    # LQ-only mask stands in for it) or lq (the LQ-only mask); the loss region is
+                    # train.loss_region's in every case
   loss_region: paper  # paper: the HQ-derived mask after its LQ refinement (the paper's); trusted: that mask
                       # before the refinement, edges included, less the pixels where the aligned HQ depth
                       # cannot be trusted (a 3x3 neighbour more than 10 mm off: two surfaces compete there)

@@ -2,6 +2,7 @@
 train:
   max_epochs: 50
   image_scale: 0.5  # the paper's best
+  input_mask: hq  # the HQ-derived mask as a 5th channel
   model:
     channels: 32
     residual: false

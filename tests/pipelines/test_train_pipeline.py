@@ -57,6 +57,9 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
     deployed = metrics["deployed"]  # the chain a D435 alone runs, scored on the same pixels
     assert METRIC_MAP <= set(deployed["prediction_target"]) and deployed["it_ot_percent"] > 0
     assert 0 < deployed["mask_iou"]["mean"] <= 1 and 0 < deployed["mask_iou_ground_truth"]["mean"] <= 1
+    # conf/base's model takes no mask: the deployed chain is the paper's, nothing left out by the LQ mask
+    assert deployed["mask"] == "none" and "outside_lq_mask" not in deployed
+    assert deployed["it_ot_percent"] == metrics["it_ot_percent"]
     assert "l1" in deployed["ground_truth"] and "deployed" in metrics["unseen"]
     for section in (metrics, metrics["unseen"]):  # what learning adds, and what no denoiser can remove
         assert set(section["ablations"]) == {"fine_band_only", "network_no_band"}
@@ -182,8 +185,8 @@ def test_hyperparameter_search_is_resumable_and_writes_the_best(small_dataset_pr
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("input_mask", ["lq", "none"])
-def test_the_network_can_see_the_lq_mask_or_no_mask(small_dataset_project, input_mask):
+@pytest.mark.parametrize("input_mask", ["hq", "lq", "none"])
+def test_the_network_can_see_a_mask_or_no_mask(small_dataset_project, input_mask):
     small_project = small_dataset_project
     params = {
         **SMALL_DATASET,
@@ -194,20 +197,22 @@ def test_the_network_can_see_the_lq_mask_or_no_mask(small_dataset_project, input
         run(small_project, pipeline, params)
     network, _ = load_network(small_project / "data" / "06_models" / "best.ckpt")
     assert network.mask_channel == (input_mask != "none")
-    assert network.net.inc[0].in_channels == (5 if input_mask == "lq" else 4)
+    assert network.net.inc[0].in_channels == (4 if input_mask == "none" else 5)
     metrics = json.loads((small_project / "data" / "08_reporting" / "metrics.json").read_text())
     assert metrics["deployed"]["prediction_target"]["l1"]["median"] > 0
+    assert metrics["deployed"]["mask"] == ("none" if input_mask == "none" else "lq")
+    assert ("outside_lq_mask" in metrics["deployed"]) == (input_mask != "none")
 
     # kedro run --pipeline=predict on frames with no HQ at all: .npz files, or PNG pairs as RealSense tools save
     raw = np.load(small_project / "data" / "01_raw" / "frames" / "00000.npz")
     lq_frames = small_project / "data" / "01_raw" / "lq_frames"
     lq_frames.mkdir()
-    if input_mask == "lq":
+    if input_mask != "none":
         np.savez(lq_frames / "a.npz", lq_rgb=raw["lq_rgb"], lq_depth=raw["lq_depth"])
     else:
         cv2.imwrite(str(lq_frames / "a_color.png"), raw["lq_rgb"][..., ::-1])
         cv2.imwrite(str(lq_frames / "a_depth.png"), np.nan_to_num(raw["lq_depth"]).astype(np.uint16))
-    run(small_project, "predict", {"predict": {"mask": input_mask}})
+    run(small_project, "predict", {"predict": {"mask": "none" if input_mask == "none" else "lq"}})
     denoised = np.load(small_project / "data" / "07_model_output" / "denoised" / "a.npz")
     assert denoised["depth"].shape == raw["lq_depth"].shape and denoised["mask"].any()
     assert np.isfinite(denoised["depth"]).sum() >= np.isfinite(raw["lq_depth"]).sum() * 0.99

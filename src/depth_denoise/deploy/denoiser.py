@@ -138,7 +138,7 @@ class Denoiser:
         # each pixel outside the mask takes its nearest inside value before interpolating, so the
         # objects' border never mixes with background
         nearest = tuple(ndimage.distance_transform_edt(~small_mask, return_distances=False, return_indices=True)) \
-            if small_mask.any() else slice(None)
+            if small_mask.any() and not small_mask.all() else slice(None)
         size = lq_depth.shape[::-1]
         full = _upsample(depth[nearest], size)
         if network.residual and ablation != "network_no_band":

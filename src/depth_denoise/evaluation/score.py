@@ -200,7 +200,7 @@ def _with_it_ot(rows: pd.DataFrame, method: str, bootstrap: BootstrapParams) -> 
         "it_ot_ci95": it_ot_ci95(rows, method, bootstrap.samples, bootstrap.seed)}
 
 
-def _section(table: pd.DataFrame, checkpoint: str, bootstrap: BootstrapParams) -> dict[str, Any]:
+def _section(table: pd.DataFrame, checkpoint: str, bootstrap: BootstrapParams, mask_channel: bool) -> dict[str, Any]:
     """The metrics of one section's frames (see `report`)."""
     methods = [m for m in table["method"].unique() if m not in NOT_BASELINES]
     target = table[table["reference"] == TARGET]
@@ -236,7 +236,7 @@ def _section(table: pd.DataFrame, checkpoint: str, bootstrap: BootstrapParams) -
     if not trusted.empty:
         result[TARGET_TRUSTED] = _trusted(trusted, methods, result["compared_pixels"], bootstrap)
     if DEPLOYED in present:
-        result[DEPLOYED] = _deployed(table, bootstrap)
+        result[DEPLOYED] = _deployed(table, bootstrap, mask_channel)
         result["ablations"] = _ablations(target, bootstrap)
         result[DEPLOYED]["vs"] = _versus(target, methods, bootstrap)
     return result
@@ -306,14 +306,15 @@ def _paired(rows: pd.DataFrame, method: str, other: str, bootstrap: BootstrapPar
     return result
 
 
-def _deployed(table: pd.DataFrame, bootstrap: BootstrapParams) -> dict[str, Any]:
-    """The deployed chain on the same pixels as the rest, its LQ mask's IoU per frame, and the
-    evaluated pixels that mask leaves out (`outside_lq_mask`: their shares, as `_shares`, and the
-    prediction's IT/OT there, where the deployed chain keeps the input)."""
+def _deployed(table: pd.DataFrame, bootstrap: BootstrapParams, mask_channel: bool) -> dict[str, Any]:
+    """The deployed chain on the same pixels as the rest, the mask it uses (`mask`: lq, or none
+    for a model without a mask channel), the LQ mask's IoU per frame, and for a model that takes
+    it the evaluated pixels that mask leaves out (`outside_lq_mask`: their shares, as `_shares`,
+    and the prediction's IT/OT there, where the deployed chain keeps the input)."""
     target = table[(table["reference"] == TARGET) & (table["method"] == DEPLOYED)]
     scored = _with_it_ot(table[table["reference"] == TARGET], DEPLOYED, bootstrap)
     result = {"prediction_target": {key: scored[key] for key in METRICS}, "it_ot_percent": scored["it_ot_percent"],
-              "it_ot_ci95": scored["it_ot_ci95"],
+              "it_ot_ci95": scored["it_ot_ci95"], "mask": "lq" if mask_channel else "none",
               "mask_iou": {"median": float(target["mask_iou"].median()), "mean": float(target["mask_iou"].mean())}}
     truth = table[table["reference"] == GROUND_TRUTH]
     if not truth.empty:
@@ -321,23 +322,25 @@ def _deployed(table: pd.DataFrame, bootstrap: BootstrapParams) -> dict[str, Any]
         result["mask_iou_ground_truth"] = {"median": float(ious.median()), "mean": float(ious.mean())}
         result[GROUND_TRUTH] = _with_it_ot(truth, DEPLOYED, bootstrap)
     outside = table[table["reference"] == TARGET_OUTSIDE_LQ_MASK]
-    if not outside.empty:
+    if mask_channel and not outside.empty:
         left_out = outside.dropna(subset=["mse"])  # the frames with such pixels: maybe none
         result["outside_lq_mask"] = _shares(table, TARGET_OUTSIDE_LQ_MASK) | {
             "prediction_it_ot_percent": it_ot_percent(left_out, PREDICTION) if not left_out.empty else None}
     return result
 
 
-def report(table: pd.DataFrame, checkpoint: str, bootstrap: BootstrapParams) -> dict[str, Any]:
+def report(table: pd.DataFrame, checkpoint: str, bootstrap: BootstrapParams, mask_channel: bool = True
+           ) -> dict[str, Any]:
     """metrics.json: over the test split, the metric maps ({metric: {median, mean}}, the median L1
     with its bootstrap `ci95`) of the input and prediction against the target, of each baseline
     (with its IT/OT and `it_ot_ci95`), the model's IT/OT (%) and its interval, and the same
     against the simulated ground truth (`ground_truth`, and `ground_truth_full_mask` over the
-    whole true object mask) when measured; under `unseen` the same for the test_unseen frames."""
-    result = _section(table[table["section"] == TEST], checkpoint, bootstrap)
+    whole true object mask) when measured; under `unseen` the same for the test_unseen frames.
+    `mask_channel`: whether the model takes a mask (the deployed chain gives it the LQ-only one)."""
+    result = _section(table[table["section"] == TEST], checkpoint, bootstrap, mask_channel)
     unseen = table[table["section"] == TEST_UNSEEN]
     if not unseen.empty:
-        result["unseen"] = _section(unseen, checkpoint, bootstrap)
+        result["unseen"] = _section(unseen, checkpoint, bootstrap, mask_channel)
     return result
 
 
@@ -366,7 +369,8 @@ def headline(metrics: dict[str, Any]) -> str:
         if deployed is not None:
             lines.append(f"  LQ-only mask IoU: {deployed['mask_iou']['mean']:.3f} mean vs the HQ-derived mask"
                          + (f", {deployed['mask_iou_ground_truth']['mean']:.3f} vs the true mask"
-                            if "mask_iou_ground_truth" in deployed else ""))
+                            if "mask_iou_ground_truth" in deployed else "")
+                         + ("; the deployed model takes no mask" if deployed.get("mask") == "none" else ""))
             outside = deployed.get("outside_lq_mask")
             if outside is not None:  # its IT/OT is None where nothing is left out or the input has no error
                 line = f"  the LQ-only mask leaves out {outside['pixel_share']:.1%} of the pixels"

@@ -58,7 +58,8 @@ def measure_frames(masked_frames: FrameStore, split: dict[str, list[str]], predi
 def report_metrics(frame_metrics: pd.DataFrame, model: dict[str, Any],
                    evaluate_params: dict[str, Any]) -> dict[str, Any]:
     """metrics.json from the per-frame table, with bootstrap intervals; logs the headline table."""
-    metrics = report(frame_metrics, model["checkpoint"], EvaluateParams.from_params(evaluate_params).bootstrap)
+    metrics = report(frame_metrics, model["checkpoint"], EvaluateParams.from_params(evaluate_params).bootstrap,
+                     model.get("hyperparameters", {}).get("mask_channel", True))
     logger.info("Evaluation\n%s", headline(metrics))
     return metrics
 
