@@ -38,15 +38,16 @@ def median_ms(function: Callable[[], object], repeats: int) -> float:
     return 1e3 * float(np.median(times))
 
 
-def untrained_checkpoint(model: dict, path: Path) -> Path:
-    """A Lightning checkpoint at `path` of an untrained `DenoiseModule(**model)` (what latency is
-    measured with: it does not depend on the weights)."""
+def untrained_checkpoint(train: dict, path: Path) -> Path:
+    """A Lightning checkpoint at `path` of an untrained model of the `train` section (what latency
+    is measured with: it does not depend on the weights), with a mask channel unless its
+    `input_mask` is none."""
     import pytorch_lightning as pl
 
     from depth_denoise.model.module import DenoiseModule
 
     trainer = pl.Trainer(logger=False, enable_checkpointing=False, enable_progress_bar=False)
-    trainer.strategy.connect(DenoiseModule(**model))
+    trainer.strategy.connect(DenoiseModule(**train["model"], mask_channel=train["input_mask"] != "none"))
     trainer.save_checkpoint(path)
     return path
 

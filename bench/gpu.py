@@ -62,7 +62,7 @@ def chain(record: Record) -> None:
     base = parameters("train")
     lq_params = LqMaskParams.from_params(parameters("dataset")["lq_mask"])
     with tempfile.TemporaryDirectory() as tmp:
-        denoiser = Denoiser(untrained_checkpoint(base["model"], Path(tmp) / "model.ckpt"), base["image_scale"],
+        denoiser = Denoiser(untrained_checkpoint(base, Path(tmp) / "model.ckpt"), base["image_scale"],
                             detail_threshold_mm=base["detail_threshold_mm"])
         denoiser.network.to("cuda" if torch.cuda.is_available() else "cpu")
         for scale in (2 / 3, 1.0):

@@ -1,6 +1,6 @@
 """Latency of the deployed chain on one LQ frame of 1280x720 (the D435's depth mode) and of
-1920x1080 (its color's; no HQ data): the LQ-only mask, the network, and the whole chain (mask +
-network + upsampling), for conf/base's model, the same with a refinement head
+1920x1080 (its color's; no HQ data): the LQ-only mask, the network, and the whole chain (the
+mask where the model takes one, the network, the upsampling), for conf/base's model, the same with a refinement head
 (`train.model.refine_channels` REFINE_CHANNELS) and the paper's (untrained: latency does not
 depend on the weights), PyTorch and onnxruntime, one and two threads. Median of REPEATS runs
 after one warm-up; the whole chain is timed as `depth-denoise predict` runs it
@@ -57,7 +57,8 @@ def frame_latency(record: Record, size: float, trains: dict[str, dict], lq_param
         mask = lq_object_mask(rgb, depth, camera, lq_params)
         for name, train in trains.items():
             height, width = network_size(camera, train["image_scale"])
-            model = (f"{name} model ({train['model']['channels']} ch, {width}x{height} input), {frame}, "
+            no_mask = ", no mask channel" if train["input_mask"] == "none" else ""
+            model = (f"{name} model ({train['model']['channels']} ch, {width}x{height} input{no_mask}), {frame}, "
                      f"{threads} thread(s)")
             for part, ms in model_latency(train, threads, rgb, depth, mask, camera, lq_params).items():
                 record.add(f"{part}, {model}", ms, "ms")
@@ -69,7 +70,7 @@ def model_latency(train: dict, threads: int, rgb: np.ndarray, depth: np.ndarray,
     with PyTorch and onnxruntime, by part."""
     model, scale = train["model"], train["image_scale"]
     with tempfile.TemporaryDirectory() as tmp:
-        checkpoint = untrained_checkpoint(model, Path(tmp) / "model.ckpt")
+        checkpoint = untrained_checkpoint(train, Path(tmp) / "model.ckpt")
         threshold = train["detail_threshold_mm"]
         torch_chain = Denoiser(checkpoint, scale, detail_threshold_mm=threshold)
         onnx = export(torch_chain.network, camera, scale, Path(tmp) / "denoiser.onnx", "onnx")
@@ -77,9 +78,11 @@ def model_latency(train: dict, threads: int, rgb: np.ndarray, depth: np.ndarray,
         options = onnxruntime.SessionOptions()
         options.intra_op_num_threads = threads
         onnx_chain._session = onnxruntime.InferenceSession(str(onnx), options, providers=["CPUExecutionProvider"])
-        inputs = {"input": torch.zeros(1, input_channels(model["valid_channel"]), *network_size(camera, scale))}
+        mask_channel = train["input_mask"] != "none"
+        inputs = {"input": torch.zeros(1, input_channels(model["valid_channel"], mask_channel),
+                                       *network_size(camera, scale))}
         if model.get("refine_channels"):  # the head's input at the frame's size
-            inputs["full"] = torch.zeros(1, input_channels(False), *camera.shape)
+            inputs["full"] = torch.zeros(1, input_channels(False, mask_channel), *camera.shape)
         with torch.no_grad():
             network_torch = median_ms(lambda: torch_chain.network(*inputs.values()), REPEATS)
         feeds = {name: x.numpy() for name, x in inputs.items()}

@@ -64,8 +64,8 @@ def learned(section: dict[str, Any]) -> tuple[int, int]:
 def left_out(metrics: dict[str, Any]) -> str:
     """What the LQ-only mask leaves out of the evaluated pixels, or that the model takes no mask."""
     if metrics["deployed"].get("mask") == "none":
-        return ("The model takes no mask: the deployed chain denoises the whole frame, and its figures are the "
-                "paper's chain's.")
+        return ("The model takes no mask: the deployed chain denoises the whole frame, and on the evaluated pixels "
+                "it is the paper's chain.")
     outside = [section["deployed"]["outside_lq_mask"] for _, section in splits(metrics)]
 
     def both(key: str, scale: float = 100.0) -> str:

@@ -7,6 +7,7 @@ import optuna
 import pytest
 from mlflow import MlflowClient
 
+from depth_denoise.frames import FrameStore
 from depth_denoise.model.network import load_network
 from depth_denoise.tracking import LOCAL_STORE
 from tests.helpers import SMALL_DATASET, TINY, run, run_beside, tracked
@@ -202,6 +203,13 @@ def test_the_network_can_see_a_mask_or_no_mask(small_dataset_project, input_mask
     assert metrics["deployed"]["prediction_target"]["l1"]["median"] > 0
     assert metrics["deployed"]["mask"] == ("none" if input_mask == "none" else "lq")
     assert ("outside_lq_mask" in metrics["deployed"]) == (input_mask != "none")
+    frame_id = metrics["test_frames"][0]
+    estimates = np.load(small_project / "data" / "07_model_output" / "predictions" / f"{frame_id}.npz")
+    frame = FrameStore(small_project / "data" / "03_masked" / "frames.zarr").frame(frame_id)
+    assert np.isnan(estimates["prediction"][~frame.mask]).all()  # the paper's chain: inside the HQ mask only
+    outside = ~(frame.mask if input_mask == "none" else frame.lq_mask) & np.isfinite(frame.lq_depth)
+    kept = estimates["deployed"][outside] == frame.lq_depth[outside]
+    assert kept.mean() < 0.5 if input_mask == "none" else kept.all()  # the whole frame, or LQ depth outside its mask
 
     # kedro run --pipeline=predict on frames with no HQ at all: .npz files, or PNG pairs as RealSense tools save
     raw = np.load(small_project / "data" / "01_raw" / "frames" / "00000.npz")

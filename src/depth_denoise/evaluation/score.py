@@ -75,8 +75,8 @@ class EvaluateParams(Section):
 
 def run_methods_on_frames(store: FrameStore, frame_ids: list[str], denoiser: Callable[..., np.ndarray],
                    methods: dict[str, Method]) -> NpzStream:
-    """Per frame, lazily: `prediction` (the model's depth with the HQ-derived mask, as in the
-    paper), `deployed` (the chain a D435 alone runs: the model with the LQ-only mask, or none,
+    """Per frame, lazily: `prediction` (the model's depth given the HQ-derived mask, as in the
+    paper, and only inside it), `deployed` (the chain a D435 alone runs: the model with the LQ-only mask, or none,
     and the LQ depth unchanged where that mask leaves a pixel out) when the store has LQ masks,
     with a residual model the deployed chain's `ABLATIONS` (`fine_band_only`: the network's
     correction zero; `network_no_band`: no fine band), and one (H,W) depth (mm) per baseline (each given the frame)."""
@@ -86,7 +86,9 @@ def run_methods_on_frames(store: FrameStore, frame_ids: list[str], denoiser: Cal
         try:
             for frame_id in frame_ids:
                 frame = store.frame(frame_id)
-                estimates = {PREDICTION: denoiser(frame.lq_rgb, frame.lq_depth, frame.mask)}
+                # the paper's chain has depth inside the HQ-derived mask only, whether the model takes it or not
+                prediction = denoiser(frame.lq_rgb, frame.lq_depth, frame.mask)
+                estimates = {PREDICTION: np.where(frame.mask, prediction, np.float32(np.nan))}
                 if frame.lq_mask is not None:
                     estimates[DEPLOYED] = deployed_depth(denoiser, frame.lq_rgb, frame.lq_depth, frame.lq_mask)
                     for ablation in ablations:
