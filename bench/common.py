@@ -38,6 +38,11 @@ def median_ms(function: Callable[[], object], repeats: int) -> float:
     return 1e3 * float(np.median(times))
 
 
+def mask_channel(train: dict) -> bool:
+    """Whether the model of the `train` section takes a mask channel (`input_mask` hq or lq)."""
+    return train["input_mask"] != "none"
+
+
 def untrained_checkpoint(train: dict, path: Path) -> Path:
     """A Lightning checkpoint at `path` of an untrained model of the `train` section (what latency
     is measured with: it does not depend on the weights), with a mask channel unless its
@@ -47,7 +52,7 @@ def untrained_checkpoint(train: dict, path: Path) -> Path:
     from depth_denoise.model.module import DenoiseModule
 
     trainer = pl.Trainer(logger=False, enable_checkpointing=False, enable_progress_bar=False)
-    trainer.strategy.connect(DenoiseModule(**train["model"], mask_channel=train["input_mask"] != "none"))
+    trainer.strategy.connect(DenoiseModule(**train["model"], mask_channel=mask_channel(train)))
     trainer.save_checkpoint(path)
     return path
 

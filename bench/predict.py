@@ -17,7 +17,7 @@ import numpy as np
 import onnxruntime
 import torch
 
-from common import Record, median_ms, parameters, untrained_checkpoint
+from common import Record, mask_channel, median_ms, parameters, untrained_checkpoint
 from depth_denoise.deploy import Denoiser, denoise_lq_frame
 from depth_denoise.deploy.export import export, network_size
 from depth_denoise.masking import LqMaskParams, lq_object_mask
@@ -57,7 +57,7 @@ def frame_latency(record: Record, size: float, trains: dict[str, dict], lq_param
         mask = lq_object_mask(rgb, depth, camera, lq_params)
         for name, train in trains.items():
             height, width = network_size(camera, train["image_scale"])
-            no_mask = ", no mask channel" if train["input_mask"] == "none" else ""
+            no_mask = "" if mask_channel(train) else ", no mask channel"
             model = (f"{name} model ({train['model']['channels']} ch, {width}x{height} input{no_mask}), {frame}, "
                      f"{threads} thread(s)")
             for part, ms in model_latency(train, threads, rgb, depth, mask, camera, lq_params).items():
@@ -78,11 +78,11 @@ def model_latency(train: dict, threads: int, rgb: np.ndarray, depth: np.ndarray,
         options = onnxruntime.SessionOptions()
         options.intra_op_num_threads = threads
         onnx_chain._session = onnxruntime.InferenceSession(str(onnx), options, providers=["CPUExecutionProvider"])
-        mask_channel = train["input_mask"] != "none"
-        inputs = {"input": torch.zeros(1, input_channels(model["valid_channel"], mask_channel),
-                                       *network_size(camera, scale))}
+        channel = mask_channel(train)
+        size = network_size(camera, scale)
+        inputs = {"input": torch.zeros(1, input_channels(model["valid_channel"], channel), *size)}
         if model.get("refine_channels"):  # the head's input at the frame's size
-            inputs["full"] = torch.zeros(1, input_channels(False, mask_channel), *camera.shape)
+            inputs["full"] = torch.zeros(1, input_channels(False, channel), *camera.shape)
         with torch.no_grad():
             network_torch = median_ms(lambda: torch_chain.network(*inputs.values()), REPEATS)
         feeds = {name: x.numpy() for name, x in inputs.items()}

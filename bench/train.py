@@ -25,11 +25,12 @@ import torch
 from omegaconf import OmegaConf
 from torch.utils.data import DataLoader
 
-from common import Record, parameters
+from common import Record, mask_channel, parameters
 from depth_denoise.augmentation import Augmenter, AugmentParams, augment_store
 from depth_denoise.frames import Frame, FrameStore, FrameStream, write_frame_store
 from depth_denoise.frames.align import Alignment
 from depth_denoise.model.data import AugmentingDataset, FrameDataset
+from depth_denoise.model.inputs import input_channels
 from depth_denoise.model.module import DenoiseModule
 from depth_denoise.model.params import TrainParams
 from depth_denoise.model.training import train
@@ -45,12 +46,12 @@ def throughput(record: Record) -> None:
     base = parameters("train")
     device = "cuda" if torch.cuda.is_available() else "cpu"
     name = torch.cuda.get_device_name() if device == "cuda" else f"CPU, {torch.get_num_threads()} threads"
-    paper = parameters("train", "paper")["model"]
-    for label, model_params in (("conf/base", base["model"]), ("paper", paper)):
-        model = DenoiseModule(**model_params).to(device)
+    for label, section in (("conf/base", base), ("paper", parameters("train", "paper"))):
+        model_params, channel = section["model"], mask_channel(section)
+        model = DenoiseModule(**model_params, mask_channel=channel).to(device)
         optimizer = model.configure_optimizers()["optimizer"]
         batch = base["batch_size"]
-        x = torch.rand(batch, 5, 540, 960, device=device)
+        x = torch.rand(batch, input_channels(model_params["valid_channel"], channel), 540, 960, device=device)
         target = torch.rand(batch, 1, 540, 960, device=device) * 1000
         mask = torch.ones_like(target, dtype=torch.bool)
         scaler = torch.amp.GradScaler(enabled=device == "cuda")

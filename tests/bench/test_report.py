@@ -70,7 +70,8 @@ def test_the_results_doc_and_the_readme_table_are_rendered_from_the_demo_record(
     assert f"| **deployed** (D435 alone) | {deployed}" in text and f"commit `{demo['commit'][:12]}`" in text
     doc = report.RESULTS_DOC.read_text()
     l1 = demo["metrics"]["deployed"]["prediction_target"]["l1"]["median"]
-    assert f"| **deployed** (LQ-only mask: a D435 alone) | {l1:.2f} [" in doc
+    assert f"| **deployed** (a D435 alone: the LQ-only mask, where the model takes a mask) | {l1:.2f} [" in doc
+    assert ("The model takes no mask" in doc) == (demo["metrics"]["deployed"].get("mask") == "none")
 
     demo["metrics"]["deployed"]["it_ot_percent"] = 12.345  # a rerun that moved one figure: its cells move
     (results / "demo.json").write_text(json.dumps(demo))

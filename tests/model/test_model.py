@@ -140,7 +140,7 @@ def test_one_batch_of_training_and_validation_runs_through_lightning(tmp_path):
     params = TrainParams.from_params({**train, "batch_size": 2, "loader_workers": 0, "image_scale": 1.0,
                                       "model": {**train["model"], "channels": 4}})
     data = FrameDataModule(store, store, {"train": ids, "val": ["a"], "test": ["b"]}, params)
-    module = DenoiseModule(**params.model.arguments())
+    module = DenoiseModule(**params.model.arguments(), mask_channel=params.mask_channel)
     before = [p.detach().clone() for p in module.parameters()]
     trainer = pl.Trainer(fast_dev_run=True, accelerator="cpu", logger=False, enable_checkpointing=False,
                          enable_progress_bar=False, enable_model_summary=False)

@@ -72,6 +72,11 @@ class TrainParams(Section):
         return 1.0 if self.model.refine_channels else self.image_scale
 
     @property
+    def mask_channel(self) -> bool:
+        """Whether the network takes a mask channel (`input_mask` hq or lq)."""
+        return self.input_mask != "none"
+
+    @property
     def processes(self) -> int:
         """Training processes in all: devices × nodes."""
         return self.devices * self.num_nodes

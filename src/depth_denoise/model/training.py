@@ -57,7 +57,7 @@ def train(augmented: FrameStore, masked: FrameStore, split: dict[str, list[str]]
                               "the same parameters)", "augment")
     pl.seed_everything(params.seed, workers=True)
     data = FrameDataModule(augmented, masked, split, params)
-    model = DenoiseModule(**params.model.arguments(), mask_channel=params.input_mask != "none",
+    model = DenoiseModule(**params.model.arguments(), mask_channel=params.mask_channel,
                           detail_threshold_mm=params.detail_threshold_mm)
     for previous in (models_dir / "checkpoints", models_dir / "logs"):  # keep only what this run reports
         shutil.rmtree(previous, ignore_errors=True)
