@@ -39,8 +39,10 @@ def median_ms(function: Callable[[], object], repeats: int) -> float:
 
 
 def mask_channel(train: dict) -> bool:
-    """Whether the model of the `train` section takes a mask channel (`input_mask` hq or lq)."""
-    return train["input_mask"] != "none"
+    """Whether the model of the `train` section takes a mask channel (`TrainParams.mask_channel`)."""
+    from depth_denoise.model.params import TrainParams
+
+    return TrainParams.from_params(train).mask_channel
 
 
 def untrained_checkpoint(train: dict, path: Path) -> Path:

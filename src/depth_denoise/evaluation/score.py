@@ -81,6 +81,7 @@ def run_methods_on_frames(store: FrameStore, frame_ids: list[str], denoiser: Cal
     with a residual model the deployed chain's `ABLATIONS` (`fine_band_only`: the network's
     correction zero; `network_no_band`: no fine band), and one (H,W) depth (mm) per baseline (each given the frame)."""
     ablations = getattr(denoiser, "ablations", ())  # a plain function as the denoiser has none
+    whole_frame = not getattr(denoiser, "needs_mask", True)
 
     def items() -> Iterator[dict[str, np.ndarray]]:
         try:
@@ -89,8 +90,9 @@ def run_methods_on_frames(store: FrameStore, frame_ids: list[str], denoiser: Cal
                 # the paper's chain has depth inside the HQ-derived mask only, whether the model takes it or not
                 prediction = denoiser(frame.lq_rgb, frame.lq_depth, frame.mask)
                 estimates = {PREDICTION: np.where(frame.mask, prediction, np.float32(np.nan))}
-                if frame.lq_mask is not None:
-                    estimates[DEPLOYED] = deployed_depth(denoiser, frame.lq_rgb, frame.lq_depth, frame.lq_mask)
+                if frame.lq_mask is not None:  # a model without a mask channel gave the whole frame already
+                    chain = (lambda *_, depth=prediction: depth) if whole_frame else denoiser
+                    estimates[DEPLOYED] = deployed_depth(chain, frame.lq_rgb, frame.lq_depth, frame.lq_mask)
                     for ablation in ablations:
                         estimates[ablation] = deployed_depth(partial(denoiser, ablation=ablation), frame.lq_rgb,
                                                              frame.lq_depth, frame.lq_mask)
