@@ -75,6 +75,14 @@ def parameters(name: str) -> dict:
     return copy.deepcopy(_project_parameters()[name])
 
 
+@cache
+def bootstrap() -> None:
+    """Kedro's project set-up, once per test process: every project copy has the same package and
+    settings.py, and the set-up reads the settings with dynaconf, which walks the whole call stack
+    (about 0.9 s under pytest)."""
+    bootstrap_project(PROJECT)
+
+
 #: one figure of each kind where conf/base draws several (4 mask overlays, 3 augmentations, 3
 #: error maps; a PNG costs about 0.4 s): what `run` passes unless the test's own `params` set them
 ONE_FIGURE_EACH = {"dataset": {"mask_overlays": 1, "augmentation_figures": 1}, "evaluate": {"error_maps": 1}}
@@ -87,7 +95,7 @@ def run(project: Path, pipeline: str, params: dict | None = None, nodes: list[st
     params = params or {}
     runtime = {**params, **{section: {**figures, **params.get(section, {})}
                             for section, figures in ONE_FIGURE_EACH.items()}}
-    bootstrap_project(project)
+    bootstrap()
     with KedroSession.create(project_path=project, runtime_params=runtime) as session:
         session.run(pipeline_name=pipeline, node_names=nodes, to_outputs=to_outputs)
 

@@ -5,18 +5,17 @@
 import numpy as np
 import pytest
 from kedro.framework.project import pipelines
-from kedro.framework.startup import bootstrap_project
 
 from depth_denoise.commands import main
 from depth_denoise.config import load_parameters
 from depth_denoise.errors import InputError
 from depth_denoise.tracking import TrackingParams
-from tests.helpers import PROJECT, SMALL_RIG, lq_png_pair, trained_project
+from tests.helpers import PROJECT, SMALL_RIG, bootstrap, lq_png_pair, trained_project
 
 
 def test_conf_base_defines_the_sections_the_pipelines_read():
     """The section check (hooks.SectionHooks) knows conf/base's sections, not the pipelines'."""
-    bootstrap_project(PROJECT)
+    bootstrap()
     pipelines.set_requested(None)
     read = {name.removeprefix("params:").split(".")[0] for pipeline in pipelines.values()
             for name in pipeline.all_inputs() if name.startswith("params:")}

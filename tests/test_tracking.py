@@ -6,13 +6,12 @@ from pathlib import Path
 
 import pytest
 import yaml
-from kedro.framework.startup import bootstrap_project
 from mlflow import MlflowClient
 
 from depth_denoise.commands import main
 from depth_denoise.frames import FrameStore
 from depth_denoise.tracking import LOCAL_STORE
-from tests.helpers import SMALL_DATASET, run, tracked
+from tests.helpers import SMALL_DATASET, bootstrap, run, tracked
 
 TRAIN = {"max_epochs": 2, "loader_workers": 0, "batch_size": 2, "model": {"channels": 4}}
 
@@ -27,8 +26,8 @@ def tracked_project(small_dataset_project) -> Path:
     """The small simulation's project after `kedro run --pipeline=dataset`, with tracking turned
     on, bootstrapped: Kedro sets up logging then (once per process), before the test's log capture
     starts."""
-    bootstrap_project(tracked(small_dataset_project))
-    return small_dataset_project
+    bootstrap()
+    return tracked(small_dataset_project)
 
 
 def _runs(project: Path) -> tuple[MlflowClient, list]:

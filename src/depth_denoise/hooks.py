@@ -52,14 +52,22 @@ class SectionHooks:
     """Refuses a top-level parameter section that conf/base does not define (a `--params
     foo.bar=1` or a parameters file's misspelt section), naming the closest known one. conf/base
     defines the sections the pipelines read (tests/test_config.py), and reading it needs no
-    pipeline: `kedro run --pipeline NAME` loads only that one."""
+    pipeline. It reads the parameters the catalog is given: `context.params`, read before the run
+    names its pipelines, would make Kedro load them twice, validated against every pipeline first."""
+
+    def __init__(self) -> None:
+        self._conf = Path("conf")
 
     @hook_impl
     def after_context_created(self, context: Any) -> None:
+        self._conf = Path(context.config_loader.conf_source)
+
+    @hook_impl
+    def after_catalog_created(self, parameters: dict[str, Any]) -> None:
         from depth_denoise.config import load_parameters  # it reads settings.py, which imports this module
 
-        known = sorted(load_parameters(Path(context.config_loader.conf_source), env="base"))
-        for section in context.params:
+        known = sorted(load_parameters(self._conf, env="base"))
+        for section in parameters["parameters"]:
             if section not in known:
                 raise InputError(f"parameter {section} is not known{did_you_mean(section, known)}")
 
@@ -125,9 +133,12 @@ class TrackingHooks:
 
     @hook_impl
     def after_context_created(self, context: Any) -> None:
-        self._parameters = dict(context.params)
-        self._params = TrackingParams.from_project(self._parameters)
         self._project = Path(context.project_path)
+
+    @hook_impl
+    def after_catalog_created(self, parameters: dict[str, Any]) -> None:
+        self._parameters = dict(parameters["parameters"])
+        self._params = TrackingParams.from_project(self._parameters)
 
     @hook_impl
     def before_pipeline_run(self, run_params: dict[str, Any], pipeline: Any) -> None:

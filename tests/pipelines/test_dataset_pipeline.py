@@ -12,11 +12,10 @@ import numpy as np
 import pytest
 import yaml
 from kedro.framework.session import KedroSession
-from kedro.framework.startup import bootstrap_project
 
 from depth_denoise.frames import FrameStore, RawFrames
 from depth_denoise.geometry import Camera, DepthStream, overlap_box
-from tests.helpers import NOISE_FREE, SMALL_IMAGERS, TINY, run
+from tests.helpers import NOISE_FREE, SMALL_IMAGERS, TINY, bootstrap, run
 
 
 def aligned(project: Path) -> FrameStore:
@@ -195,7 +194,7 @@ def test_kedro_command_line_runs_the_pipelines(project):
 
 
 def test_the_paper_environment_overrides_single_parameters(project):
-    bootstrap_project(project)
+    bootstrap()
     with KedroSession.create(project_path=project, env="paper") as session:
         params = session.load_context().params
     assert params["simulate"]["num_frames"] == 1024 and params["simulate"]["resolution_scale"] == 1.0
