@@ -35,6 +35,8 @@ EXPERIMENT = "bench_scaling"
 SIMULATED, VAL_TEST = 240, 24  # frames, and the val and test frames each: 192 left to train on
 FRAMES, WIDTHS = (32, 96, 192), (4, 8, 16)  # the curve over frames at the configured width; widths at FRAMES[0]
 SPLITS = (("test", "test split"), ("unseen", "unseen objects"))
+TOP = 120.0  # % : the y-axis ends here (above 100 the chain is worse than its input); higher points are drawn
+             # at the edge with their value
 INTERVAL = (("", ""), ("_low", ", its 95 % interval's low"), ("_high", ", its 95 % interval's high"))
 
 
@@ -91,12 +93,17 @@ def figure(curve: dict[tuple[int, int], dict[str, float]], channels: int) -> Non
             low = [v - curve[key][f"{split}/deployed/it_ot_percent_low"] for v, key in zip(values, keys, strict=True)]
             high = [curve[key][f"{split}/deployed/it_ot_percent_high"] - v for v, key in zip(values, keys, strict=True)]
             ax.errorbar(x, values, yerr=[low, high], marker="o", capsize=4, label=f"deployed, {name}")
+            for at, value in zip(x, values, strict=True):
+                if value > TOP:
+                    ax.annotate(f"{value:.0f} %", (at, TOP), xytext=(0, -12), textcoords="offset points",
+                                ha="center", fontsize=8, color=ax.lines[-1].get_color())
             band = [curve[key][f"{split}/ablations/fine_band_only/it_ot_percent"] for key in keys]
             ax.plot(x, band, linestyle=":", color=ax.lines[-1].get_color(), label=f"fine_band_only, {name}")
         ax.set_xscale("log", base=2)
         ax.set_xticks(x, [str(value) for value in x])
         ax.set_xlabel(label)
         ax.grid(alpha=0.3)
+    axes[0].set_ylim(0, TOP)
     axes[0].set_ylabel("IT/OT (%), evaluated pixels")
     axes[0].set_title(f"{channels} channels")
     axes[1].set_title(f"{FRAMES[0]} training frames")
