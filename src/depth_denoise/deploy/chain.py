@@ -32,7 +32,11 @@ def deployed_depth(denoiser: Callable[..., np.ndarray], rgb: np.ndarray, depth: 
                    mask: np.ndarray) -> np.ndarray:
     """(H,W) float32 mm: `denoiser`'s depth where it gives one (inside `mask`), the LQ `depth`
     unchanged elsewhere: what the chain on a D435 alone returns."""
-    denoised = denoiser(rgb, depth, mask)
+    return with_lq_depth(denoiser(rgb, depth, mask), depth)
+
+
+def with_lq_depth(denoised: np.ndarray, depth: np.ndarray) -> np.ndarray:
+    """(H,W) float32 mm: the `denoised` depth where it has one, the LQ `depth` elsewhere."""
     return np.where(np.isfinite(denoised), denoised, depth).astype(np.float32)
 
 

@@ -13,7 +13,7 @@ import pandas as pd
 from tqdm.auto import tqdm
 
 from depth_denoise import metrics_layout
-from depth_denoise.deploy.chain import deployed_depth
+from depth_denoise.deploy.chain import deployed_depth, with_lq_depth
 from depth_denoise.deploy.denoiser import ABLATIONS
 from depth_denoise.errors import InputError
 from depth_denoise.evaluation.baselines import Method
@@ -91,8 +91,8 @@ def run_methods_on_frames(store: FrameStore, frame_ids: list[str], denoiser: Cal
                 prediction = denoiser(frame.lq_rgb, frame.lq_depth, frame.mask)
                 estimates = {PREDICTION: np.where(frame.mask, prediction, np.float32(np.nan))}
                 if frame.lq_mask is not None:  # a model without a mask channel gave the whole frame already
-                    chain = (lambda *_, depth=prediction: depth) if whole_frame else denoiser
-                    estimates[DEPLOYED] = deployed_depth(chain, frame.lq_rgb, frame.lq_depth, frame.lq_mask)
+                    estimates[DEPLOYED] = with_lq_depth(prediction, frame.lq_depth) if whole_frame \
+                        else deployed_depth(denoiser, frame.lq_rgb, frame.lq_depth, frame.lq_mask)
                     for ablation in ablations:
                         estimates[ablation] = deployed_depth(partial(denoiser, ablation=ablation), frame.lq_rgb,
                                                              frame.lq_depth, frame.lq_mask)
