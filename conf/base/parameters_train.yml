@@ -31,6 +31,9 @@ train:
     relu_output: true
     valid_channel: false  # a 6th input channel: where the LQ depth is valid
     residual: true  # predict a correction added to the LQ depth (beyond the paper)
+    max_correction_mm: 30.0  # the correction saturates (tanh) at this: enough for a unit's bias (1.5 % of 0.6 m:
+                             # 9 mm) and a material's (up to 12 mm), not to invent a surface; null: unbounded.
+                             # Searched on the validation split (bench/scaling.py's data, 96 frames): 15, 30, 60
     loss: l1  # l1 (the paper's eq. 4), l2 or huber
     optimizer: adam  # adam or rmsprop (momentum 0.9, weight decay 1e-8)
     learning_rate: 0.001

@@ -6,5 +6,6 @@ train:
   model:
     channels: 32
     residual: false
+    max_correction_mm: null  # the network gives the depth itself: nothing to bound
     optimizer: rmsprop
     learning_rate: 0.0001

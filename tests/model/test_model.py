@@ -72,6 +72,34 @@ def test_a_few_steps_overfit_a_fixed_tiny_batch(residual):
     assert loss.item() < (0.8 if residual else 0.1) * first
 
 
+def test_a_bounded_correction_saturates_at_max_correction_mm_and_an_unbounded_one_does_not():
+    torch.manual_seed(0)
+    unbounded = DenoiseModule(channels=4, residual=True).network.eval()
+    bounded = DenoiseModule(channels=4, residual=True, max_correction_mm=5.0).network.eval()
+    bounded.load_state_dict(unbounded.state_dict())
+    torch.nn.init.constant_(unbounded.net.out.bias, 0.05)  # the UNet says: 50 mm farther everywhere
+    torch.nn.init.constant_(bounded.net.out.bias, 0.05)
+    x = batch()["input"]
+    lq = x[:, 3:4] * 1000.0
+    with torch.no_grad():
+        torch.testing.assert_close(unbounded(x) - lq, torch.full_like(lq, 50.0), rtol=0, atol=1e-3)
+        moved = bounded(x) - lq
+    assert 4.99 < moved.min() and moved.max() <= 5.0 + 1e-3  # 5 tanh(50 / 5)
+    torch.nn.init.constant_(bounded.net.out.bias, 0.0005)  # 0.5 mm: well inside the bound, nearly as given
+    with torch.no_grad():
+        torch.testing.assert_close(bounded(x) - lq, torch.full_like(lq, 5.0 * np.tanh(0.1)), rtol=0, atol=1e-3)
+
+
+def test_a_bounded_correction_needs_a_residual_model():
+    from depth_denoise.model.params import ModelParams
+    from tests.helpers import parameters
+
+    with pytest.raises(ValueError, match="train.model.max_correction_mm 20.0 needs train.model.residual true"):
+        ModelParams.from_params({**parameters("train")["model"], "residual": False, "max_correction_mm": 20.0})
+    with pytest.raises(ValueError, match="train.model.max_correction_mm must be a number > 0 or null"):
+        ModelParams.from_params({**parameters("train")["model"], "max_correction_mm": 0})
+
+
 def test_a_reloaded_checkpoint_predicts_identically(tmp_path):
     model = DenoiseModule(channels=4, residual=False)
     save_checkpoint(model, tmp_path / "model.ckpt")

@@ -27,7 +27,8 @@ class DenoiseModule(pl.LightningModule):
                  depth_scale_mm: float = ARCHITECTURE["depth_scale_mm"],
                  mask_channel: bool = ARCHITECTURE["mask_channel"],
                  refine_channels: int = ARCHITECTURE["refine_channels"], refine_loss: str = "l2",
-                 detail_threshold_mm: float = ARCHITECTURE["detail_threshold_mm"]) -> None:
+                 detail_threshold_mm: float = ARCHITECTURE["detail_threshold_mm"],
+                 max_correction_mm: float | None = ARCHITECTURE["max_correction_mm"]) -> None:
         """The network's arguments default to `ARCHITECTURE`'s values (what a checkpoint lacking
         one meant), in the order older checkpoints and model.json files list them."""
         super().__init__()

@@ -22,7 +22,7 @@ REFINED_PARTS = ("correction", "band", "head")
 #: the keyword arguments of `DenoiseNetwork`, with the value a checkpoint of an older version lacking one meant
 ARCHITECTURE = {"channels": 32, "bilinear": True, "input_skips": True, "relu_output": True, "valid_channel": False,
                 "residual": True, "depth_scale_mm": 1000.0, "mask_channel": True, "refine_channels": 0,
-                "detail_threshold_mm": 0.0}
+                "detail_threshold_mm": 0.0, "max_correction_mm": None}
 #: the prefix of the network's weights in a checkpoint (`DenoiseModule.network`); older ones have none
 CHECKPOINT_PREFIX = "network."
 
@@ -31,15 +31,17 @@ class DenoiseNetwork(nn.Module):
     """(LQ RGB-D + mask) → denoised depth in mm. `residual`: the UNet predicts a correction added
     to the LQ depth instead of the depth itself; `relu_output`: depth is clamped at 0.
     `refine_channels` > 0 (a residual model): a `RefineHead` of that width at the camera's
-    resolution, with the fine band soft-thresholded by `detail_threshold_mm` as its start."""
+    resolution, with the fine band soft-thresholded by `detail_threshold_mm` as its start.
+    `max_correction_mm` (a residual model; None: unbounded): the UNet's correction saturates
+    smoothly at this magnitude (tanh), so it can fix a unit's bias but not invent a surface."""
 
     def __init__(self, channels: int, bilinear: bool, input_skips: bool, relu_output: bool, valid_channel: bool,
                  residual: bool, depth_scale_mm: float, mask_channel: bool, refine_channels: int,
-                 detail_threshold_mm: float) -> None:
+                 detail_threshold_mm: float, max_correction_mm: float | None) -> None:
         super().__init__()
         self.channels, self.relu_output, self.valid_channel = channels, relu_output, valid_channel
         self.residual, self.depth_scale_mm, self.mask_channel = residual, depth_scale_mm, mask_channel
-        self.detail_threshold_mm = detail_threshold_mm
+        self.detail_threshold_mm, self.max_correction_mm = detail_threshold_mm, max_correction_mm
         self.net = UNet(in_channels=input_channels(valid_channel, mask_channel), channels=channels, bilinear=bilinear,
                         input_skips=input_skips)
         if residual:  # start from the identity: the LQ depth itself, corrected as training goes
@@ -61,10 +63,19 @@ class DenoiseNetwork(nn.Module):
                 raise InputError("this model has a refinement head (train.model.refine_channels): give it the "
                                  "full-size input as well")
             return self.refined(x, full)
-        depth = self.net(x) * self.depth_scale_mm
+        depth = (self.correction(x) if self.residual else self.net(x)) * self.depth_scale_mm
         if self.residual:
             depth = depth + self.residual_base(x) * self.depth_scale_mm
         return F.relu(depth) if self.relu_output else depth
+
+    def correction(self, x: torch.Tensor) -> torch.Tensor:
+        """(B,1,h,w): a residual model's correction of the LQ depth in the network's unit, the
+        UNet's output saturated at `max_correction_mm`."""
+        correction = self.net(x)
+        if self.max_correction_mm is None:
+            return correction
+        bound = self.max_correction_mm / self.depth_scale_mm
+        return bound * torch.tanh(correction / bound)
 
     def residual_base(self, x: torch.Tensor) -> torch.Tensor:
         """(B,1,H,W): the LQ depth channel, its holes inside the mask filled with the mean LQ
@@ -90,7 +101,7 @@ class DenoiseNetwork(nn.Module):
         size = (full.shape[-2], full.shape[-1])
         objects_mean = masked_mean(base, small_mask)
         base = masked_upsample(base, small_mask, size, objects_mean)
-        correction = masked_upsample(self.net(x), small_mask, size, torch.zeros_like(objects_mean))
+        correction = masked_upsample(self.correction(x), small_mask, size, torch.zeros_like(objects_mean))
         depth = full[:, DEPTH_CHANNEL:DEPTH_CHANNEL + 1]
         valid = (depth > 0).to(depth.dtype)
         band = (depth - base) * valid

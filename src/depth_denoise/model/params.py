@@ -28,11 +28,15 @@ class ModelParams(Section):
     depth_scale_mm: float = number(above=0)
     refine_channels: int = number(minimum=0)  # the refinement head's width at the camera's resolution; 0: none
     refine_loss: Literal["l1", "l2", "huber"]  # the head's loss, on top of the coarse chain's `loss`
+    max_correction_mm: float | None = number(None, above=0)  # the correction saturates at this; None: unbounded
 
     def __post_init__(self) -> None:
         if self.refine_channels and not self.residual:
             raise InputError(f"parameter {self.SECTION}.refine_channels {self.refine_channels} needs "
                              f"{self.SECTION}.residual true (the head refines a correction of the LQ depth)")
+        if self.max_correction_mm is not None and not self.residual:
+            raise InputError(f"parameter {self.SECTION}.max_correction_mm {self.max_correction_mm} needs "
+                             f"{self.SECTION}.residual true (it bounds a correction of the LQ depth)")
 
     def arguments(self) -> dict[str, Any]:
         """The keyword arguments of `DenoiseModule`."""
