@@ -113,22 +113,38 @@ def readme_block(record: dict[str, Any]) -> str:
 
 #: the edge-learning network's goals: IT/OT bounds (%) of the deployed chain, by split and on the edge band
 GOALS = {"test": 50.0, "unseen": 60.0, "edge": 75.0}
+#: ...its IT/OT points below `fine_band_only` on each split, at least
+LEARNED_POINTS = 20
+#: ...and the rows its paired MSE interval must lie below 0 against, on each split
+MUST_BEAT = ("bilateral", "realsense", "realsense_native", "fine_band_only")
 
 
 def goals(metrics: dict[str, Any]) -> str:
     """The goals the deployed chain misses, by how much: IT/OT at most GOALS on each split and on
-    the test split's edge band, and the [0,10) mm bin's median L1 at most the input's."""
+    the test split's edge band, at least LEARNED_POINTS below `fine_band_only` on each split, a
+    paired MSE interval below 0 against each of MUST_BEAT on each split, and the [0,10) mm bin's
+    median L1 at most the input's."""
     deployed = {name: section["deployed"]["it_ot_percent"] for name, section in splits(metrics)}
     deployed["edge"] = metrics["regions"]["edge"]["it_ot_percent"]["deployed"]
     where = {"test": "the test split", "unseen": "the unseen objects", "edge": "the test split's edge band"}
-    missed = [f"{deployed[name]:.1f} % on {where[name]} (goal ≤ {bound:.0f} %)" for name, bound in GOALS.items()
-              if deployed[name] > bound]
+    missed = [f"IT/OT {deployed[name]:.1f} % on {where[name]} (goal ≤ {bound:.0f} %)"
+              for name, bound in GOALS.items() if deployed[name] > bound]
+    labels = dict((key, label) for label, key in PAIRED)
+    for name, section in splits(metrics):
+        points = learned(section)[1]
+        if points < LEARNED_POINTS:
+            missed.append(f"{points} IT/OT points below `fine_band_only` on {where[name]} "
+                          f"(goal ≥ {LEARNED_POINTS})")
+        vs = section["deployed"]["vs"]
+        missed += [f"a paired MSE interval against {labels[key]} on {where[name]} that reaches "
+                   f"{vs[key]['mse_diff_ci95'][1]:+.1f} mm² (goal < 0)".replace("-", "−")
+                   for key in MUST_BEAT if vs[key]["mse_diff_ci95"][1] >= 0]
     low_bin = metrics["deployed"]["prediction_target"]["l1_0_10"]["median"]
     input_bin = metrics["input_target"]["l1_0_10"]["median"]
     if low_bin > input_bin:
         missed.append(f"a [0,10) mm bin's L1 of {low_bin:.2f} mm (goal ≤ the input's {input_bin:.2f})")
     return ("The deployed chain meets the goals set for it." if not missed
-            else "Goals not yet met by the deployed chain: IT/OT " + ", ".join(missed) + ".")
+            else "Goals not yet met by the deployed chain: " + "; ".join(missed) + ".")
 
 
 def beats(metrics: dict[str, Any]) -> str:

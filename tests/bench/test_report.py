@@ -96,7 +96,16 @@ def test_the_goals_the_deployed_chain_misses_are_named_with_their_figures():
     assert "edge band" not in text and "[0,10) mm bin" in text
     metrics["unseen"]["deployed"]["it_ot_percent"] = 59.0
     metrics["deployed"]["prediction_target"]["l1_0_10"]["median"] = 0.0
+    for section in (metrics, metrics["unseen"]):
+        section["ablations"]["fine_band_only"]["it_ot_percent"] = section["deployed"]["it_ot_percent"] + 25
+        for other in section["deployed"]["vs"].values():
+            other["mse_diff_ci95"] = [-9.0, -1.0]
     assert results_doc.goals(metrics) == "The deployed chain meets the goals set for it."
+    metrics["unseen"]["deployed"]["vs"]["bilateral"]["mse_diff_ci95"] = [-9.0, 2.5]
+    metrics["ablations"]["fine_band_only"]["it_ot_percent"] = metrics["deployed"]["it_ot_percent"] + 19
+    text = results_doc.goals(metrics)
+    assert "interval against bilateral on the unseen objects that reaches +2.5 mm²" in text
+    assert "19 IT/OT points below `fine_band_only` on the test split" in text and "unseen objects (goal ≥" not in text
 
 
 def test_the_committed_docs_are_those_the_committed_records_give():
