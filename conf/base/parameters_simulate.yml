@@ -43,7 +43,7 @@ simulate:
     - 054_softball
     - 065-a_cups
     - 077_rubiks_cube
-  num_unseen_frames: 16
+  num_unseen_frames: 32  # 16 were too few to judge by: the deployed IT/OT was 57 % on the first 16, 102 % on the next
   objects_per_scene: [1, 4]  # each object alone and with up to three more
   on_side_probability: 0.3  # an object lies on a side instead of standing upright
   placement_radius_m: 0.15  # objects rest within this distance of the table point the rig aims at

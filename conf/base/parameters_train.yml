@@ -31,6 +31,8 @@ train:
     relu_output: true
     valid_channel: false  # a 6th input channel: where the LQ depth is valid
     residual: true  # predict a correction added to the LQ depth (beyond the paper)
+    color_jitter: 0.5  # training: each sample's RGB channels permuted and scaled by gains in 1 ± this, so a
+                       # label's colours do not name the object (and its material bias) to the network; 0: off
     max_correction_mm: 30.0  # the correction saturates (tanh) at this: enough for a unit's bias (1.5 % of 0.6 m:
                              # 9 mm) and a material's (up to 12 mm), not to invent a surface; null: unbounded.
                              # Searched on the validation split (bench/scaling.py's data, 96 frames): 15, 30, 60

@@ -7,5 +7,6 @@ train:
     channels: 32
     residual: false
     max_correction_mm: null  # the network gives the depth itself: nothing to bound
+    color_jitter: 0.0  # the paper augmented by motions only
     optimizer: rmsprop
     learning_rate: 0.0001

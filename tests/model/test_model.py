@@ -100,6 +100,46 @@ def test_a_bounded_correction_needs_a_residual_model():
         ModelParams.from_params({**parameters("train")["model"], "max_correction_mm": 0})
 
 
+def channel_ratios(out: torch.Tensor, given: torch.Tensor, skip: int) -> torch.Tensor:
+    """(3 out, 3 in, pixels): each output RGB channel over each given one, `skip` border rows and
+    columns left out."""
+    return out[:3, skip:, skip:].flatten(1)[:, None] / given[:3, skip:, skip:].flatten(1)[None]
+
+
+def test_color_jitter_permutes_and_scales_each_samples_rgb_alike_in_both_inputs_and_keeps_the_rest():
+    from depth_denoise.model.module import jitter_colors
+
+    torch.manual_seed(0)
+    x = torch.rand(6, 5, 4, 4) * 0.5  # RGB in [0, 0.5]: gains up to 1.5 stay below the clamp
+    x[:, :3, 0, 0] = 0.0  # a blanked pixel
+    full = torch.nn.functional.interpolate(x, scale_factor=2.0)
+    jittered = jitter_colors({"input": x, "full": full, "target": torch.zeros(1)}, 0.5)
+    assert set(jittered) == {"input", "full"}
+    for key, value in (("input", x), ("full", full)):
+        torch.testing.assert_close(jittered[key][:, 3:], value[:, 3:], rtol=0, atol=0)  # depth and mask kept
+        assert (jittered[key][:, :3, 0, 0] == 0).all()
+    for sample in range(6):  # each output channel is one input channel times a gain in [0.5, 1.5]
+        constant = channel_ratios(jittered["input"][sample], x[sample], 1).std(dim=2) < 1e-5
+        assert (constant.sum(dim=1) == 1).all() and (constant.sum(dim=0) == 1).all()  # a permutation
+        gains = channel_ratios(jittered["input"][sample], x[sample], 1).mean(dim=2)[constant]
+        assert ((gains >= 0.5) & (gains <= 1.5)).all()
+        full_gains = channel_ratios(jittered["full"][sample], full[sample], 2).mean(dim=2)[constant]
+        torch.testing.assert_close(full_gains, gains)  # the full input alike
+    assert not torch.equal(jittered["input"][:, :3], x[:, :3])
+    torch.manual_seed(0)
+    torch.rand(6, 5, 4, 4)
+    again = jitter_colors({"input": x, "full": full}, 0.5)
+    torch.testing.assert_close(again["input"], jittered["input"], rtol=0, atol=0)  # seeded: the same draw
+
+
+def test_color_jitter_is_a_fraction():
+    from depth_denoise.model.params import ModelParams
+    from tests.helpers import parameters
+
+    with pytest.raises(ValueError, match="train.model.color_jitter must be a number"):
+        ModelParams.from_params({**parameters("train")["model"], "color_jitter": 1.5})
+
+
 def test_a_reloaded_checkpoint_predicts_identically(tmp_path):
     model = DenoiseModule(channels=4, residual=False)
     save_checkpoint(model, tmp_path / "model.ckpt")

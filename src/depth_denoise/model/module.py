@@ -14,6 +14,24 @@ from depth_denoise.model.network import ARCHITECTURE, DenoiseNetwork
 OPTIMIZERS = ("rmsprop", "adam")
 
 
+def jitter_colors(batch: dict[str, torch.Tensor], strength: float) -> dict[str, torch.Tensor]:
+    """The batch's network inputs ("input" (B,C,h,w), and "full" (B,C',H,W) where there is one)
+    with each sample's RGB channels (0-2, in [0, 1]) permuted at random and scaled by gains drawn
+    from [1 - strength, 1 + strength], the same for both inputs of a sample: an object's label
+    colours then do not tell the network which object, and so which material bias, it sees."""
+    x = batch["input"]
+    order = torch.rand(x.shape[0], 3, device=x.device).argsort(dim=1)
+    gains = 1 + strength * (2 * torch.rand(x.shape[0], 3, 1, 1, device=x.device) - 1)
+    jittered = {}
+    for key in ("input", "full"):
+        if key in batch:
+            value = batch[key]
+            index = order[:, :, None, None].expand(-1, -1, *value.shape[2:])
+            rgb = (value[:, :3].gather(1, index) * gains).clamp(0, 1)
+            jittered[key] = torch.cat([rgb, value[:, 3:]], dim=1)
+    return jittered
+
+
 class DenoiseModule(pl.LightningModule):
     """The training of a `DenoiseNetwork` (its arguments, and the optimisation's): `loss` trains
     the coarse chain and, with a refinement head (`refine_channels` > 0), `refine_loss` the head
@@ -28,7 +46,8 @@ class DenoiseModule(pl.LightningModule):
                  mask_channel: bool = ARCHITECTURE["mask_channel"],
                  refine_channels: int = ARCHITECTURE["refine_channels"], refine_loss: str = "l2",
                  detail_threshold_mm: float = ARCHITECTURE["detail_threshold_mm"],
-                 max_correction_mm: float | None = ARCHITECTURE["max_correction_mm"]) -> None:
+                 max_correction_mm: float | None = ARCHITECTURE["max_correction_mm"],
+                 color_jitter: float = 0.0) -> None:
         """The network's arguments default to `ARCHITECTURE`'s values (what a checkpoint lacking
         one meant), in the order older checkpoints and model.json files list them."""
         super().__init__()
@@ -41,6 +60,8 @@ class DenoiseModule(pl.LightningModule):
 
     def _step(self, batch: dict[str, torch.Tensor], stage: str) -> torch.Tensor:
         target, mask = batch["target"], batch["mask"]
+        if stage == "train" and self.hparams.color_jitter:
+            batch = batch | jitter_colors(batch, self.hparams.color_jitter)
         network = self.network
         if network.refines:  # the coarse chain learns by `loss`, the head on top of it by `refine_loss`
             terms = network.refined_terms(batch["input"], batch["full"])

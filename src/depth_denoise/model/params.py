@@ -29,6 +29,7 @@ class ModelParams(Section):
     refine_channels: int = number(minimum=0)  # the refinement head's width at the camera's resolution; 0: none
     refine_loss: Literal["l1", "l2", "huber"]  # the head's loss, on top of the coarse chain's `loss`
     max_correction_mm: float | None = number(None, above=0)  # the correction saturates at this; None: unbounded
+    color_jitter: float = number(0.0, minimum=0, maximum=1)  # training: RGB channels permuted, gains in 1 ± this
 
     def __post_init__(self) -> None:
         if self.refine_channels and not self.residual:
