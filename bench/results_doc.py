@@ -136,9 +136,11 @@ def goals(metrics: dict[str, Any]) -> str:
             missed.append(f"{points} IT/OT points below `fine_band_only` on {where[name]} "
                           f"(goal ≥ {LEARNED_POINTS})")
         vs = section["deployed"]["vs"]
-        missed += [f"a paired MSE interval against {labels[key]} on {where[name]} that reaches "
-                   f"{vs[key]['mse_diff_ci95'][1]:+.1f} mm² (goal < 0)".replace("-", "−")
-                   for key in MUST_BEAT if vs[key]["mse_diff_ci95"][1] >= 0]
+        ends = [f"{labels[key]} {vs[key]['mse_diff_ci95'][1]:+.1f}".replace("-", "−")
+                for key in MUST_BEAT if vs[key]["mse_diff_ci95"][1] >= 0]
+        if ends:
+            missed.append(f"paired MSE intervals on {where[name]} whose upper end is not below 0 (against "
+                          f"{', '.join(ends)} mm²)")
     low_bin = metrics["deployed"]["prediction_target"]["l1_0_10"]["median"]
     input_bin = metrics["input_target"]["l1_0_10"]["median"]
     if low_bin > input_bin:

@@ -104,7 +104,7 @@ def test_the_goals_the_deployed_chain_misses_are_named_with_their_figures():
     metrics["unseen"]["deployed"]["vs"]["bilateral"]["mse_diff_ci95"] = [-9.0, 2.5]
     metrics["ablations"]["fine_band_only"]["it_ot_percent"] = metrics["deployed"]["it_ot_percent"] + 19
     text = results_doc.goals(metrics)
-    assert "interval against bilateral on the unseen objects that reaches +2.5 mm²" in text
+    assert "intervals on the unseen objects whose upper end is not below 0 (against bilateral +2.5 mm²)" in text
     assert "19 IT/OT points below `fine_band_only` on the test split" in text and "unseen objects (goal ≥" not in text
 
 
