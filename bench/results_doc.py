@@ -123,7 +123,7 @@ def goals(metrics: dict[str, Any]) -> str:
     """The goals the deployed chain misses, by how much: IT/OT at most GOALS on each split and on
     the test split's edge band, at least LEARNED_POINTS below `fine_band_only` on each split, a
     paired MSE interval below 0 against each of MUST_BEAT on each split, and the [0,10) mm bin's
-    median L1 at most the input's."""
+    median L1 at most the input's on each split."""
     deployed = {name: section["deployed"]["it_ot_percent"] for name, section in splits(metrics)}
     deployed["edge"] = metrics["regions"]["edge"]["it_ot_percent"]["deployed"]
     where = {"test": "the test split", "unseen": "the unseen objects", "edge": "the test split's edge band"}
@@ -141,10 +141,11 @@ def goals(metrics: dict[str, Any]) -> str:
         if ends:
             missed.append(f"paired MSE intervals on {where[name]} whose upper end is not below 0 (against "
                           f"{', '.join(ends)} mm²)")
-    low_bin = metrics["deployed"]["prediction_target"]["l1_0_10"]["median"]
-    input_bin = metrics["input_target"]["l1_0_10"]["median"]
-    if low_bin > input_bin:
-        missed.append(f"a [0,10) mm bin's L1 of {low_bin:.2f} mm (goal ≤ the input's {input_bin:.2f})")
+        low_bin = section["deployed"]["prediction_target"]["l1_0_10"]["median"]
+        input_bin = section["input_target"]["l1_0_10"]["median"]
+        if low_bin > input_bin:
+            missed.append(f"a [0,10) mm bin's L1 of {low_bin:.2f} mm on {where[name]} (goal ≤ the input's "
+                          f"{input_bin:.2f})")
     return ("The deployed chain meets the goals set for it." if not missed
             else "Goals not yet met by the deployed chain: " + "; ".join(missed) + ".")
 

@@ -92,12 +92,13 @@ def test_the_goals_the_deployed_chain_misses_are_named_with_their_figures():
     metrics["regions"]["edge"]["it_ot_percent"]["deployed"] = 70.0
     metrics["deployed"]["prediction_target"]["l1_0_10"]["median"] = metrics["input_target"]["l1_0_10"]["median"] + 1
     text = results_doc.goals(metrics)
-    assert "61.2 % on the unseen objects (goal ≤ 60 %)" in text and "test split (" not in text
-    assert "edge band" not in text and "[0,10) mm bin" in text
+    assert "IT/OT 61.2 % on the unseen objects (goal ≤ 60 %)" in text and "IT/OT 49.0 %" not in text
+    assert "edge band" not in text and "[0,10) mm bin's L1 of" in text and "mm on the test split (goal ≤" in text
     metrics["unseen"]["deployed"]["it_ot_percent"] = 59.0
     metrics["deployed"]["prediction_target"]["l1_0_10"]["median"] = 0.0
     for section in (metrics, metrics["unseen"]):
         section["ablations"]["fine_band_only"]["it_ot_percent"] = section["deployed"]["it_ot_percent"] + 25
+        section["deployed"]["prediction_target"]["l1_0_10"]["median"] = 0.0
         for other in section["deployed"]["vs"].values():
             other["mse_diff_ci95"] = [-9.0, -1.0]
     assert results_doc.goals(metrics) == "The deployed chain meets the goals set for it."
