@@ -3,6 +3,7 @@ pipeline's run and the metrics.json its evaluation wrote): every figure in them 
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 from depth_denoise.metrics_layout import GROUND_TRUTH, GROUND_TRUTH_FULL, TARGET_TRUSTED, methods
@@ -24,6 +25,8 @@ PAIRED = (("bilateral", "bilateral"), ("RealSense chain", "realsense"), ("RealSe
 TRUTH = (("the paper's chain", "prediction"), ("deployed", "deployed"), ("bilateral", "baselines/bilateral"),
          ("RealSense chain", "baselines/realsense"), ("RealSense chain, native", "baselines/realsense_native"))
 SPLITS = (("test", None), ("unseen", "unseen"))
+#: each split as the text names it
+WHERE = {"test": "the test split", "unseen": "the unseen objects"}
 #: the methods of the regions' table, in its order
 REGION_COLUMNS = ("deployed", "fine_band_only", "network_no_band", "bilateral", "realsense", "realsense_native",
                   "prediction")
@@ -126,10 +129,10 @@ def goals(metrics: dict[str, Any]) -> str:
     median L1 at most the input's on each split."""
     deployed = {name: section["deployed"]["it_ot_percent"] for name, section in splits(metrics)}
     deployed["edge"] = metrics["regions"]["edge"]["it_ot_percent"]["deployed"]
-    where = {"test": "the test split", "unseen": "the unseen objects", "edge": "the test split's edge band"}
+    where = WHERE | {"edge": "the test split's edge band"}
     missed = [f"IT/OT {deployed[name]:.1f} % on {where[name]} (goal ≤ {bound:.0f} %)"
               for name, bound in GOALS.items() if deployed[name] > bound]
-    labels = dict((key, label) for label, key in PAIRED)
+    labels = {key: label for label, key in PAIRED}
     for name, section in splits(metrics):
         points = learned(section)[1]
         if points < LEARNED_POINTS:
@@ -137,7 +140,7 @@ def goals(metrics: dict[str, Any]) -> str:
                           f"(goal ≥ {LEARNED_POINTS})")
         vs = section["deployed"]["vs"]
         ends = [f"{labels[key]} {vs[key]['mse_diff_ci95'][1]:+.1f}".replace("-", "−")
-                for key in MUST_BEAT if vs[key]["mse_diff_ci95"][1] >= 0]
+                for key in unbeaten(section, MUST_BEAT)]
         if ends:
             missed.append(f"paired MSE intervals on {where[name]} whose upper end is not below 0 (against "
                           f"{', '.join(ends)} mm²)")
@@ -150,16 +153,24 @@ def goals(metrics: dict[str, Any]) -> str:
             else "Goals not yet met by the deployed chain: " + "; ".join(missed) + ".")
 
 
+def unbeaten(section: dict[str, Any], keys: Sequence[str]) -> list[str]:
+    """Those of `keys` (rows of `deployed.vs`) the deployed chain does not beat on `section`'s split:
+    the paired interval of the per-frame MSE difference (deployed − row) does not lie below 0."""
+    vs = section["deployed"]["vs"]
+    return [key for key in keys if vs[key]["mse_diff_ci95"][1] >= 0]
+
+
 def beats(metrics: dict[str, Any]) -> str:
     """Which rows the deployed chain beats on each split by its paired intervals: "beats every
     other row on both splits (...)"."""
     parts = []
     for name, section in splits(metrics):
-        where = "on the test split" if name == "test" else "on the unseen objects"
+        where = f"on {WHERE[name]}"
         vs = section["deployed"]["vs"]
         others = [(label, key) for label, key in PAIRED if key in vs]
+        lost = unbeaten(section, [key for _, key in others])
         missed = [f"{label} ({paired(vs[key]['mse_diff_mean'], vs[key]['mse_diff_ci95'], 1)} mm²)"
-                  for label, key in others if vs[key]["mse_diff_ci95"][1] >= 0]
+                  for label, key in others if key in lost]
         parts.append(f"every other row {where}" if not missed else f"none of the others {where}"
                      if len(missed) == len(others) else f"all but {', '.join(missed)} {where}")
     text = "every other row on both splits" if all(part.startswith("every") for part in parts) else " and ".join(parts)
