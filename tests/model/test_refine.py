@@ -81,3 +81,28 @@ def test_a_head_needs_a_residual_model():
     with pytest.raises(InputError, match="train.model.refine_channels 8 needs train.model.residual true"):
         ModelParams.from_params(values)
     assert ModelParams.from_params({**values, "refine_channels": 0}).refine_channels == 0
+
+
+def test_the_head_trained_on_its_region_s_windows_gets_the_loss_and_gradients_of_the_whole_frame():
+    """Training runs the head only around the loss region (`RefineHead.within`): inside the region
+    its output, and so the loss and every weight's gradient, are the whole frame's."""
+    torch.manual_seed(0)
+    model = DenoiseModule(channels=4, residual=True, refine_channels=4, detail_threshold_mm=6.0)
+    torch.nn.init.normal_(model.network.head.out.weight, std=0.1)  # not the zero start: a head that answers
+    data = step_edge([30, 60], seed=0)
+    region = torch.zeros_like(data["mask"])
+    region[0, :, 5:20, 10:40] = True  # one box near the top, one reaching the image's right side
+    region[1, :, 30:44, 70:96] = True
+    losses, gradients = [], []
+    for within in (False, True):
+        model.zero_grad()
+        terms = model.network.refined_terms(data["input"], data["full"], region=region if within else None)
+        loss = masked_loss(model.network.output(sum(terms.values())), data["target"], region, "l2")
+        loss.backward()
+        losses.append(loss.detach())
+        gradients.append([p.grad.clone() for p in model.network.head.parameters()])
+        if within:
+            assert (terms["head"][~region] != 0).any() and (terms["head"][0, :, 40:] == 0).all()  # its box only
+    torch.testing.assert_close(losses[1], losses[0])
+    for windowed, whole in zip(*gradients, strict=True):
+        torch.testing.assert_close(windowed, whole, rtol=1e-4, atol=1e-7)

@@ -64,7 +64,7 @@ class DenoiseModule(pl.LightningModule):
             batch = batch | jitter_colors(batch, self.hparams.color_jitter)
         network = self.network
         if network.refines:  # the coarse chain learns by `loss`, the head on top of it by `refine_loss`
-            terms = network.refined_terms(batch["input"], batch["full"])
+            terms = network.refined_terms(batch["input"], batch["full"], region=mask)  # the head where the loss reads
             coarse = terms["base"] + terms["correction"] + terms["band"]
             prediction = network.output(coarse.detach() + terms["head"])
             loss = masked_loss(network.output(coarse), target, mask, self.hparams.loss) \

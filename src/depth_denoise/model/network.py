@@ -88,12 +88,14 @@ class DenoiseNetwork(nn.Module):
         valid = mask & (depth > 0)
         return torch.where(mask & ~valid, masked_mean(depth, valid), depth)
 
-    def refined_terms(self, x: torch.Tensor, full: torch.Tensor, head: bool = True) -> dict[str, torch.Tensor]:
+    def refined_terms(self, x: torch.Tensor, full: torch.Tensor, head: bool = True,
+                      region: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
         """The (B,1,H,W) terms of a refined model's depth, in the network's unit: `base` (the
         coarse base, `residual_base`, upsampled within the mask) and `REFINED_PARTS`: the
         network's `correction` upsampled so, the fine `band` (the full-size LQ depth less that
         base) soft-thresholded, and (where `head`) the `head`'s correction (which reads the coarse
-        correction as an input: its loss does not train the coarse network)."""
+        correction as an input: its loss does not train the coarse network), computed only
+        around `region` (B,1,H,W) bool where one is given (`RefineHead.within`)."""
         unit = BAND_UNIT_MM / self.depth_scale_mm
         small_mask = x[:, MASK_CHANNEL:MASK_CHANNEL + 1] if self.mask_channel else torch.ones_like(x[:, :1])
         full_mask = full[:, MASK_CHANNEL:MASK_CHANNEL + 1] if self.mask_channel else torch.ones_like(full[:, :1])
@@ -109,7 +111,8 @@ class DenoiseNetwork(nn.Module):
         terms = {"base": base, "correction": correction, "band": shrunk}
         if head:
             features = [full[:, :3], full_mask, valid, band / unit, shrunk / unit, correction.detach() / unit]
-            terms["head"] = self.head(torch.cat(features, dim=1)) * unit
+            features = torch.cat(features, dim=1)
+            terms["head"] = (self.head(features) if region is None else self.head.within(features, region)) * unit
         return terms
 
     def refined(self, x: torch.Tensor, full: torch.Tensor, parts: tuple[str, ...] = REFINED_PARTS) -> torch.Tensor:

@@ -18,6 +18,8 @@ from torch import nn
 BAND_UNIT_MM = 10.0
 #: the head's convolutions: 3x3, dilated so that its receptive field spans 31 px
 DILATIONS = (1, 2, 4, 8)
+#: how far from a pixel the head's output there reads its input, px
+REACH_PX = sum(DILATIONS)
 #: the head's input channels: RGB, mask, valid, band, shrunk band, coarse correction
 HEAD_INPUTS = 8
 
@@ -44,6 +46,20 @@ def masked_upsample(values: torch.Tensor, mask: torch.Tensor, size: tuple[int, i
     return torch.where(near, spread / weight.clamp(min=1e-3), fallback)
 
 
+def windows(region: torch.Tensor, margin: int) -> list[tuple[slice, slice] | None]:
+    """Each sample's bounding box of `region` (B,1,H,W) bool, `margin` px wider on every side
+    (within the image) as (rows, columns); None where the sample's region is empty."""
+    boxes: list[tuple[slice, slice] | None] = []
+    for sample in region[:, 0]:
+        rows, columns = sample.any(dim=1).nonzero()[:, 0], sample.any(dim=0).nonzero()[:, 0]
+        if len(rows) == 0:
+            boxes.append(None)
+            continue
+        boxes.append((slice(max(int(rows[0]) - margin, 0), int(rows[-1]) + margin + 1),
+                      slice(max(int(columns[0]) - margin, 0), int(columns[-1]) + margin + 1)))
+    return boxes
+
+
 class RefineHead(nn.Module):
     """(B, HEAD_INPUTS, H, W) features → (B,1,H,W) correction in `BAND_UNIT_MM`: dilated 3x3
     convolutions of `channels` maps with ReLU, then a 1x1 output that starts at zero."""
@@ -61,4 +77,15 @@ class RefineHead(nn.Module):
         nn.init.zeros_(self.out.bias)
 
     def forward(self, features: torch.Tensor) -> torch.Tensor:
-        return self.out(self.body(features))
+        # channels-last: PyTorch's CPU convolutions of this width run about twice as fast so
+        return self.out(self.body(features.contiguous(memory_format=torch.channels_last)))
+
+    def within(self, features: torch.Tensor, region: torch.Tensor) -> torch.Tensor:
+        """The head's output (B,1,H,W) on each sample's `windows` of `region` (B,1,H,W) bool
+        `REACH_PX` wider, 0 elsewhere: inside the region the same as on the whole frame, for the
+        pixels of its box only (what training needs: the loss reads the region alone)."""
+        output = features.new_zeros(features.shape[0], 1, *features.shape[2:])
+        for index, box in enumerate(windows(region, REACH_PX)):
+            if box is not None:
+                output[index:index + 1, :, box[0], box[1]] = self(features[index:index + 1, :, box[0], box[1]])
+        return output
