@@ -1,10 +1,10 @@
 """Latency of the deployed chain on one LQ frame of 1280x720 (the D435's depth mode) and of
 1920x1080 (its color's; no HQ data): the LQ-only mask, the network, and the whole chain (the
-mask where the model takes one, the network, the upsampling), for conf/base's model, the same with a refinement head
-(`train.model.refine_channels` REFINE_CHANNELS) and the paper's (untrained: latency does not
-depend on the weights), PyTorch and onnxruntime, one and two threads. Median of REPEATS runs
-after one warm-up; the whole chain is timed as `depth-denoise predict` runs it
-(`denoise_lq_frame`).
+mask where the model takes one, the network, the upsampling), for conf/base's model (with its
+refinement head), the same without the head (`train.model.refine_channels` 0) and the paper's
+(untrained: latency does not depend on the weights), PyTorch and onnxruntime, one and two
+threads. Median of REPEATS runs after one warm-up; the whole chain is timed as
+`depth-denoise predict` runs it (`denoise_lq_frame`).
 """
 
 from __future__ import annotations
@@ -25,7 +25,6 @@ from depth_denoise.model.inputs import input_channels
 from depth_denoise.rig.simulated import SimulatedRig
 
 REPEATS = 10
-REFINE_CHANNELS = 8
 SIZES = (2 / 3, 1.0)  # of the simulated rig's full 1920x1080 LQ camera: 1280x720 and 1920x1080
 warnings.filterwarnings("ignore")
 
@@ -33,9 +32,9 @@ warnings.filterwarnings("ignore")
 def main() -> None:
     lq_params = LqMaskParams.from_params(parameters("dataset")["lq_mask"])
     base = parameters("train")
-    trains = {"conf/base": base,
-              f"conf/base with a {REFINE_CHANNELS}-channel refinement head":
-                  {**base, "model": {**base["model"], "refine_channels": REFINE_CHANNELS}},
+    head = base["model"]["refine_channels"]
+    trains = {f"conf/base (a {head}-channel refinement head)": base,
+              "conf/base without its refinement head": {**base, "model": {**base["model"], "refine_channels": 0}},
               "paper": parameters("train", "paper")}
     record = Record("predict")
     for size in SIZES:

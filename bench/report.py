@@ -23,7 +23,7 @@ README_MARKS = ("<!-- results -->", "<!-- /results -->")
 #: the benches in the order `make bench` runs them, then those that retrain on the demo's data
 ORDER = ("demo", "align", "simulate", "calibration", "masking", "augmentation", "paper_scale", "predict",
          "train_throughput", "train_loader", "train_compare", "train_seeds", "baselines", "input_mask", "scaling",
-         "refine", "gpu")
+         "gpu")
 SCRIPTS = {"train_throughput": "train", "train_loader": "train", "train_compare": "train", "train_seeds": "train"}
 
 

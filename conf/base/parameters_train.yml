@@ -16,9 +16,9 @@ train:
                     # a D435 alone needs no mask), hq (the paper's: the HQ-derived mask; deployed, the
                     # LQ-only mask stands in for it) or lq (the LQ-only mask); the loss region is
                     # train.loss_region's in every case
-  loss_region: paper  # paper: the HQ-derived mask after its LQ refinement (the paper's); trusted: that mask
-                      # before the refinement, edges included, less the pixels where the aligned HQ depth
-                      # cannot be trusted (a 3x3 neighbour more than 10 mm off: two surfaces compete there)
+  loss_region: trusted  # paper: the HQ-derived mask after its LQ refinement (the paper's); trusted: that mask
+                        # before the refinement, edges included, less the pixels where the aligned HQ depth
+                        # cannot be trusted (a 3x3 neighbour more than 10 mm off: two surfaces compete there)
   devices: 1  # training processes per node: GPUs, or CPU processes where there is none
   num_nodes: 1
   strategy: auto  # ddp for more than one process (devices × num_nodes)
@@ -41,8 +41,9 @@ train:
     learning_rate: 0.001
     lr_patience: 3  # ReduceLROnPlateau on the validation loss
     depth_scale_mm: 1000.0  # depth enters the network in metres
-    refine_channels: 0  # > 0: a refinement head of this width at the camera's resolution learns the fine
-                        # band (train.detail_threshold_mm's band is where it starts); the augment stage
-                        # then writes full-size frames; 0: the fixed band alone
+    refine_channels: 16  # > 0: a refinement head of this width at the camera's resolution learns the fine
+                         # band (train.detail_threshold_mm's band is where it starts); the augment stage
+                         # then writes full-size frames; 0: the fixed band alone (8: the unseen objects'
+                         # IT/OT 54 % instead of 49; 0 with loss_region paper: 79 %, but 5x faster deployed)
     refine_loss: l2  # the head's loss (the coarse chain keeps `loss`): l2 weighs the large errors at
                      # edges as IT/OT does

@@ -95,7 +95,8 @@ def test_a_bounded_correction_needs_a_residual_model():
     from tests.helpers import parameters
 
     with pytest.raises(ValueError, match="train.model.max_correction_mm 20.0 needs train.model.residual true"):
-        ModelParams.from_params({**parameters("train")["model"], "residual": False, "max_correction_mm": 20.0})
+        ModelParams.from_params({**parameters("train")["model"], "residual": False, "max_correction_mm": 20.0,
+                                 "refine_channels": 0})
     with pytest.raises(ValueError, match="train.model.max_correction_mm must be a number > 0 or null"):
         ModelParams.from_params({**parameters("train")["model"], "max_correction_mm": 0})
 
@@ -206,7 +207,7 @@ def test_one_batch_of_training_and_validation_runs_through_lightning(tmp_path):
     store = FrameStore(tmp_path / "masked.zarr")
     train = parameters("train")
     params = TrainParams.from_params({**train, "batch_size": 2, "loader_workers": 0, "image_scale": 1.0,
-                                      "model": {**train["model"], "channels": 4}})
+                                      "loss_region": "paper", "model": {**train["model"], "channels": 4}})
     data = FrameDataModule(store, store, {"train": ids, "val": ["a"], "test": ["b"]}, params)
     module = DenoiseModule(**params.model.arguments(), mask_channel=params.mask_channel)
     before = [p.detach().clone() for p in module.parameters()]

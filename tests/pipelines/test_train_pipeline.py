@@ -20,16 +20,21 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
     params = {
         "simulate": {**TINY, "num_frames": 10, "num_unseen_frames": 2, "resolution_scale": 0.25},
         "dataset": {"workers": 1, "augment": {"num_augmentations": 1}, "split": {"fractions": [0.7, 0.1, 0.2]}},
-        "train": {"max_epochs": 2, "loader_workers": 0, "batch_size": 2, "model": {"channels": 4},
-                  "detail_threshold_mm": 3.5},
+        "train": {"max_epochs": 2, "loader_workers": 0, "batch_size": 2,
+                  "model": {"channels": 4, "refine_channels": 4}, "detail_threshold_mm": 3.5},
     }
     run(project, "__default__", params)
-    models = project / "data" / "06_models"
+    data, models = project / "data", project / "data" / "06_models"
+    # conf/base's refinement head: the augment stage writes full-size frames with the unrefined HQ
+    # mask the trusted loss region is made of
+    masked, augmented = (FrameStore(data / layer / "frames.zarr") for layer in ("03_masked", "04_augmented"))
+    assert augmented.lq_camera.shape == masked.lq_camera.shape and augmented.has_hq_mask
     summary = json.loads((models / "model.json").read_text())
     assert summary["checkpoint"] == "best.ckpt" and summary["epochs"] == 2 and summary["train_samples"] == 14
     assert summary["test_l1_mm"] > 0 and summary["samples_per_s"] > 0
     assert summary["detail_threshold_mm"] == 3.5  # the chain that evaluate, predict and the CLI run
-    assert load_network(models / "best.ckpt")[0].channels == 4
+    network = load_network(models / "best.ckpt")[0]
+    assert network.channels == 4 and network.refines
     reporting = project / "data" / "08_reporting"
     assert (models / "logs").is_dir() and (reporting / "loss_curve.png").stat().st_size > 0
     run(project, "train", params)  # retraining keeps only what the new run reports
@@ -63,9 +68,9 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
     assert deployed["it_ot_percent"] == metrics["it_ot_percent"]
     assert "l1" in deployed["ground_truth"] and "deployed" in metrics["unseen"]
     for section in (metrics, metrics["unseen"]):  # what learning adds, and what no denoiser can remove
-        assert set(section["ablations"]) == {"fine_band_only", "network_no_band"}
+        assert set(section["ablations"]) == {"fine_band_only", "network_no_band", "no_refinement"}
         assert set(section["deployed"]["vs"]) == {"bilateral", "realsense", "realsense_native", "fine_band_only",
-                                                   "network_no_band"}
+                                                   "network_no_band", "no_refinement"}
         assert all(low <= values["mse_diff_mean"] <= high
                    for values in section["deployed"]["vs"].values() for low, high in [values["mse_diff_ci95"]])
         assert 0 <= section["target_floor"]["it_ot_percent"] < 100
@@ -77,38 +82,18 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
         assert shares == pytest.approx(1.0)
         trusted = section["target_trusted"]  # the unrefined HQ mask less the HQ's depth steps
         assert trusted["compared_pixels"] > 0 and "prediction" not in trusted
-        assert {"fine_band_only", "network_no_band"} == set(trusted["ablations"]) and trusted["deployed"]["vs"]
+        assert {"fine_band_only", "network_no_band", "no_refinement"} == set(trusted["ablations"])
+        assert trusted["deployed"]["vs"]
         assert 0 <= trusted["target_floor"]["it_ot_percent"] < 100 and 0 < trusted["pixel_ratio"] < 2
     # the whole true mask holds at least the pixels of the HQ-derived one
     full, hq_mask = metrics["ground_truth_full_mask"]["input"]["l1"], metrics["ground_truth"]["input"]["l1"]
     assert full["mean"] > 0 and hq_mask["mean"] > 0
     predictions = np.load(project / "data" / "07_model_output" / "predictions" / f"{split['test'][0]}.npz")
     assert set(predictions.files) == {"prediction", "deployed", "bilateral", "realsense", "realsense_native",
-                                      "fine_band_only", "network_no_band"}
+                                      "fine_band_only", "network_no_band", "no_refinement"}
     figures = {p.relative_to(reporting).as_posix() for p in reporting.rglob("*.png")}
     assert {"sample.png", "box_plots/target.png", "box_plots/ground_truth.png",
             f"error_maps/{split['test'][0]}.png"} <= figures
-
-
-@pytest.mark.slow
-def test_a_refinement_head_trains_at_the_frames_size_on_the_trusted_region_and_is_evaluated(small_project):
-    """train.model.refine_channels: the augment stage writes full-size frames, the head trains on
-    them end to end, and the evaluation scores it with its `no_refinement` ablation."""
-    from depth_denoise.frames import FrameStore
-
-    train = {"max_epochs": 1, "loader_workers": 0, "batch_size": 2, "loss_region": "trusted",
-             "model": {"channels": 4, "refine_channels": 4}}
-    params = {"dataset": {"workers": 1, "augment": {"num_augmentations": 1}, "split": {"fractions": [0.5, 0.17, 0.33]}},
-              "train": train}
-    for pipeline in ("dataset", "train", "evaluate"):
-        run(small_project, pipeline, params)
-    data = small_project / "data"
-    masked, augmented = (FrameStore(data / layer / "frames.zarr") for layer in ("03_masked", "04_augmented"))
-    assert augmented.lq_camera.shape == masked.lq_camera.shape and augmented.has_hq_mask
-    assert load_network(data / "06_models" / "best.ckpt")[0].refines
-    metrics = json.loads((data / "08_reporting" / "metrics.json").read_text())
-    assert set(metrics["ablations"]) == {"fine_band_only", "network_no_band", "no_refinement"}
-    assert "no_refinement" in metrics["deployed"]["vs"] and metrics["deployed"]["it_ot_percent"] > 0
 
 
 @pytest.mark.slow
