@@ -149,8 +149,8 @@ def goals(metrics: dict[str, Any]) -> str:
         if low_bin > input_bin:
             missed.append(f"a [0,10) mm bin's L1 of {low_bin:.2f} mm on {where[name]} (goal ≤ the input's "
                           f"{input_bin:.2f})")
-    return ("The deployed chain meets the goals set for it." if not missed
-            else "Goals not yet met by the deployed chain: " + "; ".join(missed) + ".")
+    return ("The deployed chain meets the accuracy goals set for it." if not missed
+            else "Accuracy goals not yet met by the deployed chain: " + "; ".join(missed) + ".")
 
 
 def unbeaten(section: dict[str, Any], keys: Sequence[str]) -> list[str]:

@@ -101,7 +101,7 @@ def test_the_goals_the_deployed_chain_misses_are_named_with_their_figures():
         section["deployed"]["prediction_target"]["l1_0_10"]["median"] = 0.0
         for other in section["deployed"]["vs"].values():
             other["mse_diff_ci95"] = [-9.0, -1.0]
-    assert results_doc.goals(metrics) == "The deployed chain meets the goals set for it."
+    assert results_doc.goals(metrics) == "The deployed chain meets the accuracy goals set for it."
     metrics["unseen"]["deployed"]["vs"]["bilateral"]["mse_diff_ci95"] = [-9.0, 2.5]
     metrics["ablations"]["fine_band_only"]["it_ot_percent"] = metrics["deployed"]["it_ot_percent"] + 19
     text = results_doc.goals(metrics)
