@@ -98,8 +98,6 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
 
 @pytest.mark.slow
 def test_online_augmentation_stores_no_frames_and_trains_on_as_many_drawn_in_the_loader(small_project):
-    from depth_denoise.frames import FrameStore
-
     train = {"max_epochs": 1, "loader_workers": 1, "batch_size": 2, "model": {"channels": 4},
              "online_augmentation": True}
     params = {"dataset": {"workers": 1, "augment": {"num_augmentations": 2}, "split": {"fractions": [0.5, 0.17, 0.33]}},

@@ -14,6 +14,8 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
+from depth_denoise.geometry import objects_box
+
 #: the head's band features in units of this (mm → about 1 for an edge's error)
 BAND_UNIT_MM = 10.0
 #: the head's convolutions: 3x3, dilated so that its receptive field spans 31 px
@@ -48,15 +50,14 @@ def masked_upsample(values: torch.Tensor, mask: torch.Tensor, size: tuple[int, i
 
 def windows(region: torch.Tensor, margin: int) -> list[tuple[slice, slice] | None]:
     """Each sample's bounding box of `region` (B,1,H,W) bool, `margin` px wider on every side
-    (within the image) as (rows, columns); None where the sample's region is empty."""
+    (within the image, `objects_box`) as (rows, columns); None where the sample's region is empty."""
     boxes: list[tuple[slice, slice] | None] = []
-    for sample in region[:, 0]:
-        rows, columns = sample.any(dim=1).nonzero()[:, 0], sample.any(dim=0).nonzero()[:, 0]
-        if len(rows) == 0:
+    for sample in region[:, 0].cpu().numpy():
+        if not sample.any():
             boxes.append(None)
             continue
-        boxes.append((slice(max(int(rows[0]) - margin, 0), int(rows[-1]) + margin + 1),
-                      slice(max(int(columns[0]) - margin, 0), int(columns[-1]) + margin + 1)))
+        left, top, width, height = objects_box(sample, margin)
+        boxes.append((slice(top, top + height), slice(left, left + width)))
     return boxes
 
 
