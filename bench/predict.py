@@ -1,11 +1,13 @@
 """Latency of the deployed chain on one LQ frame of 1280x720 (the D435's depth mode) and of
 1920x1080 (its color's; no HQ data): the LQ-only mask, the network, and the whole chain (the
-mask where the model takes one, the network, the upsampling), for conf/base's model (with its
-refinement head), the same without the head (`train.model.refine_channels` 0) and the paper's
-(untrained: latency does not depend on the weights), PyTorch and onnxruntime, one and two
-threads. Median of REPEATS runs after one warm-up; the whole chain is timed as
-`depth-denoise predict` runs it (`denoise_lq_frame`).
-"""
+LQ-only mask where the model takes one or has a refinement head, which runs on its bounding box
+only; the network; the upsampling), for conf/base's model (with its refinement head), the same
+without the head (`train.model.refine_channels` 0) and the paper's (untrained: latency does not
+depend on the weights), PyTorch and onnxruntime, one and two threads. The head's cost depends on
+the objects' box: the frame timed is the one of median box among the rig's first FRAMES, and
+the chain with the head on the whole frame (`predict.mask none`) is timed too. Median of REPEATS
+runs after one warm-up; the whole chain is timed as `depth-denoise predict` runs it
+(`denoise_lq_frame`)."""
 
 from __future__ import annotations
 
@@ -19,12 +21,14 @@ import torch
 
 from common import Record, mask_channel, median_ms, parameters, untrained_checkpoint
 from depth_denoise.deploy import Denoiser, denoise_lq_frame
-from depth_denoise.deploy.export import export, network_size
+from depth_denoise.deploy.export import export, input_names, network_size
+from depth_denoise.geometry import objects_box
 from depth_denoise.masking import LqMaskParams, lq_object_mask
-from depth_denoise.model.inputs import input_channels
+from depth_denoise.model.refine import REACH_PX
 from depth_denoise.rig.simulated import SimulatedRig
 
 REPEATS = 10
+FRAMES = 12  # the rig's first frames: the one of the median head window is timed
 SIZES = (2 / 3, 1.0)  # of the simulated rig's full 1920x1080 LQ camera: 1280x720 and 1920x1080
 warnings.filterwarnings("ignore")
 
@@ -43,11 +47,23 @@ def main() -> None:
 
 
 def frame_latency(record: Record, size: float, trains: dict[str, dict], lq_params: LqMaskParams) -> None:
-    """The LQ-only mask's and each model's figures on one frame of the rig at `size`."""
-    rig = SimulatedRig.from_params({**parameters("simulate"), "resolution_scale": size, "num_frames": 1,
+    """The LQ-only mask's and each model's figures on one frame of the rig at `size`: of its first
+    FRAMES, the one whose refinement head's window is their median share of the frame."""
+    rig = SimulatedRig.from_params({**parameters("simulate"), "resolution_scale": size, "num_frames": FRAMES,
                                     "num_unseen_frames": 0}, parameters("rig"))
-    pair = rig.render(0)
-    rgb, depth, camera = pair.lq_rgb, pair.lq_depth, rig.lq
+    camera = rig.lq
+    shares = {}
+    for index in range(FRAMES):
+        pair = rig.render(index)
+        left, top, width, height = objects_box(lq_object_mask(pair.lq_rgb, pair.lq_depth, camera, lq_params), REACH_PX)
+        shares[index] = 100 * width * height / (camera.width * camera.height)
+    index = sorted(shares, key=shares.get)[FRAMES // 2]
+    pair = rig.render(index)
+    rgb, depth = pair.lq_rgb, pair.lq_depth
+    window = f"the refinement head's window (the LQ-only mask's bounding box, {REACH_PX} px wider)"
+    record.add(f"{window}, share of a {camera.width}x{camera.height} frame, median of the rig's first {FRAMES} "
+               f"(min {min(shares.values()):.1f} %, max {max(shares.values()):.1f} %): frame {index} is timed",
+               shares[index], "%")
     frame = f"one {camera.width}x{camera.height} LQ frame, median of {REPEATS}"
     for threads in (1, 2):
         torch.set_num_threads(threads)
@@ -65,9 +81,10 @@ def frame_latency(record: Record, size: float, trains: dict[str, dict], lq_param
 
 def model_latency(train: dict, threads: int, rgb: np.ndarray, depth: np.ndarray, mask: np.ndarray, camera,
                   lq_params: LqMaskParams) -> dict[str, float]:
-    """The network's (with a refinement head, the head too) and the whole chain's milliseconds
-    with PyTorch and onnxruntime, by part."""
-    model, scale = train["model"], train["image_scale"]
+    """The network's (with a refinement head, the head too, on the inputs the chain gives it) and
+    the whole chain's milliseconds with PyTorch and onnxruntime, by part; with a head also the
+    whole chain with `predict.mask none` (the head on the whole frame)."""
+    scale = train["image_scale"]
     with tempfile.TemporaryDirectory() as tmp:
         checkpoint = untrained_checkpoint(train, Path(tmp) / "model.ckpt")
         threshold = train["detail_threshold_mm"]
@@ -77,23 +94,26 @@ def model_latency(train: dict, threads: int, rgb: np.ndarray, depth: np.ndarray,
         options = onnxruntime.SessionOptions()
         options.intra_op_num_threads = threads
         onnx_chain._session = onnxruntime.InferenceSession(str(onnx), options, providers=["CPUExecutionProvider"])
-        channel = mask_channel(train)
-        size = network_size(camera, scale)
-        inputs = {"input": torch.zeros(1, input_channels(model["valid_channel"], channel), *size)}
-        if model.get("refine_channels"):  # the head's input at the frame's size
-            inputs["full"] = torch.zeros(1, input_channels(False, channel), *camera.shape)
+        forward, given = onnx_chain._forward, []
+        onnx_chain._forward = lambda *inputs: given.append(inputs) or forward(*inputs)  # what the chain feeds it
+        onnx_chain(rgb, depth, mask)
+        inputs, onnx_chain._forward = given[0], forward
         with torch.no_grad():
-            network_torch = median_ms(lambda: torch_chain.network(*inputs.values()), REPEATS)
-        feeds = {name: x.numpy() for name, x in inputs.items()}
+            network_torch = median_ms(lambda: torch_chain.network(*inputs), REPEATS)
+        feeds = {name: x.numpy() for name, x in zip(input_names(torch_chain.network), inputs, strict=True)}
         network_onnx = median_ms(lambda: onnx_chain._session.run(None, feeds), REPEATS)
-        chain_torch, chain_onnx = (median_ms(lambda c=chain: denoise_lq_frame(rgb, depth, camera, c, lq_params, "lq"),
-                                             REPEATS) for chain in (torch_chain, onnx_chain))
-        output = onnx_chain._forward(*inputs.values())
+        figures = {"network, PyTorch": network_torch, "network, onnxruntime": network_onnx}
+        for backend, chain in (("PyTorch", torch_chain), ("onnxruntime", onnx_chain)):
+            figures[f"whole chain, {backend}"] = median_ms(
+                lambda c=chain: denoise_lq_frame(rgb, depth, camera, c, lq_params, "lq"), REPEATS)
+        if torch_chain.network.refines:
+            figures["whole chain, onnxruntime, predict.mask none (the head on the whole frame)"] = median_ms(
+                lambda: denoise_lq_frame(rgb, depth, camera, onnx_chain, lq_params, "none"), REPEATS)
+        output = forward(*inputs)
         onnx_chain._forward = lambda *_: output  # the chain less its network: the input and the upsampling
-        rest = median_ms(lambda: onnx_chain(rgb, depth, mask), REPEATS)
-    return {"network, PyTorch": network_torch, "network, onnxruntime": network_onnx,
-            "input and upsampling (network output held)": rest, "whole chain, PyTorch": chain_torch,
-            "whole chain, onnxruntime": chain_onnx}
+        figures["input and upsampling (network output held)"] = median_ms(lambda: onnx_chain(rgb, depth, mask),
+                                                                          REPEATS)
+    return figures
 
 
 if __name__ == "__main__":

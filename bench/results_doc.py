@@ -69,6 +69,10 @@ def left_out(metrics: dict[str, Any]) -> str:
     if metrics["deployed"].get("mask") == "none":
         return ("The model takes no mask: the deployed chain denoises the whole frame, and on the evaluated pixels "
                 "it is the paper's chain.")
+    if metrics["deployed"].get("mask") == "box":
+        return ("The model takes no mask; the deployed chain denoises the LQ-only mask's bounding box (where its "
+                "refinement head runs) and keeps the LQ depth outside it. On the evaluated pixels inside that box it "
+                "is the paper's chain.")
     outside = [section["deployed"]["outside_lq_mask"] for _, section in splits(metrics)]
 
     def both(key: str, scale: float = 100.0) -> str:
@@ -308,11 +312,14 @@ def results_doc(record: dict[str, Any]) -> str:
             "deployed chain on both splits, in [benchmarks.md](benchmarks.md#benchinput_maskpy-input_mask). The "
             "configured mode runs last, so `data/` ends as `make demo` left it.", "",
             "## Latency", "",
-            "`bench/predict.py` times the deployed chain on one full-size 1920x1080 LQ frame (the median of 10 runs, "
-            "untrained weights: the time does not depend on them), the conf/base model and the paper's, PyTorch and "
-            "onnxruntime, one and two threads, with the LQ-only mask and the network alone; the whole chain is what "
-            "`depth-denoise predict` runs per frame. Its figures, with the commit and machine they come from: "
-            "[benchmarks.md](benchmarks.md#benchpredictpy-predict)."]
+            "`bench/predict.py` times the deployed chain on one LQ frame of 1280x720 and one of 1920x1080 (the "
+            "median of 10 runs, untrained weights: the time does not depend on them), the conf/base model, the same "
+            "without its refinement head and the paper's, PyTorch and onnxruntime, one and two threads, with the "
+            "LQ-only mask and the network alone; the whole chain is what `depth-denoise predict` runs per frame. The "
+            "refinement head runs on the LQ-only mask's bounding box, so its cost follows the objects' size: the frame "
+            "timed is the one of median box among the simulated rig's first 12, and the chain with the head on the "
+            "whole frame (`predict.mask none`) is timed too. Its figures, with the commit and machine they come "
+            "from: [benchmarks.md](benchmarks.md#benchpredictpy-predict)."]
     blocks = ["\n".join(head + table), "\n".join(gain), "\n".join(floor_text), "\n".join(regions),
               *([trusted_block(metrics)] if TARGET_TRUSTED in metrics else []), "\n".join(truth_table), iou,
               "\n".join(paper), "\n".join(tail)]

@@ -108,6 +108,30 @@ def test_a_refined_model_runs_at_the_frames_size_and_its_ablations_take_its_head
         Denoiser(checkpoint(tmp_path / "b", residual=True), 0.5)(rgb, depth, mask, ablation="no_refinement")
 
 
+def test_a_refined_model_runs_its_full_size_part_on_the_mask_s_box_and_gives_the_whole_frame_s_depth(tmp_path):
+    """Without a mask channel, given a mask, it denoises the mask's bounding box only (its
+    full-size part sees that box `REACH_PX` wider): the same depth there as on the whole frame."""
+    torch.manual_seed(0)
+    model = DenoiseModule(channels=4, residual=True, refine_channels=4, detail_threshold_mm=2.0, mask_channel=False)
+    torch.nn.init.normal_(model.network.net.out.weight, std=0.01)  # a coarse correction and a head that answer
+    torch.nn.init.normal_(model.network.head.out.weight, std=0.1)
+    denoiser = Denoiser(save_checkpoint(model, tmp_path / "model.ckpt"), 0.5)
+    rgb, depth, _ = frame(90, 120)
+    mask = np.zeros(depth.shape, bool)
+    mask[40:60, 50:70] = True
+    mask[45, 20] = True  # the box: rows 40-59, columns 20-69
+    whole = denoiser(rgb, depth)
+    assert np.isfinite(whole).all() and denoiser.uses_mask and not denoiser.needs_mask
+    for ablation in (None, "no_refinement"):
+        windowed = denoiser(rgb, depth, mask, ablation)
+        box = np.isfinite(windowed)
+        assert box.sum() == 20 * 50 and box[40:60, 20:70].all()
+        reference = whole if ablation is None else denoiser(rgb, depth, None, ablation)
+        np.testing.assert_allclose(windowed[box], reference[box], atol=1e-4)
+    assert np.abs(windowed[box] - whole[box]).max() > 0.01  # the head's part differs from its ablation's
+    assert np.isnan(denoiser(rgb, depth, np.zeros_like(mask))).all()
+
+
 def test_a_checkpoint_of_the_design_before_the_head_loads_and_runs_as_it_did(tmp_path):
     """A checkpoint whose settings predate `refine_channels` is the coarse model with the fixed
     band; a model.json asking for a head of it names the mismatch in one line."""

@@ -8,6 +8,7 @@ import pytest
 from mlflow import MlflowClient
 
 from depth_denoise.frames import FrameStore
+from depth_denoise.geometry import box_mask
 from depth_denoise.model.network import load_network
 from depth_denoise.tracking import LOCAL_STORE
 from tests.helpers import SMALL_DATASET, TINY, run, run_beside, tracked
@@ -63,9 +64,8 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
     deployed = metrics["deployed"]  # the chain a D435 alone runs, scored on the same pixels
     assert METRIC_MAP <= set(deployed["prediction_target"]) and deployed["it_ot_percent"] > 0
     assert 0 < deployed["mask_iou"]["mean"] <= 1 and 0 < deployed["mask_iou_ground_truth"]["mean"] <= 1
-    # conf/base's model takes no mask: the deployed chain is the paper's, nothing left out by the LQ mask
-    assert deployed["mask"] == "none" and "outside_lq_mask" not in deployed
-    assert deployed["it_ot_percent"] == metrics["it_ot_percent"]
+    # conf/base's model takes no mask: its head denoises the LQ-only mask's bounding box (below)
+    assert deployed["mask"] == "box" and "outside_lq_mask" not in deployed
     assert "l1" in deployed["ground_truth"] and "deployed" in metrics["unseen"]
     for section in (metrics, metrics["unseen"]):  # what learning adds, and what no denoiser can remove
         assert set(section["ablations"]) == {"fine_band_only", "network_no_band", "no_refinement"}
@@ -91,6 +91,12 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
     predictions = np.load(project / "data" / "07_model_output" / "predictions" / f"{split['test'][0]}.npz")
     assert set(predictions.files) == {"prediction", "deployed", "bilateral", "realsense", "realsense_native",
                                       "fine_band_only", "network_no_band", "no_refinement"}
+    frame = masked.frame(split["test"][0])
+    box = box_mask(frame.lq_mask)
+    both = box & frame.mask & np.isfinite(predictions["prediction"])  # the paper's chain's depth, given the HQ mask
+    assert both.sum() > 0.5 * frame.mask.sum()
+    np.testing.assert_allclose(predictions["deployed"][both], predictions["prediction"][both], atol=1e-3)
+    np.testing.assert_array_equal(predictions["deployed"][~box], frame.lq_depth[~box])
     figures = {p.relative_to(reporting).as_posix() for p in reporting.rglob("*.png")}
     assert {"sample.png", "box_plots/target.png", "box_plots/ground_truth.png",
             f"error_maps/{split['test'][0]}.png"} <= figures
@@ -184,15 +190,15 @@ def test_the_network_can_see_a_mask_or_no_mask(small_dataset_project, input_mask
     assert network.net.inc[0].in_channels == (4 if input_mask == "none" else 5)
     metrics = json.loads((small_project / "data" / "08_reporting" / "metrics.json").read_text())
     assert metrics["deployed"]["prediction_target"]["l1"]["median"] > 0
-    assert metrics["deployed"]["mask"] == ("none" if input_mask == "none" else "lq")
+    assert metrics["deployed"]["mask"] == ("box" if input_mask == "none" else "lq")  # conf/base's refinement head
     assert ("outside_lq_mask" in metrics["deployed"]) == (input_mask != "none")
     frame_id = metrics["test_frames"][0]
     estimates = np.load(small_project / "data" / "07_model_output" / "predictions" / f"{frame_id}.npz")
     frame = FrameStore(small_project / "data" / "03_masked" / "frames.zarr").frame(frame_id)
     assert np.isnan(estimates["prediction"][~frame.mask]).all()  # the paper's chain: inside the HQ mask only
-    outside = ~(frame.mask if input_mask == "none" else frame.lq_mask) & np.isfinite(frame.lq_depth)
-    kept = estimates["deployed"][outside] == frame.lq_depth[outside]
-    assert kept.mean() < 0.5 if input_mask == "none" else kept.all()  # the whole frame, or LQ depth outside its mask
+    denoised = box_mask(frame.lq_mask) if input_mask == "none" else frame.lq_mask
+    outside = ~denoised & np.isfinite(frame.lq_depth)
+    assert outside.any() and (estimates["deployed"][outside] == frame.lq_depth[outside]).all()  # the LQ depth there
 
     # kedro run --pipeline=predict on frames with no HQ at all: .npz files, or PNG pairs as RealSense tools save
     raw = np.load(small_project / "data" / "01_raw" / "frames" / "00000.npz")

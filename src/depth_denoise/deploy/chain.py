@@ -44,11 +44,11 @@ def denoise_lq_frame(rgb: np.ndarray, depth: np.ndarray, camera: Camera, denoise
                      lq_params: LqMaskParams, mask_mode: str) -> tuple[np.ndarray, np.ndarray]:
     """One LQ-only frame (RGB (H,W,3) uint8, depth (H,W) mm, NaN missing) denoised without any HQ
     data: (depth (H,W) float32 mm, NaN invalid, the LQ depth where the mask leaves a pixel out;
-    the mask the network denoised, (H,W) bool)."""
+    the mask it gave the denoiser, (H,W) bool: the LQ-only mask, or the whole frame)."""
     if mask_mode == "none" and denoiser.needs_mask:
         raise InputError("predict.mask none needs a model trained with train.input_mask none (this one has a mask "
                          "channel): use predict.mask lq")
-    if not denoiser.needs_mask:
+    if mask_mode == "none" or not denoiser.uses_mask:
         mask = np.ones(depth.shape, dtype=bool)
     else:
         mask = lq_object_mask(rgb, depth, camera, lq_params)

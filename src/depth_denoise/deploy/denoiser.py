@@ -10,10 +10,12 @@ import numpy as np
 import torch
 from scipy import ndimage
 
+from depth_denoise.deploy.export import input_names
 from depth_denoise.errors import InputError
-from depth_denoise.geometry import rescale
+from depth_denoise.geometry import box_mask, objects_box, rescale
 from depth_denoise.model.inputs import network_input
 from depth_denoise.model.network import load_network
+from depth_denoise.model.refine import REACH_PX
 from depth_denoise.params import check_choice, check_number
 
 Ablation = Literal["fine_band_only", "network_no_band", "no_refinement"]
@@ -50,10 +52,15 @@ class Denoiser:
             if exported is None or not Path(exported).is_file():
                 raise InputError(f"{exported}: no exported model: `depth-denoise export --format onnx` writes it")
             self._session = onnxruntime.InferenceSession(str(exported), providers=["CPUExecutionProvider"])
+            given, expected = tuple(x.name for x in self._session.get_inputs()), input_names(self.network)
+            if given != expected:
+                raise InputError(f"{exported}: its inputs are {', '.join(given)} but this model's are "
+                                 f"{', '.join(expected)} (exported by an older version, or of another model): "
+                                 "export it again with `depth-denoise export --format onnx`")
 
     def _forward(self, *inputs: torch.Tensor) -> np.ndarray:
         """The network's depth (h,w) mm for input (1,C,h,w) (and a refined model's full-size
-        input (1,C',H,W): then (H,W)), by the chosen backend."""
+        input (1,C',H',W') and its window (4,): then (H',W')), by the chosen backend."""
         if self._session is None:
             return self.network(*inputs)[0, 0].float().cpu().numpy()
         names = [given.name for given in self._session.get_inputs()]
@@ -92,12 +99,19 @@ class Denoiser:
         """Whether the model was trained with a mask channel (train.input_mask hq or lq)."""
         return self.network.mask_channel
 
+    @property
+    def uses_mask(self) -> bool:
+        """Whether the mask changes what it gives: a model with a mask channel, or a refinement
+        head (which runs on the mask's box only)."""
+        return self.needs_mask or self.network.refines
+
     @torch.no_grad()
     def __call__(self, lq_rgb: np.ndarray, lq_depth: np.ndarray, mask: np.ndarray | None = None,
                  ablation: Ablation | None = None) -> np.ndarray:
         """(H,W,3) uint8 RGB, (H,W) depth mm (NaN missing), (H,W) bool objects → (H,W) float32
         denoised depth in mm inside the mask (holes filled), NaN outside; a model without a mask
-        channel denoises the whole frame (and `mask` is ignored). A residual model's `ablation`
+        channel denoises the whole frame (`mask` is ignored), or with a refinement head the
+        mask's bounding box (the whole frame without a mask). A residual model's `ablation`
         takes a part away: `fine_band_only` the network's correction (its output is the LQ depth
         at its scale), `network_no_band` the fine band; a refined model's ablations also take its
         head away, and `no_refinement` only the head (the fixed chain with this coarse network)."""
@@ -113,10 +127,10 @@ class Denoiser:
                              f"{lq_depth.shape[1]}x{lq_depth.shape[0]} size" + (", at that size in its refinement head"
                                                                                  if self.network.refines else ""))
         network, scale = self.network, self.image_scale
-        if not self.needs_mask:
-            mask = np.ones(lq_depth.shape, dtype=bool)
-        elif mask is None:
+        if mask is None and self.needs_mask:
             raise InputError("this model was trained with a mask channel (train.input_mask hq or lq): give it a mask")
+        if mask is None or not self.uses_mask:
+            mask = np.ones(lq_depth.shape, dtype=bool)
         small_mask = rescale(mask, scale)
         rgb, depth = rescale(lq_rgb, scale), rescale(lq_depth, scale)
         channel = small_mask if self.needs_mask else None
@@ -124,13 +138,7 @@ class Denoiser:
         device = next(network.parameters()).device
         x = x.to(device)
         if network.refines:
-            full = torch.from_numpy(network_input(lq_rgb, lq_depth, mask if self.needs_mask else None,
-                                                  network.depth_scale_mm, False))[None].to(device)
-            if ablation is None:
-                depth = self._forward(x, full)
-            else:
-                depth = network.refined(x, full, REFINED_ABLATIONS[ablation])[0, 0].float().cpu().numpy()
-            return np.where(mask, depth, np.nan).astype(np.float32)
+            return self._refined(x, lq_rgb, lq_depth, mask, ablation)
         if ablation == "fine_band_only":
             depth = network.residual_base(x)[0, 0].float().cpu().numpy() * network.depth_scale_mm
         else:
@@ -146,6 +154,31 @@ class Denoiser:
             detail = _shrink(lq_depth - _upsample(base[nearest], size), self.detail_threshold_mm)
             full = np.where(np.isfinite(lq_depth), full + detail, full)
         return np.where(mask, full, np.nan).astype(np.float32)
+
+    def _refined(self, x: torch.Tensor, lq_rgb: np.ndarray, lq_depth: np.ndarray, mask: np.ndarray,
+                 ablation: Ablation | None) -> np.ndarray:
+        """A refined model's (H,W) float32 depth mm inside `mask` (a model without a mask channel:
+        inside its bounding box), NaN elsewhere, for the network's input `x`. Its full-size part
+        runs on that region's bounding box `REACH_PX` wider only: there the terms, and the head's
+        output in the region, are the whole frame's (`DenoiseNetwork.refined_terms`)."""
+        depth = np.full(lq_depth.shape, np.nan, np.float32)
+        if not mask.any():
+            return depth
+        if not self.needs_mask:
+            mask = box_mask(mask)
+        left, top, width, height = objects_box(mask, REACH_PX)
+        box = (slice(top, top + height), slice(left, left + width))
+        network, device = self.network, x.device
+        full = network_input(lq_rgb[box], lq_depth[box], mask[box] if self.needs_mask else None,
+                             network.depth_scale_mm, False)
+        full = torch.from_numpy(full)[None].to(device)
+        window = torch.tensor([top, left, *lq_depth.shape], device=device)
+        if ablation is None:
+            inside = self._forward(x, full, window)
+        else:
+            inside = network.refined(x, full, REFINED_ABLATIONS[ablation], window)[0, 0].float().cpu().numpy()
+        depth[box] = np.where(mask[box], inside, np.nan)
+        return depth
 
 
 def _upsample(image: np.ndarray, size: tuple[int, int]) -> np.ndarray:

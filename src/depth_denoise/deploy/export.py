@@ -19,6 +19,13 @@ from depth_denoise.model.network import DenoiseNetwork
 logger = logging.getLogger(__name__)
 
 FORMATS = {"onnx": "denoiser.onnx", "torchscript": "denoiser.pt"}
+#: the exported network's inputs: a refined model's take the window of the frame its full-size part covers
+INPUTS = ("input", "full", "window")
+
+
+def input_names(network: DenoiseNetwork) -> tuple[str, ...]:
+    """The names of `network`'s exported inputs (`INPUTS`): one, or three with a refinement head."""
+    return INPUTS if network.refines else INPUTS[:1]
 
 
 def network_size(camera: Camera, image_scale: float) -> tuple[int, int]:
@@ -28,7 +35,8 @@ def network_size(camera: Camera, image_scale: float) -> tuple[int, int]:
 
 def export(network: DenoiseNetwork, camera: Camera, image_scale: float, out: Path, kind: str) -> Path:
     """Write the network's forward (network input (1,C,h,w) → depth (1,1,h,w) mm; a refined
-    model's inputs `input` and `full` (1,C',H,W) at the camera's size → (1,1,H,W)) as `kind`
+    model's inputs `input`, `full` (1,C',H',W') of a window of the camera's frame and `window`
+    (4,) int64 (its top, left, the frame's height, width) → (1,1,H',W')) as `kind`
     (onnx or torchscript) to `out` (a folder: `FORMATS[kind]` inside it). An ONNX model is one
     self-contained file below ONNX's 2 GB limit, above it with its weights beside it in
     `<name>.data`. Written in a hidden folder first and moved into place (the model last), so a
@@ -37,9 +45,12 @@ def export(network: DenoiseNetwork, camera: Camera, image_scale: float, out: Pat
         raise InputError(f"--format must be one of {tuple(FORMATS)}, got {kind!r}")
     mask_channel = network.mask_channel
     inputs = (torch.zeros(1, input_channels(network.valid_channel, mask_channel), *network_size(camera, image_scale)),)
-    if network.refines:
-        inputs += (torch.zeros(1, input_channels(False, mask_channel), *camera.shape),)
-    names = ["input", "full"][:len(inputs)]
+    if network.refines:  # the full-size part of any window of the frame (the Denoiser's: the objects' box)
+        inputs += (torch.zeros(1, input_channels(False, mask_channel), *camera.shape),
+                   torch.tensor([0, 0, *camera.shape]))
+    names = list(input_names(network))
+    window = {2: torch.export.Dim("height", max=camera.height), 3: torch.export.Dim("width", max=camera.width)}
+    dynamic = {"x": None, "full": window, "window": None} if network.refines else None
     out = Path(out) / FORMATS[kind] if Path(out).is_dir() else Path(out)
     staging = out.with_name(f".{out.name}.partial")
     network = network.eval()
@@ -50,7 +61,7 @@ def export(network: DenoiseNetwork, camera: Camera, image_scale: float, out: Pat
             warnings.simplefilter("ignore")
             if kind == "onnx":
                 program = torch.onnx.export(network, inputs, dynamo=True, input_names=names, output_names=["depth"],
-                                            verbose=False)
+                                            dynamic_shapes=dynamic, verbose=False)
                 program.save(staging / out.name)  # external data (named after the model) only above 2 GB
             else:
                 torch.jit.save(torch.jit.trace(network, inputs), str(staging / out.name))

@@ -6,7 +6,7 @@ import logging
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from functools import partial
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 import pandas as pd
@@ -49,6 +49,9 @@ TARGET_EDGE, TARGET_INTERIOR = "target_edge", "target_interior"  # the evaluated
 TARGET_OUTSIDE_LQ_MASK = "target_outside_lq_mask"  # the evaluated pixels the LQ-only mask leaves out
 PAPER_PROTOCOL, PAPER_SCALE = "paper_protocol", 0.5  # input, prediction and target resized as the paper scored
 NOT_BASELINES = (INPUT, PREDICTION, DEPLOYED, TRUTH, *ABLATIONS)
+#: what the LQ-only mask does in the deployed chain: lq, the model takes it; box, a model without a
+#: mask channel whose refinement head denoises its bounding box; none, the whole frame is denoised
+DeployedMask = Literal["lq", "box", "none"]
 TEST, TEST_UNSEEN = "test", "test_unseen"  # the split's lists the evaluation reports on
 
 
@@ -81,7 +84,7 @@ def run_methods_on_frames(store: FrameStore, frame_ids: list[str], denoiser: Cal
     with a residual model the deployed chain's `ABLATIONS` (`fine_band_only`: the network's
     correction zero; `network_no_band`: no fine band), and one (H,W) depth (mm) per baseline (each given the frame)."""
     ablations = getattr(denoiser, "ablations", ())  # a plain function as the denoiser has none
-    whole_frame = not getattr(denoiser, "needs_mask", True)
+    whole_frame = not getattr(denoiser, "uses_mask", True)
 
     def items() -> Iterator[dict[str, np.ndarray]]:
         try:
@@ -90,7 +93,7 @@ def run_methods_on_frames(store: FrameStore, frame_ids: list[str], denoiser: Cal
                 # the paper's chain has depth inside the HQ-derived mask only, whether the model takes it or not
                 prediction = denoiser(frame.lq_rgb, frame.lq_depth, frame.mask)
                 estimates = {PREDICTION: np.where(frame.mask, prediction, np.float32(np.nan))}
-                if frame.lq_mask is not None:  # a model without a mask channel gave the whole frame already
+                if frame.lq_mask is not None:  # a model the mask does not change gave the whole frame already
                     estimates[DEPLOYED] = with_lq_depth(prediction, frame.lq_depth) if whole_frame \
                         else deployed_depth(denoiser, frame.lq_rgb, frame.lq_depth, frame.lq_mask)
                     for ablation in ablations:
@@ -204,7 +207,7 @@ def _with_it_ot(rows: pd.DataFrame, method: str, bootstrap: BootstrapParams) -> 
         "it_ot_ci95": it_ot_ci95(rows, method, bootstrap.samples, bootstrap.seed)}
 
 
-def _section(table: pd.DataFrame, checkpoint: str, bootstrap: BootstrapParams, mask_channel: bool) -> dict[str, Any]:
+def _section(table: pd.DataFrame, checkpoint: str, bootstrap: BootstrapParams, mask: DeployedMask) -> dict[str, Any]:
     """The metrics of one section's frames (see `report`)."""
     methods = [m for m in table["method"].unique() if m not in NOT_BASELINES]
     target = table[table["reference"] == TARGET]
@@ -240,7 +243,7 @@ def _section(table: pd.DataFrame, checkpoint: str, bootstrap: BootstrapParams, m
     if not trusted.empty:
         result[TARGET_TRUSTED] = _trusted(trusted, methods, result["compared_pixels"], bootstrap)
     if DEPLOYED in present:
-        result[DEPLOYED] = _deployed(table, bootstrap, mask_channel)
+        result[DEPLOYED] = _deployed(table, bootstrap, mask)
         result["ablations"] = _ablations(target, bootstrap)
         result[DEPLOYED]["vs"] = _versus(target, methods, bootstrap)
     return result
@@ -310,15 +313,15 @@ def _paired(rows: pd.DataFrame, method: str, other: str, bootstrap: BootstrapPar
     return result
 
 
-def _deployed(table: pd.DataFrame, bootstrap: BootstrapParams, mask_channel: bool) -> dict[str, Any]:
-    """The deployed chain on the same pixels as the rest, the mask it uses (`mask`: lq, or none
-    for a model without a mask channel), the LQ mask's IoU per frame, and for a model that takes
-    it the evaluated pixels that mask leaves out (`outside_lq_mask`: their shares, as `_shares`,
-    and the prediction's IT/OT there, where the deployed chain keeps the input)."""
+def _deployed(table: pd.DataFrame, bootstrap: BootstrapParams, mask: DeployedMask) -> dict[str, Any]:
+    """The deployed chain on the same pixels as the rest, the mask it uses (`mask`, as `report`),
+    the LQ mask's IoU per frame, and for a model that takes it the evaluated pixels that mask
+    leaves out (`outside_lq_mask`: their shares, as `_shares`, and the prediction's IT/OT there,
+    where the deployed chain keeps the input)."""
     target = table[(table["reference"] == TARGET) & (table["method"] == DEPLOYED)]
     scored = _with_it_ot(table[table["reference"] == TARGET], DEPLOYED, bootstrap)
     result = {"prediction_target": {key: scored[key] for key in METRICS}, "it_ot_percent": scored["it_ot_percent"],
-              "it_ot_ci95": scored["it_ot_ci95"], "mask": "lq" if mask_channel else "none",
+              "it_ot_ci95": scored["it_ot_ci95"], "mask": mask,
               "mask_iou": {"median": float(target["mask_iou"].median()), "mean": float(target["mask_iou"].mean())}}
     truth = table[table["reference"] == GROUND_TRUTH]
     if not truth.empty:
@@ -326,25 +329,33 @@ def _deployed(table: pd.DataFrame, bootstrap: BootstrapParams, mask_channel: boo
         result["mask_iou_ground_truth"] = {"median": float(ious.median()), "mean": float(ious.mean())}
         result[GROUND_TRUTH] = _with_it_ot(truth, DEPLOYED, bootstrap)
     outside = table[table["reference"] == TARGET_OUTSIDE_LQ_MASK]
-    if mask_channel and not outside.empty:
+    if mask == "lq" and not outside.empty:
         left_out = outside.dropna(subset=["mse"])  # the frames with such pixels: maybe none
         result["outside_lq_mask"] = _shares(table, TARGET_OUTSIDE_LQ_MASK) | {
             "prediction_it_ot_percent": it_ot_percent(left_out, PREDICTION) if not left_out.empty else None}
     return result
 
 
-def report(table: pd.DataFrame, checkpoint: str, bootstrap: BootstrapParams, mask_channel: bool = True
+def deployed_mask(hyperparameters: dict[str, Any]) -> DeployedMask:
+    """What the LQ-only mask does in the deployed chain of a model trained with `hyperparameters`
+    (model.json's; an older one's lack the keys): `DeployedMask`."""
+    if hyperparameters.get("mask_channel", True):
+        return "lq"
+    return "box" if hyperparameters.get("refine_channels", 0) else "none"
+
+
+def report(table: pd.DataFrame, checkpoint: str, bootstrap: BootstrapParams, mask: DeployedMask = "lq"
            ) -> dict[str, Any]:
     """metrics.json: over the test split, the metric maps ({metric: {median, mean}}, the median L1
     with its bootstrap `ci95`) of the input and prediction against the target, of each baseline
     (with its IT/OT and `it_ot_ci95`), the model's IT/OT (%) and its interval, and the same
     against the simulated ground truth (`ground_truth`, and `ground_truth_full_mask` over the
     whole true object mask) when measured; under `unseen` the same for the test_unseen frames.
-    `mask_channel`: whether the model takes a mask (the deployed chain gives it the LQ-only one)."""
-    result = _section(table[table["section"] == TEST], checkpoint, bootstrap, mask_channel)
+    `mask`: what the LQ-only mask does in the deployed chain (`deployed_mask`)."""
+    result = _section(table[table["section"] == TEST], checkpoint, bootstrap, mask)
     unseen = table[table["section"] == TEST_UNSEEN]
     if not unseen.empty:
-        result["unseen"] = _section(unseen, checkpoint, bootstrap, mask_channel)
+        result["unseen"] = _section(unseen, checkpoint, bootstrap, mask)
     return result
 
 
@@ -374,7 +385,9 @@ def headline(metrics: dict[str, Any]) -> str:
             lines.append(f"  LQ-only mask IoU: {deployed['mask_iou']['mean']:.3f} mean vs the HQ-derived mask"
                          + (f", {deployed['mask_iou_ground_truth']['mean']:.3f} vs the true mask"
                             if "mask_iou_ground_truth" in deployed else "")
-                         + ("; the deployed model takes no mask" if deployed.get("mask") == "none" else ""))
+                         + {"none": "; the deployed model takes no mask",
+                            "box": "; the deployed model takes no mask and denoises its bounding box"}.get(
+                             deployed.get("mask"), ""))
             outside = deployed.get("outside_lq_mask")
             if outside is not None:  # its IT/OT is None where nothing is left out or the input has no error
                 line = f"  the LQ-only mask leaves out {outside['pixel_share']:.1%} of the pixels"

@@ -1,6 +1,6 @@
 """Pure-numpy camera geometry: pinhole cameras, unproject / transform / reproject, rigid fits, depth registration."""
 
-from depth_denoise.geometry.boxes import objects_box
+from depth_denoise.geometry.boxes import box_mask, objects_box
 from depth_denoise.geometry.camera import Camera
 from depth_denoise.geometry.edges import depth_steps, trusted_region
 from depth_denoise.geometry.projection import (
@@ -35,6 +35,7 @@ __all__ = [
     "DepthStream",
     "align_to_color",
     "axis_rotation",
+    "box_mask",
     "check_image_scale",
     "depth_steps",
     "facing_wall",

@@ -14,7 +14,14 @@ from torch import nn
 
 from depth_denoise.errors import InputError, StageInputError
 from depth_denoise.model.inputs import DEPTH_CHANNEL, MASK_CHANNEL, input_channels
-from depth_denoise.model.refine import BAND_UNIT_MM, RefineHead, masked_mean, masked_upsample, soft_threshold
+from depth_denoise.model.refine import (
+    BAND_UNIT_MM,
+    RefineHead,
+    frame_window,
+    masked_mean,
+    masked_upsample,
+    soft_threshold,
+)
 from depth_denoise.model.unet import UNet
 
 #: what a refined model adds to the coarse base (`DenoiseNetwork.refined`); the ablations leave parts out
@@ -54,15 +61,17 @@ class DenoiseNetwork(nn.Module):
         """Whether the model has a refinement head (and takes the full-size input too)."""
         return self.head is not None
 
-    def forward(self, x: torch.Tensor, full: torch.Tensor | None = None) -> torch.Tensor:
+    def forward(self, x: torch.Tensor, full: torch.Tensor | None = None,
+                window: torch.Tensor | None = None) -> torch.Tensor:
         """x (B,C,h,w) from `network_input` at the network's scale → depth (B,1,h,w) mm; a refined
-        model also takes `full` (B,C',H,W), `network_input` at the camera's size without the valid
-        channel, and gives (B,1,H,W) mm (`refined`)."""
+        model also takes `full` (B,C',H',W'), `network_input` at the camera's size without the
+        valid channel, of the whole frame or of its `window` (`refined_terms`), and gives
+        (B,1,H',W') mm (`refined`)."""
         if self.refines:
             if full is None:
                 raise InputError("this model has a refinement head (train.model.refine_channels): give it the "
                                  "full-size input as well")
-            return self.refined(x, full)
+            return self.refined(x, full, window=window)
         depth = (self.correction(x) if self.residual else self.net(x)) * self.depth_scale_mm
         if self.residual:
             depth = depth + self.residual_base(x) * self.depth_scale_mm
@@ -89,21 +98,26 @@ class DenoiseNetwork(nn.Module):
         return torch.where(mask & ~valid, masked_mean(depth, valid), depth)
 
     def refined_terms(self, x: torch.Tensor, full: torch.Tensor, head: bool = True,
-                      region: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
-        """The (B,1,H,W) terms of a refined model's depth, in the network's unit: `base` (the
+                      region: torch.Tensor | None = None,
+                      window: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
+        """The (B,1,H',W') terms of a refined model's depth, in the network's unit: `base` (the
         coarse base, `residual_base`, upsampled within the mask) and `REFINED_PARTS`: the
         network's `correction` upsampled so, the fine `band` (the full-size LQ depth less that
         base) soft-thresholded, and (where `head`) the `head`'s correction (which reads the coarse
         correction as an input: its loss does not train the coarse network), computed only
-        around `region` (B,1,H,W) bool where one is given (`RefineHead.within`)."""
+        around `region` (B,1,H',W') bool where one is given (`RefineHead.within`). `full` is the
+        whole frame, or its `window` (4,) int64 (top, left, frame height, frame width) of
+        `full`'s size: the terms there are the whole frame's, and the head's too at the pixels
+        `REACH_PX` or more inside the window's sides that are not the frame's."""
         unit = BAND_UNIT_MM / self.depth_scale_mm
         small_mask = x[:, MASK_CHANNEL:MASK_CHANNEL + 1] if self.mask_channel else torch.ones_like(x[:, :1])
         full_mask = full[:, MASK_CHANNEL:MASK_CHANNEL + 1] if self.mask_channel else torch.ones_like(full[:, :1])
         base = self.residual_base(x)
-        size = (full.shape[-2], full.shape[-1])
         objects_mean = masked_mean(base, small_mask)
-        base = masked_upsample(base, small_mask, size, objects_mean)
-        correction = masked_upsample(self.correction(x), small_mask, size, torch.zeros_like(objects_mean))
+        window = frame_window(full) if window is None else window
+        shape = (full.shape[-2], full.shape[-1])
+        base = masked_upsample(base, small_mask, window, shape, objects_mean)
+        correction = masked_upsample(self.correction(x), small_mask, window, shape, torch.zeros_like(objects_mean))
         depth = full[:, DEPTH_CHANNEL:DEPTH_CHANNEL + 1]
         valid = (depth > 0).to(depth.dtype)
         band = (depth - base) * valid
@@ -115,9 +129,11 @@ class DenoiseNetwork(nn.Module):
             terms["head"] = (self.head(features) if region is None else self.head.within(features, region)) * unit
         return terms
 
-    def refined(self, x: torch.Tensor, full: torch.Tensor, parts: tuple[str, ...] = REFINED_PARTS) -> torch.Tensor:
-        """(B,1,H,W) mm: the coarse base plus the `parts` of `refined_terms`."""
-        terms = self.refined_terms(x, full, head="head" in parts)
+    def refined(self, x: torch.Tensor, full: torch.Tensor, parts: tuple[str, ...] = REFINED_PARTS,
+                window: torch.Tensor | None = None) -> torch.Tensor:
+        """(B,1,H',W') mm: the coarse base plus the `parts` of `refined_terms` (of the whole frame
+        or of its `window`)."""
+        terms = self.refined_terms(x, full, head="head" in parts, window=window)
         return self.output(terms["base"] + sum(terms[part] for part in parts))
 
     def output(self, depth: torch.Tensor) -> torch.Tensor:

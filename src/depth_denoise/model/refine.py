@@ -37,13 +37,42 @@ def masked_mean(values: torch.Tensor, weights: torch.Tensor) -> torch.Tensor:
     return (values * weights).sum(dim=(2, 3), keepdim=True) / weights.sum(dim=(2, 3), keepdim=True).clamp(min=1)
 
 
-def masked_upsample(values: torch.Tensor, mask: torch.Tensor, size: tuple[int, int],
+def frame_window(full: torch.Tensor) -> torch.Tensor:
+    """(4,) int64 (top, left, frame height, frame width) of the whole frame `full` (B,C,H,W): the
+    window of `masked_upsample` that is the frame itself."""
+    return torch.tensor([0, 0, full.shape[-2], full.shape[-1]], device=full.device)
+
+
+def _interpolation(first: torch.Tensor, count: int, source: int, frame: torch.Tensor) -> torch.Tensor:
+    """(count, source): the weights of bilinear interpolation along one axis (`F.interpolate`'s,
+    align_corners False) from `source` px to `frame` px, for the `count` output pixels from
+    `first` on (two per row, summing to 1)."""
+    target = torch.arange(count, device=frame.device) + first
+    position = ((target.float() + 0.5) * (source / frame.float()) - 0.5).clamp(min=0)
+    lower = position.floor()
+    weight = (position - lower)[:, None]
+    lower = lower.long()[:, None]
+    pixels = torch.arange(source, device=frame.device)[None]
+    upper = (lower + 1).clamp(max=source - 1)
+    return (pixels == lower) * (1 - weight) + (pixels == upper) * weight
+
+
+def upsample(values: torch.Tensor, window: torch.Tensor, shape: tuple[int, int]) -> torch.Tensor:
+    """(B,K,h,w) → (B,K,*shape): `values` interpolated bilinearly to the frame of `window` (4,)
+    int64 (top, left, frame height, frame width), at the pixels of its window of `shape` only
+    (the whole frame's values there, without computing the rest): two small matrix products."""
+    rows = _interpolation(window[0], shape[0], values.shape[-2], window[2])
+    columns = _interpolation(window[1], shape[1], values.shape[-1], window[3])
+    return rows @ (values @ columns.T)
+
+
+def masked_upsample(values: torch.Tensor, mask: torch.Tensor, window: torch.Tensor, shape: tuple[int, int],
                     fallback: torch.Tensor) -> torch.Tensor:
-    """(B,1,h,w) values → (B,1,H,W) = size, bilinear over the pixels of `mask` (B,1,h,w) 0/1 only
+    """(B,1,h,w) values → (B,1,*shape), `upsample`d over the pixels of `mask` (B,1,h,w) 0/1 only
     (normalized interpolation: the objects' border never mixes with background); `fallback`
     (B,1,1,1) where no masked pixel is near."""
-    weight = F.interpolate(mask, size=size, mode="bilinear", align_corners=False)
-    spread = F.interpolate(values * mask, size=size, mode="bilinear", align_corners=False)
+    weight = upsample(mask, window, shape)
+    spread = upsample(values * mask, window, shape)
     near = weight > 1e-3
     return torch.where(near, spread / weight.clamp(min=1e-3), fallback)
 

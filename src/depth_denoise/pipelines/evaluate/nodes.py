@@ -17,6 +17,7 @@ from depth_denoise.evaluation.score import (
     TEST,
     TEST_UNSEEN,
     EvaluateParams,
+    deployed_mask,
     ground_truth_views,
     measure,
     report,
@@ -59,7 +60,7 @@ def report_metrics(frame_metrics: pd.DataFrame, model: dict[str, Any],
                    evaluate_params: dict[str, Any]) -> dict[str, Any]:
     """metrics.json from the per-frame table, with bootstrap intervals; logs the headline table."""
     metrics = report(frame_metrics, model["checkpoint"], EvaluateParams.from_params(evaluate_params).bootstrap,
-                     model.get("hyperparameters", {}).get("mask_channel", True))
+                     deployed_mask(model.get("hyperparameters", {})))
     logger.info("Evaluation\n%s", headline(metrics))
     return metrics
 
