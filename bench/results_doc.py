@@ -284,10 +284,20 @@ def results_doc(record: dict[str, Any]) -> str:
         truth_table.append(f"| {label} | " + " | ".join(
             cell for _, section in splits(metrics) for figures in [methods(section, GROUND_TRUTH)[where]]
             for cell in (l1(figures), it_ot(figures))) + " |")
-    for label, where in (("input, whole true mask", "input"), ("the paper's chain, whole true mask", "prediction")):
-        truth_table.append(f"| {label} | " + " | ".join(
-            cell for _, section in splits(metrics) for figures in [methods(section, GROUND_TRUTH_FULL)[where]]
-            for cell in (l1(figures), it_ot(figures))) + " |")
+    whole = [("input, whole true mask", "input"), ("the paper's chain, whole true mask", "prediction"),
+             ("deployed, whole true mask", "deployed"), ("`no_refinement`, whole true mask", "ablations/no_refinement")]
+    for label, where in whole:
+        if all(where in methods(section, GROUND_TRUTH_FULL) for _, section in splits(metrics)):
+            truth_table.append(f"| {label} | " + " | ".join(
+                cell for _, section in splits(metrics) for figures in [methods(section, GROUND_TRUTH_FULL)[where]]
+                for cell in (l1(figures), it_ot(figures))) + " |")
+    head_gain = [section.get(GROUND_TRUTH_FULL, {}).get("deployed", {}).get("vs", {}).get("no_refinement")
+                 for _, section in splits(metrics)]
+    if all(head_gain):
+        truth_table += ["", "On the whole true mask, edges included, what the refinement head adds (deployed − "
+                        "`no_refinement`, per-frame MSE, mean over frames with its paired 95 % interval): test "
+                        f"{paired(head_gain[0]['mse_diff_mean'], head_gain[0]['mse_diff_ci95'], 1)} mm², unseen "
+                        f"{paired(head_gain[1]['mse_diff_mean'], head_gain[1]['mse_diff_ci95'], 1)} mm²."]
     iou = ("The LQ-only mask's IoU against the true mask, mean over frames: "
            f"{test['deployed']['mask_iou_ground_truth']['mean']:.3f} (test) and "
            f"{unseen['deployed']['mask_iou_ground_truth']['mean']:.3f} (unseen); against the HQ-derived mask "

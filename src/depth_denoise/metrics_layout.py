@@ -17,8 +17,8 @@ def methods(section: dict[str, Any], reference: str = TARGET) -> dict[str, dict[
     depth; TARGET_TRUSTED: the same over the trusted region, where the store has it, without the
     prediction, which has depth only inside the paper's mask; GROUND_TRUTH or GROUND_TRUTH_FULL:
     the simulated truth, where measured), by the names metrics.json nests them under: input,
-    prediction, deployed, baselines/<name>, ablations/<name> and target_floor (the last two
-    against the target only, over either region)."""
+    prediction, deployed, baselines/<name>, ablations/<name> (against the target, and the truth
+    over the whole true mask) and target_floor (against the target only, over either region)."""
     deployed = section.get(DEPLOYED, {})
     if reference == TARGET_TRUSTED:
         trusted = section[reference]
@@ -28,9 +28,11 @@ def methods(section: dict[str, Any], reference: str = TARGET) -> dict[str, dict[
                 | ({"target_floor": trusted["target_floor"]} if "target_floor" in trusted else {}))
     if reference != TARGET:
         truth = section[reference]
+        chain = truth.get(DEPLOYED, deployed.get(reference))
         return ({INPUT: truth["input"], PREDICTION: truth["prediction"]}
-                | ({DEPLOYED: deployed[reference]} if reference in deployed else {})
-                | {f"baselines/{name}": figures for name, figures in truth["baselines"].items()})
+                | ({DEPLOYED: chain} if chain is not None else {})
+                | {f"baselines/{name}": figures for name, figures in truth["baselines"].items()}
+                | {f"ablations/{name}": figures for name, figures in truth.get("ablations", {}).items()})
     return ({INPUT: section["input_target"],
              PREDICTION: section["prediction_target"] | {key: section[key] for key in _IT_OT}}
             | ({DEPLOYED: deployed["prediction_target"] | {key: deployed[key] for key in _IT_OT}} if deployed else {})

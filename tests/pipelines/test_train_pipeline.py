@@ -88,6 +88,12 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
     # the whole true mask holds at least the pixels of the HQ-derived one
     full, hq_mask = metrics["ground_truth_full_mask"]["input"]["l1"], metrics["ground_truth"]["input"]["l1"]
     assert full["mean"] > 0 and hq_mask["mean"] > 0
+    for section in (metrics, metrics["unseen"]):  # the deployed chain and what its head adds there, edges included
+        whole = section["ground_truth_full_mask"]
+        assert set(whole["ablations"]) == {"fine_band_only", "network_no_band", "no_refinement"}
+        low, high = whole["deployed"]["vs"]["no_refinement"]["mse_diff_ci95"]
+        assert whole["deployed"]["it_ot_percent"] > 0 and low <= whole["deployed"]["vs"]["no_refinement"][
+            "mse_diff_mean"] <= high
     predictions = np.load(project / "data" / "07_model_output" / "predictions" / f"{split['test'][0]}.npz")
     assert set(predictions.files) == {"prediction", "deployed", "bilateral", "realsense", "realsense_native",
                                       "fine_band_only", "network_no_band", "no_refinement"}

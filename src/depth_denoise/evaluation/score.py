@@ -230,6 +230,10 @@ def _section(table: pd.DataFrame, checkpoint: str, bootstrap: BootstrapParams, m
                 "prediction": _with_it_ot(rows, PREDICTION, bootstrap),
                 "baselines": {m: _with_it_ot(rows, m, bootstrap) for m in methods},
             }
+            if reference == GROUND_TRUTH_FULL and DEPLOYED in set(rows["method"]):  # edges included: all of it
+                result[reference] |= {DEPLOYED: _with_it_ot(rows, DEPLOYED, bootstrap)
+                                      | {"vs": _versus(rows, methods, bootstrap)},
+                                      "ablations": _ablations(rows, bootstrap)}
     paper = table[table["reference"] == PAPER_PROTOCOL]
     if not paper.empty:
         result[PAPER_PROTOCOL] = {"scale": PAPER_SCALE, "input": _summary(paper, INPUT, bootstrap),
