@@ -8,6 +8,7 @@ from depth_denoise.errors import InputError
 from depth_denoise.model.losses import masked_loss
 from depth_denoise.model.module import DenoiseModule
 from depth_denoise.model.params import ModelParams
+from depth_denoise.model.refine import upsample
 
 HEIGHT, WIDTH, SCALE = 48, 96, 0.25
 NEAR, FAR, FATTENING_PX = 600.0, 680.0, 2
@@ -66,6 +67,20 @@ def test_an_untrained_head_is_the_fixed_chain():
     with torch.no_grad():
         torch.testing.assert_close(model(data["input"], data["full"]),
                                    model.network.refined(data["input"], data["full"], ("correction", "band")))
+
+
+@pytest.mark.parametrize("frame", [(48, 96), (270, 480), (67, 101)])
+def test_the_upsampling_of_a_window_is_the_whole_frame_s_there(frame):
+    """`upsample` with a window (the deployed chain's, and the exported graph's) gives what
+    `F.interpolate` gives the whole frame at that window's pixels, at the frame's sides too."""
+    torch.manual_seed(0)
+    small = (round(frame[0] * SCALE), round(frame[1] * SCALE))
+    values = torch.rand(2, 3, *small)
+    whole = upsample(values, frame)
+    for top, left, height, width in ((0, 0, *frame), (5, 7, 20, 31), (frame[0] - 9, frame[1] - 13, 9, 13)):
+        window = torch.tensor([top, left, *frame])
+        torch.testing.assert_close(upsample(values, (height, width), window),
+                                   whole[..., top:top + height, left:left + width], rtol=0, atol=1e-5)
 
 
 def test_a_refined_model_without_its_full_size_input_is_refused():

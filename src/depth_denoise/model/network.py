@@ -14,14 +14,7 @@ from torch import nn
 
 from depth_denoise.errors import InputError, StageInputError
 from depth_denoise.model.inputs import DEPTH_CHANNEL, MASK_CHANNEL, input_channels
-from depth_denoise.model.refine import (
-    BAND_UNIT_MM,
-    RefineHead,
-    frame_window,
-    masked_mean,
-    masked_upsample,
-    soft_threshold,
-)
+from depth_denoise.model.refine import BAND_UNIT_MM, RefineHead, masked_mean, masked_upsample, soft_threshold
 from depth_denoise.model.unet import UNet
 
 #: what a refined model adds to the coarse base (`DenoiseNetwork.refined`); the ablations leave parts out
@@ -114,10 +107,9 @@ class DenoiseNetwork(nn.Module):
         full_mask = full[:, MASK_CHANNEL:MASK_CHANNEL + 1] if self.mask_channel else torch.ones_like(full[:, :1])
         base = self.residual_base(x)
         objects_mean = masked_mean(base, small_mask)
-        window = frame_window(full) if window is None else window
-        shape = (full.shape[-2], full.shape[-1])
-        base = masked_upsample(base, small_mask, window, shape, objects_mean)
-        correction = masked_upsample(self.correction(x), small_mask, window, shape, torch.zeros_like(objects_mean))
+        size = (full.shape[-2], full.shape[-1])
+        base = masked_upsample(base, small_mask, size, objects_mean, window)
+        correction = masked_upsample(self.correction(x), small_mask, size, torch.zeros_like(objects_mean), window)
         depth = full[:, DEPTH_CHANNEL:DEPTH_CHANNEL + 1]
         valid = (depth > 0).to(depth.dtype)
         band = (depth - base) * valid

@@ -37,12 +37,6 @@ def masked_mean(values: torch.Tensor, weights: torch.Tensor) -> torch.Tensor:
     return (values * weights).sum(dim=(2, 3), keepdim=True) / weights.sum(dim=(2, 3), keepdim=True).clamp(min=1)
 
 
-def frame_window(full: torch.Tensor) -> torch.Tensor:
-    """(4,) int64 (top, left, frame height, frame width) of the whole frame `full` (B,C,H,W): the
-    window of `masked_upsample` that is the frame itself."""
-    return torch.tensor([0, 0, full.shape[-2], full.shape[-1]], device=full.device)
-
-
 def _interpolation(first: torch.Tensor, count: int, source: int, frame: torch.Tensor) -> torch.Tensor:
     """(count, source): the weights of bilinear interpolation along one axis (`F.interpolate`'s,
     align_corners False) from `source` px to `frame` px, for the `count` output pixels from
@@ -57,22 +51,25 @@ def _interpolation(first: torch.Tensor, count: int, source: int, frame: torch.Te
     return (pixels == lower) * (1 - weight) + (pixels == upper) * weight
 
 
-def upsample(values: torch.Tensor, window: torch.Tensor, shape: tuple[int, int]) -> torch.Tensor:
-    """(B,K,h,w) → (B,K,*shape): `values` interpolated bilinearly to the frame of `window` (4,)
-    int64 (top, left, frame height, frame width), at the pixels of its window of `shape` only
-    (the whole frame's values there, without computing the rest): two small matrix products."""
+def upsample(values: torch.Tensor, shape: tuple[int, int], window: torch.Tensor | None = None) -> torch.Tensor:
+    """(B,K,h,w) → (B,K,*shape): `values` interpolated bilinearly (`F.interpolate`'s, align_corners
+    False) to a frame of `shape`, or with `window` (4,) int64 (top, left, frame height, frame
+    width) to that frame at the pixels of its window of `shape` only: the whole frame's values
+    there, by two small matrix products, without computing the rest."""
+    if window is None:
+        return F.interpolate(values, size=shape, mode="bilinear", align_corners=False)
     rows = _interpolation(window[0], shape[0], values.shape[-2], window[2])
     columns = _interpolation(window[1], shape[1], values.shape[-1], window[3])
     return rows @ (values @ columns.T)
 
 
-def masked_upsample(values: torch.Tensor, mask: torch.Tensor, window: torch.Tensor, shape: tuple[int, int],
-                    fallback: torch.Tensor) -> torch.Tensor:
-    """(B,1,h,w) values → (B,1,*shape), `upsample`d over the pixels of `mask` (B,1,h,w) 0/1 only
-    (normalized interpolation: the objects' border never mixes with background); `fallback`
-    (B,1,1,1) where no masked pixel is near."""
-    weight = upsample(mask, window, shape)
-    spread = upsample(values * mask, window, shape)
+def masked_upsample(values: torch.Tensor, mask: torch.Tensor, size: tuple[int, int], fallback: torch.Tensor,
+                    window: torch.Tensor | None = None) -> torch.Tensor:
+    """(B,1,h,w) values → (B,1,H,W) = size, `upsample`d (to the whole frame, or its `window`) over
+    the pixels of `mask` (B,1,h,w) 0/1 only (normalized interpolation: the objects' border never
+    mixes with background); `fallback` (B,1,1,1) where no masked pixel is near."""
+    weight = upsample(mask, size, window)
+    spread = upsample(values * mask, size, window)
     near = weight > 1e-3
     return torch.where(near, spread / weight.clamp(min=1e-3), fallback)
 
