@@ -71,7 +71,10 @@ def test_the_results_doc_and_the_readme_table_are_rendered_from_the_demo_record(
     doc = report.RESULTS_DOC.read_text()
     l1 = demo["metrics"]["deployed"]["prediction_target"]["l1"]["median"]
     assert f"| **deployed** (a D435 alone: the LQ-only mask, where the model takes a mask) | {l1:.2f} [" in doc
-    assert ("The model takes no mask" in doc) == (demo["metrics"]["deployed"].get("mask") == "none")
+    said = {"none": "the deployed chain denoises the whole frame", "box": "denoises the LQ-only mask's bounding box",
+            "lq": "It leaves out"}  # what the LQ-only mask did in the deployed chain
+    mask = demo["metrics"]["deployed"].get("mask", "lq")
+    assert [key for key, sentence in said.items() if sentence in doc] == [mask]
 
     demo["metrics"]["deployed"]["it_ot_percent"] = 12.345  # a rerun that moved one figure: its cells move
     (results / "demo.json").write_text(json.dumps(demo))
