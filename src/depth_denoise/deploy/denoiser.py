@@ -63,8 +63,8 @@ class Denoiser:
         input (1,C',H',W') and its window (4,): then (H',W')), by the chosen backend."""
         if self._session is None:
             return self.network(*inputs)[0, 0].float().cpu().numpy()
-        names = [given.name for given in self._session.get_inputs()]
-        return self._session.run(None, {name: x.numpy() for name, x in zip(names, inputs, strict=True)})[0][0, 0]
+        feeds = {name: x.numpy() for name, x in zip(input_names(self.network), inputs, strict=True)}
+        return self._session.run(None, feeds)[0][0, 0]
 
     @classmethod
     def from_summary(cls, summary: dict[str, Any], models_dir: Path) -> Denoiser:
@@ -131,10 +131,9 @@ class Denoiser:
             raise InputError("this model was trained with a mask channel (train.input_mask hq or lq): give it a mask")
         if mask is None or not self.uses_mask:
             mask = np.ones(lq_depth.shape, dtype=bool)
-        small_mask = rescale(mask, scale)
+        small_mask = rescale(mask, scale) if self.needs_mask else None  # the network's mask channel
         rgb, depth = rescale(lq_rgb, scale), rescale(lq_depth, scale)
-        channel = small_mask if self.needs_mask else None
-        x = torch.from_numpy(network_input(rgb, depth, channel, network.depth_scale_mm, network.valid_channel))[None]
+        x = torch.from_numpy(network_input(rgb, depth, small_mask, network.depth_scale_mm, network.valid_channel))[None]
         device = next(network.parameters()).device
         x = x.to(device)
         if network.refines:
@@ -146,7 +145,7 @@ class Denoiser:
         # each pixel outside the mask takes its nearest inside value before interpolating, so the
         # objects' border never mixes with background
         nearest = tuple(ndimage.distance_transform_edt(~small_mask, return_distances=False, return_indices=True)) \
-            if small_mask.any() and not small_mask.all() else slice(None)
+            if small_mask is not None and small_mask.any() and not small_mask.all() else slice(None)
         size = lq_depth.shape[::-1]
         full = _upsample(depth[nearest], size)
         if network.residual and ablation != "network_no_band":
