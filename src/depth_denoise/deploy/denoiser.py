@@ -163,12 +163,11 @@ class Denoiser:
         depth = np.full(lq_depth.shape, np.nan, np.float32)
         if not mask.any():
             return depth
-        if not self.needs_mask:
-            mask = box_mask(mask)
         left, top, width, height = objects_box(mask, REACH_PX)
         box = (slice(top, top + height), slice(left, left + width))
+        region = mask[box] if self.needs_mask else box_mask(mask[box])  # the crop holds the whole mask
         network, device = self.network, x.device
-        full = network_input(lq_rgb[box], lq_depth[box], mask[box] if self.needs_mask else None,
+        full = network_input(lq_rgb[box], lq_depth[box], region if self.needs_mask else None,
                              network.depth_scale_mm, False)
         full = torch.from_numpy(full)[None].to(device)
         window = torch.tensor([top, left, *lq_depth.shape], device=device)
@@ -176,7 +175,7 @@ class Denoiser:
             inside = self._forward(x, full, window)
         else:
             inside = network.refined(x, full, REFINED_ABLATIONS[ablation], window)[0, 0].float().cpu().numpy()
-        depth[box] = np.where(mask[box], inside, np.nan)
+        depth[box] = np.where(region, inside, np.nan)
         return depth
 
 
