@@ -37,7 +37,9 @@ def deployed_depth(denoiser: Callable[..., np.ndarray], rgb: np.ndarray, depth: 
 
 def with_lq_depth(denoised: np.ndarray, depth: np.ndarray) -> np.ndarray:
     """(H,W) float32 mm: the `denoised` depth where it has one, the LQ `depth` elsewhere."""
-    return np.where(np.isfinite(denoised), denoised, depth).astype(np.float32)
+    merged = depth.astype(np.float32)  # a copy
+    np.copyto(merged, denoised, where=np.isfinite(denoised))
+    return merged
 
 
 def denoise_lq_frame(rgb: np.ndarray, depth: np.ndarray, camera: Camera, denoiser: Denoiser,

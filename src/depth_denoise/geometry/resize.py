@@ -39,7 +39,9 @@ def resize(image: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     if np.issubdtype(image.dtype, np.floating):
         valid = np.isfinite(image)
         coverage = area(valid.astype(np.float32))
+        zeroed = image.astype(np.float32)  # a copy; np.where at the frame's size costs several times more
+        np.copyto(zeroed, 0, where=~valid)
         with np.errstate(invalid="ignore", divide="ignore"):
-            mean = area(np.where(valid, image, 0).astype(np.float32)) / coverage
+            mean = area(zeroed) / coverage
         return np.where(coverage >= 0.5, mean, np.nan).astype(image.dtype)
     return area(image)
