@@ -7,8 +7,10 @@ frames each) in a project copy under bench/out/scaling/; each point is one track
 order: a smaller count's frames are among a larger one's) and `train.model.channels`, in the
 experiment `bench_scaling` of that copy's tracking store, whose figures it reads back: IT/OT of
 the deployed chain on the test split and the unseen objects with their 95 % intervals, and its
-paired MSE difference against `fine_band_only` (what the network adds). The figure:
-docs/images/scaling.png. Usage: python bench/scaling.py
+paired MSE difference against `fine_band_only` (what the network adds), on the evaluated pixels;
+and against the simulated truth over the whole true mask (edges included) the deployed chain's
+IT/OT and its paired MSE difference against `no_refinement` (what the refinement head adds). The
+figure: docs/images/scaling.png. Usage: python bench/scaling.py
 """
 
 from __future__ import annotations
@@ -97,14 +99,18 @@ def figure(curve: dict[tuple[int, int], dict[str, float]], channels: int) -> Non
                 if value > TOP:
                     ax.annotate(f"{value:.0f} %", (at, TOP), xytext=(0, -12), textcoords="offset points",
                                 ha="center", fontsize=8, color=ax.lines[-1].get_color())
+            color = ax.lines[-1].get_color()
             band = [curve[key][f"{split}/ablations/fine_band_only/it_ot_percent"] for key in keys]
-            ax.plot(x, band, linestyle=":", color=ax.lines[-1].get_color(), label=f"fine_band_only, {name}")
+            ax.plot(x, band, linestyle=":", color=color, label=f"fine_band_only, {name}")
+            whole = [curve[key][f"{split}/true_mask/deployed/it_ot_percent"] for key in keys]
+            ax.plot(x, whole, linestyle="--", marker="s", color=color,
+                    label=f"deployed, {name}, whole true mask vs truth")
         ax.set_xscale("log", base=2)
         ax.set_xticks(x, [str(value) for value in x])
         ax.set_xlabel(label)
         ax.grid(alpha=0.3)
     axes[0].set_ylim(0, TOP)
-    axes[0].set_ylabel("IT/OT (%), evaluated pixels")
+    axes[0].set_ylabel("IT/OT (%): evaluated pixels, or whole true mask")
     axes[0].set_title(f"{channels} channels")
     axes[1].set_title(f"{FRAMES[0]} training frames")
     axes[1].legend(fontsize=8)
@@ -134,6 +140,11 @@ def main() -> None:
                        figures[f"{split}/ablations/fine_band_only/it_ot_percent"], "%")
             add_with_interval(record, f"{where}: deployed − fine_band_only, mean MSE difference, {name}", figures,
                               f"{split}/deployed/vs/fine_band_only/mse_diff_mean_mm2", "mm²")
+            whole = f"{name}, against the truth over the whole true mask"
+            add_with_interval(record, f"{where}: deployed chain's IT/OT, {whole}", figures,
+                              f"{split}/true_mask/deployed/it_ot_percent", "%")
+            add_with_interval(record, f"{where}: deployed − no_refinement, mean MSE difference, {whole}", figures,
+                              f"{split}/true_mask/deployed/vs/no_refinement/mse_diff_mean_mm2", "mm²")
         record.add(f"{where}: training", figures["train_seconds"], "s")
         record.add(f"{where}: kedro run", figures["run_seconds"], "s")
     figure(curve, channels)

@@ -71,6 +71,10 @@ def test_a_training_and_an_evaluation_are_runs_with_parameters_losses_figures_an
     assert [figures[f"{bilateral}_low"], figures[f"{bilateral}_high"]] == pytest.approx(
         metrics["baselines"]["bilateral"]["it_ot_ci95"])
     assert "test/ablations/fine_band_only/it_ot_percent" in figures
+    whole = metrics["ground_truth_full_mask"]["deployed"]  # against the truth over the whole true mask
+    assert figures["test/true_mask/deployed/it_ot_percent"] == pytest.approx(whole["it_ot_percent"])
+    assert figures["test/true_mask/deployed/vs/no_refinement/mse_diff_mean_mm2_high"] == pytest.approx(
+        whole["vs"]["no_refinement"]["mse_diff_ci95"][1])
     assert evaluated.data.tags["store.masked_frames"] == masked.store_id
     assert evaluated.data.params["evaluate.bootstrap.samples"] == str(
         yaml.safe_load((project / "conf" / "base" / "parameters_evaluate.yml").read_text())["evaluate"]["bootstrap"][

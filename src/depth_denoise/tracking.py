@@ -17,7 +17,7 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any, TypeVar
 
-from depth_denoise.metrics_layout import INPUT, TARGET_TRUSTED, methods
+from depth_denoise.metrics_layout import GROUND_TRUTH_FULL, INPUT, TARGET_TRUSTED, methods
 from depth_denoise.params import Section
 
 logger = logging.getLogger(__name__)
@@ -254,8 +254,9 @@ def headline_figures(metrics: Mapping[str, Any]) -> dict[str, float]:
     """The evaluation's headline figures from metrics.json, by split (test, unseen): the input's
     median L1 and mean MSE against the target; IT/OT (%) and median L1 (mm) of the prediction, the
     deployed chain, each baseline, ablation and the target's floor; the deployed chain's paired
-    MSE differences; IT/OT on the trusted region (`<split>/trusted/<method>`) where measured; each
-    with its 95 % interval (`_low`, `_high`)."""
+    MSE differences; IT/OT on the trusted region (`<split>/trusted/<method>`) and against the
+    truth over the whole true mask (`<split>/true_mask/<method>`, with the deployed chain's paired
+    differences there) where measured; each with its 95 % interval (`_low`, `_high`)."""
     figures: dict[str, float] = {}
     for split, section in (("test", metrics), ("unseen", metrics.get("unseen"))):
         if not section:
@@ -266,14 +267,17 @@ def headline_figures(metrics: Mapping[str, Any]) -> dict[str, float]:
             if name != INPUT:
                 _with_interval(figures, f"{split}/{name}/it_ot_percent", figure["it_ot_percent"], figure["it_ot_ci95"])
                 _with_interval(figures, f"{split}/{name}/l1_median_mm", figure["l1"]["median"], figure["l1"]["ci95"])
-        for name, paired in section.get("deployed", {}).get("vs", {}).items():
-            _with_interval(figures, f"{split}/deployed/vs/{name}/mse_diff_mean_mm2", paired["mse_diff_mean"],
-                           paired["mse_diff_ci95"])
-        if TARGET_TRUSTED in section:
-            for name, figure in methods(section, TARGET_TRUSTED).items():
-                if name != INPUT:
-                    _with_interval(figures, f"{split}/trusted/{name}/it_ot_percent", figure["it_ot_percent"],
-                                   figure["it_ot_ci95"])
+        for reference, prefix in ((TARGET_TRUSTED, "trusted"), (GROUND_TRUTH_FULL, "true_mask")):
+            if reference in section:
+                for name, figure in methods(section, reference).items():
+                    if name != INPUT:
+                        _with_interval(figures, f"{split}/{prefix}/{name}/it_ot_percent", figure["it_ot_percent"],
+                                       figure["it_ot_ci95"])
+        for prefix, deployed in ((split, section.get("deployed", {})),
+                                 (f"{split}/true_mask", section.get(GROUND_TRUTH_FULL, {}).get("deployed", {}))):
+            for name, paired in deployed.get("vs", {}).items():
+                _with_interval(figures, f"{prefix}/deployed/vs/{name}/mse_diff_mean_mm2", paired["mse_diff_mean"],
+                               paired["mse_diff_ci95"])
     return figures
 
 
