@@ -16,7 +16,7 @@ import pyrealsense2 as rs
 
 from depth_denoise.errors import InputError
 from depth_denoise.frames import Frame
-from depth_denoise.geometry import Camera, DepthStream
+from depth_denoise.geometry import Camera, DepthStream, zero_filled
 from depth_denoise.rig.realsense import intrinsics_of
 
 logger = logging.getLogger(__name__)
@@ -28,10 +28,9 @@ DEPTH_UNITS_M = 1e-4
 def bilateral(depth: np.ndarray, diameter_px: int, sigma_depth_mm: float, sigma_space_px: float) -> np.ndarray:
     """OpenCV's bilateral filter on depth. Missing depth enters as 0, which lies so far from any
     surface in depth that it gets no weight, and stays missing."""
-    missing = ~np.isfinite(depth)
-    filtered = cv2.bilateralFilter(np.where(missing, 0.0, depth).astype(np.float32), diameter_px, sigma_depth_mm,
-                                   sigma_space_px)
-    return np.where(missing, np.nan, filtered).astype(np.float32)
+    valid = np.isfinite(depth)
+    filtered = cv2.bilateralFilter(zero_filled(depth, valid), diameter_px, sigma_depth_mm, sigma_space_px)
+    return np.where(valid, filtered, np.nan).astype(np.float32)
 
 
 class RealSenseChain:

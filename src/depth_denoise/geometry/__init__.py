@@ -14,6 +14,7 @@ from depth_denoise.geometry.projection import (
     warp_checked,
     warp_surface,
     warp_within,
+    zero_filled,
 )
 from depth_denoise.geometry.registration import DepthStream, align_to_color
 from depth_denoise.geometry.resize import check_image_scale, rescale, resize
@@ -61,4 +62,5 @@ __all__ = [
     "warp_checked",
     "warp_surface",
     "warp_within",
+    "zero_filled",
 ]

@@ -29,6 +29,14 @@ def valid_depth(depth: np.ndarray) -> np.ndarray:
     return np.isfinite(depth) & (depth > 0)
 
 
+def zero_filled(depth: np.ndarray, valid: np.ndarray) -> np.ndarray:
+    """float32 copy of `depth` with 0 where `valid` (bool, depth's shape) is False; a copy and
+    `np.copyto`, since `np.where` at a frame's size costs several times more."""
+    filled = depth.astype(np.float32)
+    np.copyto(filled, 0, where=~valid)
+    return filled
+
+
 @lru_cache(maxsize=4)
 def pixel_rays(camera: Camera, dtype: type = np.float64) -> np.ndarray:
     """(3, H*W) ray of every pixel, row-major, scaled to z = 1: (x/z, y/z, 1), in `dtype` (computed

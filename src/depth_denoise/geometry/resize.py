@@ -6,6 +6,7 @@ import cv2
 import numpy as np
 
 from depth_denoise.errors import InputError
+from depth_denoise.geometry.projection import zero_filled
 
 
 def check_image_scale(scale: float, parameter: str = "train.image_scale") -> float:
@@ -39,9 +40,7 @@ def resize(image: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     if np.issubdtype(image.dtype, np.floating):
         valid = np.isfinite(image)
         coverage = area(valid.astype(np.float32))
-        zeroed = image.astype(np.float32)  # a copy; np.where at the frame's size costs several times more
-        np.copyto(zeroed, 0, where=~valid)
         with np.errstate(invalid="ignore", divide="ignore"):
-            mean = area(zeroed) / coverage
+            mean = area(zero_filled(image, valid)) / coverage
         return np.where(coverage >= 0.5, mean, np.nan).astype(image.dtype)
     return area(image)

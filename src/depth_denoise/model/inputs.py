@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from depth_denoise.geometry import valid_depth
+from depth_denoise.geometry import valid_depth, zero_filled
 
 #: the network input's channels (`network_input`): RGB 0-2, LQ depth, then the mask (unless the
 #: model has none) and optionally the valid-depth mask
@@ -25,7 +25,7 @@ def network_input(lq_rgb: np.ndarray, lq_depth: np.ndarray, mask: np.ndarray | N
     inside = np.ones(lq_depth.shape, np.float32) if mask is None else mask.astype(np.float32)
     valid = valid_depth(lq_depth)
     channels = [lq_rgb[..., k].astype(np.float32) / 255.0 * inside for k in range(3)]
-    channels.append(np.where(valid, lq_depth, 0.0).astype(np.float32) / np.float32(depth_scale_mm) * inside)
+    channels.append(zero_filled(lq_depth, valid) / np.float32(depth_scale_mm) * inside)
     if mask is not None:
         channels.append(inside)
     if valid_channel:
