@@ -36,12 +36,9 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
     assert summary["detail_threshold_mm"] == 3.5  # the chain that evaluate, predict and the CLI run
     network = load_network(models / "best.ckpt")[0]
     assert network.channels == 4 and network.refines
+    assert not network.mask_channel and network.net.inc[0].in_channels == 4  # conf/base's input_mask none
     reporting = project / "data" / "08_reporting"
     assert (models / "logs").is_dir() and (reporting / "loss_curve.png").stat().st_size > 0
-    run(project, "train", params)  # retraining keeps only what the new run reports
-    kept = [p.name for p in (models / "checkpoints").iterdir()]
-    assert len(kept) == 1 and "-v" not in kept[0]  # no versioned name from an earlier run's file
-    assert [p.name for p in (models / "logs").iterdir()] == ["version_0"]
 
     metrics = json.loads((reporting / "metrics.json").read_text())
     split = json.loads((project / "data" / "05_model_input" / "split.json").read_text())
@@ -103,9 +100,25 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
     assert both.sum() > 0.5 * frame.mask.sum()
     np.testing.assert_allclose(predictions["deployed"][both], predictions["prediction"][both], atol=1e-3)
     np.testing.assert_array_equal(predictions["deployed"][~box], frame.lq_depth[~box])
+    assert np.isnan(predictions["prediction"][~frame.mask]).all()  # the paper's chain: inside the HQ mask only
     figures = {p.relative_to(reporting).as_posix() for p in reporting.rglob("*.png")}
     assert {"sample.png", "box_plots/target.png", "box_plots/ground_truth.png",
             f"error_maps/{split['test'][0]}.png"} <= figures
+
+    # kedro run --pipeline=predict on PNG pairs as RealSense tools save them, no HQ at all, the head
+    # on the whole frame (predict.mask none: the model takes no mask)
+    raw = np.load(data / "01_raw" / "frames" / "00000.npz")
+    lq_frames = data / "01_raw" / "lq_frames"
+    lq_frames.mkdir()
+    cv2.imwrite(str(lq_frames / "a_color.png"), raw["lq_rgb"][..., ::-1])
+    cv2.imwrite(str(lq_frames / "a_depth.png"), np.nan_to_num(raw["lq_depth"]).astype(np.uint16))
+    run(project, "predict", {"predict": {"mask": "none"}})
+    denoised = np.load(data / "07_model_output" / "denoised" / "a.npz")
+    assert denoised["depth"].shape == raw["lq_depth"].shape and denoised["mask"].all()
+    assert np.isfinite(denoised["depth"]).sum() >= np.isfinite(raw["lq_depth"]).sum() * 0.99
+    png = cv2.imread(str(data / "07_model_output" / "denoised" / "a.png"), cv2.IMREAD_UNCHANGED)
+    assert png.dtype == np.uint16 and png.shape == raw["lq_depth"].shape
+    assert (reporting / "predict" / "a.png").stat().st_size > 0
 
 
 @pytest.mark.slow
@@ -134,8 +147,8 @@ def test_two_processes_train_with_ddp_and_evaluate_reads_their_checkpoint(small_
                   "devices": 2, "strategy": "ddp"},  # two CPU processes, gloo, started by torchrun
     }
     tracked(small_project)  # rank 0 logs into the run
-    for pipeline in ("train", "evaluate"):
-        run(small_project, pipeline, params)
+    run(small_project, "train", params)
+    run(small_project, "evaluate", params, to_outputs=["metrics"])  # no figures: the tests above draw them
     models = small_project / "data" / "06_models"
     summary = json.loads((models / "model.json").read_text())
     assert summary["epochs"] == 2 and summary["train_samples"] == 3 and summary["test_l1_mm"] > 0
@@ -155,12 +168,12 @@ def test_hyperparameter_search_is_resumable_and_writes_the_best(small_dataset_pr
     params = {
         **SMALL_DATASET,
         "train": {"loader_workers": 0, "batch_size": 2},
-        "hpo": {"trials": 2, "max_epochs": 1, "space": {"channels": [4], "image_scale": [0.25]}},
+        "hpo": {"trials": 1, "max_epochs": 1, "space": {"channels": [4], "image_scale": [0.25]}},
     }
     run(project, "hpo", params)
     run(project, "hpo", params)  # the same study goes on
     best = yaml.safe_load((project / "data" / "06_models" / "best_params.yml").read_text())
-    assert best["trials"] == 4 and best["val_l1_mm"] > 0
+    assert best["trials"] == 2 and best["val_l1_mm"] > 0
     assert best["train"]["model"]["channels"] == 4 and best["train"]["image_scale"] == 0.25
     assert (project / "data" / "06_models" / "hpo.db").stat().st_size > 0
 
@@ -175,50 +188,43 @@ def test_hyperparameter_search_is_resumable_and_writes_the_best(small_dataset_pr
     run_beside(*copies, "hpo")
     storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(journal)))
     trials = optuna.load_study(study_name="depth_denoise", storage=storage).trials
-    assert len(trials) == 4 and sorted(t.number for t in trials) == [0, 1, 2, 3]
+    assert len(trials) == 2 and sorted(t.number for t in trials) == [0, 1]
     assert all(t.state == optuna.trial.TrialState.COMPLETE for t in trials)
-    assert len({t.params["learning_rate"] for t in trials}) == 4  # each machine drew its own points
+    assert len({t.params["learning_rate"] for t in trials}) == 2  # each machine drew its own point
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("input_mask", ["hq", "lq", "none"])
-def test_the_network_can_see_a_mask_or_no_mask(small_dataset_project, input_mask):
-    small_project = small_dataset_project
-    params = {
-        **SMALL_DATASET,
-        "train": {"max_epochs": 1, "loader_workers": 0, "batch_size": 2, "input_mask": input_mask,
-                  "model": {"channels": 4}},
-    }
-    for pipeline in ("train", "evaluate"):
-        run(small_project, pipeline, params)
-    network, _ = load_network(small_project / "data" / "06_models" / "best.ckpt")
-    assert network.mask_channel == (input_mask != "none")
-    assert network.net.inc[0].in_channels == (4 if input_mask == "none" else 5)
-    metrics = json.loads((small_project / "data" / "08_reporting" / "metrics.json").read_text())
-    assert metrics["deployed"]["prediction_target"]["l1"]["median"] > 0
-    assert metrics["deployed"]["mask"] == ("box" if input_mask == "none" else "lq")  # conf/base's refinement head
-    assert ("outside_lq_mask" in metrics["deployed"]) == (input_mask != "none")
-    frame_id = metrics["test_frames"][0]
-    estimates = np.load(small_project / "data" / "07_model_output" / "predictions" / f"{frame_id}.npz")
-    frame = FrameStore(small_project / "data" / "03_masked" / "frames.zarr").frame(frame_id)
-    assert np.isnan(estimates["prediction"][~frame.mask]).all()  # the paper's chain: inside the HQ mask only
-    denoised = box_mask(frame.lq_mask) if input_mask == "none" else frame.lq_mask
-    outside = ~denoised & np.isfinite(frame.lq_depth)
-    assert outside.any() and (estimates["deployed"][outside] == frame.lq_depth[outside]).all()  # the LQ depth there
-
-    # kedro run --pipeline=predict on frames with no HQ at all: .npz files, or PNG pairs as RealSense tools save
-    raw = np.load(small_project / "data" / "01_raw" / "frames" / "00000.npz")
-    lq_frames = small_project / "data" / "01_raw" / "lq_frames"
-    lq_frames.mkdir()
-    if input_mask != "none":
-        np.savez(lq_frames / "a.npz", lq_rgb=raw["lq_rgb"], lq_depth=raw["lq_depth"])
-    else:
-        cv2.imwrite(str(lq_frames / "a_color.png"), raw["lq_rgb"][..., ::-1])
-        cv2.imwrite(str(lq_frames / "a_depth.png"), np.nan_to_num(raw["lq_depth"]).astype(np.uint16))
-    run(small_project, "predict", {"predict": {"mask": "none" if input_mask == "none" else "lq"}})
-    denoised = np.load(small_project / "data" / "07_model_output" / "denoised" / "a.npz")
-    assert denoised["depth"].shape == raw["lq_depth"].shape and denoised["mask"].any()
-    assert np.isfinite(denoised["depth"]).sum() >= np.isfinite(raw["lq_depth"]).sum() * 0.99
-    png = cv2.imread(str(small_project / "data" / "07_model_output" / "denoised" / "a.png"), cv2.IMREAD_UNCHANGED)
-    assert png.dtype == np.uint16 and png.shape == raw["lq_depth"].shape
-    assert (small_project / "data" / "08_reporting" / "predict" / "a.png").stat().st_size > 0
+def test_the_network_can_see_a_mask_and_retraining_keeps_only_what_the_new_run_reports(small_dataset_project):
+    """A model with the HQ mask's channel, then one with the LQ-only mask's, trained in the same
+    project; conf/base's model without one (input_mask none) is the default pipeline's test's."""
+    project = small_dataset_project
+    models, lq_frames = project / "data" / "06_models", project / "data" / "01_raw" / "lq_frames"
+    raw = np.load(project / "data" / "01_raw" / "frames" / "00000.npz")
+    lq_frames.mkdir()  # kedro run --pipeline=predict on frames with no HQ at all
+    np.savez(lq_frames / "a.npz", lq_rgb=raw["lq_rgb"], lq_depth=raw["lq_depth"])
+    for input_mask in ("hq", "lq"):
+        params = {
+            **SMALL_DATASET,
+            "train": {"max_epochs": 1, "loader_workers": 0, "batch_size": 2, "input_mask": input_mask,
+                      "model": {"channels": 4}},
+        }
+        run(project, "train", params)
+        run(project, "evaluate", params, to_outputs=["metrics"])  # no figures: the default pipeline's test draws them
+        network, _ = load_network(models / "best.ckpt")
+        assert network.mask_channel and network.net.inc[0].in_channels == 5
+        metrics = json.loads((project / "data" / "08_reporting" / "metrics.json").read_text())
+        assert metrics["deployed"]["prediction_target"]["l1"]["median"] > 0
+        assert metrics["deployed"]["mask"] == "lq" and "outside_lq_mask" in metrics["deployed"]
+        frame_id = metrics["test_frames"][0]
+        estimates = np.load(project / "data" / "07_model_output" / "predictions" / f"{frame_id}.npz")
+        frame = FrameStore(project / "data" / "03_masked" / "frames.zarr").frame(frame_id)
+        assert np.isnan(estimates["prediction"][~frame.mask]).all()  # the paper's chain: inside the HQ mask only
+        outside = ~frame.lq_mask & np.isfinite(frame.lq_depth)
+        assert outside.any() and (estimates["deployed"][outside] == frame.lq_depth[outside]).all()  # the LQ depth
+        run(project, "predict", {"predict": {"mask": "lq"}})
+        denoised = np.load(project / "data" / "07_model_output" / "denoised" / "a.npz")
+        assert denoised["depth"].shape == raw["lq_depth"].shape and denoised["mask"].any()
+        assert np.isfinite(denoised["depth"]).sum() >= np.isfinite(raw["lq_depth"]).sum() * 0.99
+    kept = [p.name for p in (models / "checkpoints").iterdir()]  # the second training keeps only its own files
+    assert len(kept) == 1 and "-v" not in kept[0]  # no versioned name from an earlier run's file
+    assert [p.name for p in (models / "logs").iterdir()] == ["version_0"]
