@@ -16,7 +16,6 @@ import warnings
 from pathlib import Path
 
 import numpy as np
-import onnxruntime
 import torch
 
 from common import Record, mask_channel, median_ms, parameters, untrained_checkpoint
@@ -90,10 +89,8 @@ def model_latency(train: dict, threads: int, rgb: np.ndarray, depth: np.ndarray,
         threshold = train["detail_threshold_mm"]
         torch_chain = Denoiser(checkpoint, scale, detail_threshold_mm=threshold)
         onnx = export(torch_chain.network, camera, scale, Path(tmp) / "denoiser.onnx", "onnx")
-        onnx_chain = Denoiser(checkpoint, scale, backend="onnx", exported=onnx, detail_threshold_mm=threshold)
-        options = onnxruntime.SessionOptions()
-        options.intra_op_num_threads = threads
-        onnx_chain._session = onnxruntime.InferenceSession(str(onnx), options, providers=["CPUExecutionProvider"])
+        onnx_chain = Denoiser(checkpoint, scale, backend="onnx", exported=onnx, detail_threshold_mm=threshold,
+                              threads=threads)
         forward, given = onnx_chain._forward, []
         onnx_chain._forward = lambda *inputs: given.append(inputs) or forward(*inputs)  # what the chain feeds it
         onnx_chain(rgb, depth, mask)

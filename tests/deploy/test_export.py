@@ -52,6 +52,8 @@ def test_onnx_and_torchscript_agree_with_pytorch_within_a_hundredth_of_a_millime
     rgb = rng.integers(0, 255, (*CAMERA.shape, 3), dtype=np.uint8)
     depth = (700 + rng.normal(0, 5, CAMERA.shape)).astype(np.float32)
     onnx_chain = Denoiser(checkpoint, 0.5, backend="onnx", exported=onnx)
+    one_thread = Denoiser(checkpoint, 0.5, backend="onnx", exported=onnx, threads=1)
+    assert one_thread._session.get_session_options().intra_op_num_threads == 1
     for rows, columns in ((slice(10, 50), slice(20, 80)), (slice(25, 35), slice(40, 47))):  # two windows' sizes
         mask = np.zeros(CAMERA.shape, bool)
         mask[rows, columns] = True
@@ -59,6 +61,7 @@ def test_onnx_and_torchscript_agree_with_pytorch_within_a_hundredth_of_a_millime
         inside = np.isfinite(reference)
         assert inside.sum() == mask.sum() and np.abs(reference[inside] - depth[inside]).max() > 0.01  # it corrects
         assert np.abs(exported_depth[inside] - reference[inside]).max() < 0.01
+        np.testing.assert_allclose(one_thread(rgb, depth, mask), exported_depth, atol=1e-4)
     traced = torch.jit.load(str(script))
     for top, left, height, width in ((0, 0, *CAMERA.shape), (10, 20, 30, 40)):
         x = (torch.rand(1, 5, 32, 48),) + ((torch.rand(1, 5, height, width), torch.tensor([top, left, *CAMERA.shape]))

@@ -37,9 +37,10 @@ class Denoiser:
     its own threshold), and learns what the threshold misses."""
 
     def __init__(self, checkpoint: Path, image_scale: float, backend: str = "torch",
-                 exported: Path | None = None, detail_threshold_mm: float = 0.0) -> None:
+                 exported: Path | None = None, detail_threshold_mm: float = 0.0, threads: int | None = None) -> None:
         """`backend` torch runs the checkpoint's network; onnx runs `exported` (the same network
-        exported by `depth-denoise export --format onnx`) with onnxruntime."""
+        exported by `depth-denoise export --format onnx`) with onnxruntime, on `threads` threads
+        (None: onnxruntime's default, one per core)."""
         self.network, self.hyperparameters = load_network(checkpoint)
         self.image_scale = image_scale
         check_number(detail_threshold_mm, "train.detail_threshold_mm", minimum=0)
@@ -51,7 +52,12 @@ class Denoiser:
 
             if exported is None or not Path(exported).is_file():
                 raise InputError(f"{exported}: no exported model: `depth-denoise export --format onnx` writes it")
-            self._session = onnxruntime.InferenceSession(str(exported), providers=["CPUExecutionProvider"])
+            options = onnxruntime.SessionOptions()
+            options.intra_op_num_threads = threads or 0
+            # the chain runs the LQ-only mask and the rest between two networks: threads that spin
+            # for work after a run take those cores (3-6 ms of a 1280x720 frame, bench/predict.py)
+            options.add_session_config_entry("session.intra_op.allow_spinning", "0")
+            self._session = onnxruntime.InferenceSession(str(exported), options, providers=["CPUExecutionProvider"])
             given, expected = tuple(x.name for x in self._session.get_inputs()), input_names(self.network)
             if given != expected:
                 raise InputError(f"{exported}: its inputs are {', '.join(given)} but this model's are "
