@@ -210,10 +210,8 @@ def test_predict_denoises_a_recording_and_png_pairs_and_live_reports_the_frame_r
 
     path, color = recording
     trained_project(project)
-    command = Path(sys.executable).with_name("depth-denoise")
-    result = subprocess.run([str(command), "predict", str(path), "--out", str(tmp_path / "out")], cwd=project,
-                            capture_output=True, text=True, timeout=300)
-    assert result.returncode == 0, result.stderr[-3000:]
+    monkeypatch.chdir(project)  # in this process: the installed command is tested by the capture test's
+    assert main(["predict", str(path), "--out", str(tmp_path / "out")]) == 0
     written = sorted(p.name for p in (tmp_path / "out").glob("*.npz"))
     assert len(written) >= 5 and all(name.startswith("d435_") for name in written)  # playback may drop a few sets
     denoised = np.load(tmp_path / "out" / written[0])
@@ -222,7 +220,6 @@ def test_predict_denoises_a_recording_and_png_pairs_and_live_reports_the_frame_r
 
     pairs = tmp_path / "pairs"
     lq_png_pair(pairs, "x")
-    monkeypatch.chdir(project)  # the other two in this process: the installed command is tested above
     capsys.readouterr()
     with pytest.raises(SystemExit) as wrong:
         main(["predict", str(pairs), "--out", str(tmp_path / "pairs_out")])
