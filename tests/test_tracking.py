@@ -83,8 +83,8 @@ def test_a_training_and_an_evaluation_are_runs_with_parameters_losses_figures_an
             "08_reporting/sample.png"} <= _artifacts(client, evaluated.info.run_id)
 
     monkeypatch.chdir(project)  # the commands work in the project's folder
-    assert main(["export"]) == 0
-    assert "06_models/denoiser.onnx" in _artifacts(client, trained.info.run_id)
+    assert main(["export", "--format", "torchscript"]) == 0  # ONNX's export takes seconds more: test_export's
+    assert "06_models/denoiser.pt" in _artifacts(client, trained.info.run_id)
     capsys.readouterr()
     assert main(["runs"]) == 0
     lines = capsys.readouterr().out.splitlines()
