@@ -17,6 +17,7 @@ import optuna
 import pytest
 import yaml
 
+from depth_denoise.errors import InputError
 from depth_denoise.frames import FrameStore
 from tests.helpers import SMALL_DATASET, run, run_beside
 from tests.services.conftest import free_port, wait_for_port
@@ -133,7 +134,8 @@ def test_a_run_killed_midway_leaves_an_s3_store_the_next_stage_refuses_and_a_rer
 
 @pytest.mark.parametrize("case", ["no bucket", "wrong credentials", "no server"])
 def test_an_unreachable_bucket_is_one_line_naming_the_url_and_nothing_local_is_touched(tiny_project, s3, case,
-                                                                                      monkeypatch):
+                                                                                      monkeypatch, caplog):
+    """In this process (`kedro run` prints such an error as one line: tests/test_user_data.py)."""
     urls = on_s3(tiny_project, "reachable")
     if case == "no bucket":
         write_catalog(tiny_project, {name: url.replace("reachable", "absent") for name, url in urls.items()})
@@ -143,12 +145,11 @@ def test_an_unreachable_bucket_is_one_line_naming_the_url_and_nothing_local_is_t
     else:
         monkeypatch.setenv("AWS_ENDPOINT_URL", f"http://127.0.0.1:{free_port()}")
     before = sorted(p.relative_to(tiny_project) for p in (tiny_project / "data").rglob("*"))
-    result = subprocess.run([str(KEDRO), "run", "--pipeline", "dataset"], cwd=tiny_project, capture_output=True,
-                            text=True, timeout=300)
-    output = result.stdout + result.stderr
-    errors = [line for line in output.splitlines() if line.startswith("Error: ")]
-    assert result.returncode != 0 and "Traceback" not in output and len(errors) == 1, output[-3000:]
-    assert errors[0].startswith("Error: catalog aligned_frames: cannot reach s3://") and "not-the-secret" not in output
+    with pytest.raises(InputError) as raised:
+        run(tiny_project, "dataset")
+    message = str(raised.value)
+    assert message.startswith("catalog aligned_frames: cannot reach s3://") and "\n" not in message
+    assert "not-the-secret" not in message + caplog.text
     assert sorted(p.relative_to(tiny_project) for p in (tiny_project / "data").rglob("*")) == before
 
 
