@@ -15,7 +15,7 @@ from kedro.framework.session import KedroSession
 
 from depth_denoise.frames import FrameStore, RawFrames
 from depth_denoise.geometry import Camera, DepthStream, overlap_box
-from tests.helpers import NOISE_FREE, SMALL_IMAGERS, TINY, bootstrap, run
+from tests.helpers import NOISE_FREE, TINY, bootstrap, run
 
 
 def aligned(project: Path) -> FrameStore:
@@ -178,19 +178,17 @@ def test_a_frame_without_the_native_depth_the_rig_records_names_the_file(tiny_pr
 
 
 @pytest.mark.slow
-def test_kedro_command_line_runs_the_pipelines(project):
-    """`kedro run` itself, as a user types it (DESIGN.md's `--to-outputs=aligned_frames`)."""
+def test_kedro_command_line_runs_the_pipelines(tiny_project):
+    """`kedro run` itself, as a user types it (the README's `--to-outputs=aligned_frames`), on the
+    session's simulation."""
     kedro = Path(sys.executable).with_name("kedro")
-    small_imagers = [f"simulate.active_stereo.{part}.{key}={value}" for part, values in SMALL_IMAGERS.items()
-                     for key, value in values.items()]
-    params = ",".join(["simulate.num_frames=2", "simulate.num_calibration_frames=0", "simulate.num_unseen_frames=0",
-                       "simulate.resolution_scale=0.1", "simulate.workers=1", "dataset.workers=1", *small_imagers])
     env = {**os.environ, "KEDRO_DISABLE_TELEMETRY": "true"}
-    result = subprocess.run([str(kedro), "run", "--params", params, "--to-outputs", "aligned_frames"], cwd=project,
-                            env=env, capture_output=True, text=True, timeout=300)
+    result = subprocess.run([str(kedro), "run", "--pipeline", "dataset", "--params", "dataset.workers=1",
+                             "--to-outputs", "aligned_frames"], cwd=tiny_project, env=env, capture_output=True,
+                            text=True, timeout=300)
     assert result.returncode == 0, result.stdout + result.stderr
-    assert aligned(project).frame_ids == ["00000", "00001"]
-    assert "tool.kedro_telemetry" not in (project / "pyproject.toml").read_text()
+    assert aligned(tiny_project).frame_ids == ["00000", "00001", "00002"]
+    assert "tool.kedro_telemetry" not in (tiny_project / "pyproject.toml").read_text()
 
 
 def test_the_paper_environment_overrides_single_parameters(project):
