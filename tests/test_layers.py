@@ -8,6 +8,8 @@ import pkgutil
 import subprocess
 import sys
 
+import pytest
+
 import depth_denoise
 
 EDGE = ("cli", "commands", "config", "hooks", "settings", "pipeline_registry", "__main__", "pipelines", "datasets")
@@ -33,12 +35,14 @@ def imports_without(modules: list[str], package: str) -> None:
     assert result.returncode == 0, result.stderr[-2000:]
 
 
+@pytest.mark.slow
 def test_every_library_module_imports_without_kedro():
     modules = library_modules()
     assert {"depth_denoise.deploy.run", "depth_denoise.model.training", "depth_denoise.rig.simulated"} <= set(modules)
     imports_without(modules, "kedro")
 
 
+@pytest.mark.slow
 def test_the_deployed_chain_and_the_evaluation_import_without_lightning():
     """`depth-denoise predict`, `live` and `export` and the evaluation load a checkpoint by torch
     alone (`model.network.load_network`): Lightning is the training's."""

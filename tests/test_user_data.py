@@ -290,6 +290,7 @@ def test_every_user_error_is_one_message_naming_the_file_or_parameter(tiny_proje
     assert error is not None and CASES[case] in str(error) and "\n" not in str(error), repr(raised.value)
 
 
+@pytest.mark.slow
 def test_kedro_run_prints_a_user_error_raised_in_a_dataset_as_one_line(tiny_project):
     import os
     import subprocess

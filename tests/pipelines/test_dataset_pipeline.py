@@ -22,6 +22,7 @@ def aligned(project: Path) -> FrameStore:
     return FrameStore(project / "data" / "02_aligned" / "frames.zarr")
 
 
+@pytest.mark.slow
 def test_simulate_then_dataset_aligns_hq_onto_lq(project):
     # at 480x270 a pixel spans ~2 mm of slanted table: resampling error stays below 1 mm
     simulate = {**TINY, **NOISE_FREE, "resolution_scale": 0.25, "num_calibration_frames": 3}

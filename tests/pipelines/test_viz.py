@@ -6,10 +6,13 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 STAGES = ["simulate_frames", "calibrate", "align", "mask", "split", "augment", "train", "run_methods", "measure",
           "report"]
 
 
+@pytest.mark.slow
 def test_the_exported_graph_has_every_pipeline_layers_and_stages_in_order(project):
     kedro = Path(sys.executable).with_name("kedro")
     result = subprocess.run([str(kedro), "viz", "build"], cwd=project, capture_output=True, text=True, timeout=300,
