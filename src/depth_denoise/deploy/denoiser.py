@@ -55,7 +55,8 @@ class Denoiser:
             options = onnxruntime.SessionOptions()
             options.intra_op_num_threads = threads or 0
             # the chain runs the LQ-only mask and the rest between two networks: threads that spin
-            # for work after a run take those cores (3-6 ms of a 1280x720 frame, bench/predict.py)
+            # for work after a run take those cores (conf/base's 1280x720 chain, run for run on
+            # this project's 2-core machine: 66-102 ms without spinning, 72-112 with it)
             options.add_session_config_entry("session.intra_op.allow_spinning", "0")
             self._session = onnxruntime.InferenceSession(str(exported), options, providers=["CPUExecutionProvider"])
             given, expected = tuple(x.name for x in self._session.get_inputs()), input_names(self.network)
