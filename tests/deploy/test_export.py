@@ -36,18 +36,13 @@ def _exported(tmp_path_factory: pytest.TempPathFactory, refine_channels: int) ->
     return checkpoint, models / "denoiser.onnx", folder / "denoiser.pt"
 
 
-@pytest.fixture
-def exported(tmp_path_factory: pytest.TempPathFactory, request: pytest.FixtureRequest) -> tuple[Path, Path, Path]:
-    """`_exported` of the head width the test is parametrized with."""
-    return _exported(tmp_path_factory, request.param)
-
-
-@pytest.mark.parametrize("exported", [0, 4], indirect=True)
-def test_onnx_and_torchscript_agree_with_pytorch_within_a_hundredth_of_a_millimetre(exported):
+@pytest.mark.parametrize("refine_channels", [0, 4])
+def test_onnx_and_torchscript_agree_with_pytorch_within_a_hundredth_of_a_millimetre(tmp_path_factory, refine_channels):
     """The coarse model, and one with a refinement head (three inputs: the network's, the
     full-size one of a window of the frame, and that window; exported for windows of any size)."""
-    checkpoint, onnx, script = exported
-    network = Denoiser(checkpoint, 0.5).network
+    checkpoint, onnx, script = _exported(tmp_path_factory, refine_channels)
+    torch_chain = Denoiser(checkpoint, 0.5)
+    network = torch_chain.network
     rng = np.random.default_rng(0)
     rgb = rng.integers(0, 255, (*CAMERA.shape, 3), dtype=np.uint8)
     depth = (700 + rng.normal(0, 5, CAMERA.shape)).astype(np.float32)
@@ -57,7 +52,7 @@ def test_onnx_and_torchscript_agree_with_pytorch_within_a_hundredth_of_a_millime
     for rows, columns in ((slice(10, 50), slice(20, 80)), (slice(25, 35), slice(40, 47))):  # two windows' sizes
         mask = np.zeros(CAMERA.shape, bool)
         mask[rows, columns] = True
-        reference, exported_depth = (chain(rgb, depth, mask) for chain in (Denoiser(checkpoint, 0.5), onnx_chain))
+        reference, exported_depth = (chain(rgb, depth, mask) for chain in (torch_chain, onnx_chain))
         inside = np.isfinite(reference)
         assert inside.sum() == mask.sum() and np.abs(reference[inside] - depth[inside]).max() > 0.01  # it corrects
         assert np.abs(exported_depth[inside] - reference[inside]).max() < 0.01
@@ -77,13 +72,12 @@ def test_an_exported_file_of_another_model_or_version_is_refused_naming_it(tmp_p
         Denoiser(_exported(tmp_path_factory, 4)[0], 0.5, backend="onnx", exported=_exported(tmp_path_factory, 0)[1])
 
 
-@pytest.mark.parametrize("exported", [0], indirect=True)
-def test_the_exported_model_is_one_file_that_loads_from_anywhere(exported, tmp_path):
+def test_the_exported_model_is_one_file_that_loads_from_anywhere(tmp_path_factory, tmp_path):
     import shutil
 
     import onnxruntime
 
-    checkpoint, written, _ = exported
+    checkpoint, written, _ = _exported(tmp_path_factory, 0)
     assert written == checkpoint.parent / "models" / "denoiser.onnx"  # given a folder: the file inside it
     assert [p.name for p in written.parent.iterdir()] == ["denoiser.onnx"]  # no data file, no temporary
     moved = Path(shutil.copy(written, tmp_path / "copy.onnx"))

@@ -1,5 +1,6 @@
 import json
 import shutil
+from pathlib import Path
 
 import cv2
 import numpy as np
@@ -14,6 +15,15 @@ from depth_denoise.tracking import LOCAL_STORE
 from tests.helpers import SMALL_DATASET, TINY, run, run_beside, tracked
 
 METRIC_MAP = {"l1", "l1_0_10", "l1_10_20", "l1_20_inf", "mse", "rmse"}
+
+
+def denoised(data: Path, raw: dict) -> dict:
+    """What `kedro run --pipeline=predict` wrote of the LQ-only frame `a` (the raw frame `raw`'s LQ
+    images) in `data`, checked: the frame's size, at least 99 % as many depths as the LQ depth has."""
+    written = dict(np.load(data / "07_model_output" / "denoised" / "a.npz"))
+    assert written["depth"].shape == raw["lq_depth"].shape
+    assert np.isfinite(written["depth"]).sum() >= np.isfinite(raw["lq_depth"]).sum() * 0.99
+    return written
 
 
 @pytest.mark.slow
@@ -113,9 +123,7 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
     cv2.imwrite(str(lq_frames / "a_color.png"), raw["lq_rgb"][..., ::-1])
     cv2.imwrite(str(lq_frames / "a_depth.png"), np.nan_to_num(raw["lq_depth"]).astype(np.uint16))
     run(project, "predict", {"predict": {"mask": "none"}})
-    denoised = np.load(data / "07_model_output" / "denoised" / "a.npz")
-    assert denoised["depth"].shape == raw["lq_depth"].shape and denoised["mask"].all()
-    assert np.isfinite(denoised["depth"]).sum() >= np.isfinite(raw["lq_depth"]).sum() * 0.99
+    assert denoised(data, raw)["mask"].all()
     png = cv2.imread(str(data / "07_model_output" / "denoised" / "a.png"), cv2.IMREAD_UNCHANGED)
     assert png.dtype == np.uint16 and png.shape == raw["lq_depth"].shape
     assert (reporting / "predict" / "a.png").stat().st_size > 0
@@ -222,9 +230,7 @@ def test_the_network_can_see_a_mask_and_retraining_keeps_only_what_the_new_run_r
         outside = ~frame.lq_mask & np.isfinite(frame.lq_depth)
         assert outside.any() and (estimates["deployed"][outside] == frame.lq_depth[outside]).all()  # the LQ depth
         run(project, "predict", {"predict": {"mask": "lq"}})
-        denoised = np.load(project / "data" / "07_model_output" / "denoised" / "a.npz")
-        assert denoised["depth"].shape == raw["lq_depth"].shape and denoised["mask"].any()
-        assert np.isfinite(denoised["depth"]).sum() >= np.isfinite(raw["lq_depth"]).sum() * 0.99
+        assert denoised(project / "data", raw)["mask"].any()
     kept = [p.name for p in (models / "checkpoints").iterdir()]  # the second training keeps only its own files
     assert len(kept) == 1 and "-v" not in kept[0]  # no versioned name from an earlier run's file
     assert [p.name for p in (models / "logs").iterdir()] == ["version_0"]
