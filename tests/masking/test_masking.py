@@ -1,10 +1,12 @@
 """Masking on synthetic scenes of primitives on a table, ray cast with Open3D."""
 
 import numpy as np
+import open3d as o3d
 import pytest
 from scipy.ndimage import binary_fill_holes
 
 from depth_denoise.masking import MaskParams, object_mask, region_growing
+from depth_denoise.masking.dbscan import dbscan
 from depth_denoise.masking.mask import fill_holes
 from tests.helpers import CAMERA, box, parameters, render, sphere
 
@@ -140,3 +142,20 @@ def test_fill_holes_fills_what_the_mask_encloses_as_scipy_does():
     ring = np.zeros((9, 9), bool)
     ring[2:7, 2:7], ring[3:6, 3:6] = True, False
     assert fill_holes(ring)[4, 4] and not fill_holes(ring)[0, 0]
+
+
+def test_dbscan_gives_open3d_s_labels():
+    rng = np.random.default_rng(0)
+    for _ in range(20):  # blobs of varied density and spread, and noise: core, border and noise points
+        centres = rng.uniform(-0.2, 0.2, (rng.integers(1, 6), 3))
+        blobs = [c + rng.normal(0, rng.uniform(0.003, 0.02), (rng.integers(20, 400), 3)) for c in centres]
+        points = rng.permutation(np.concatenate([*blobs, rng.uniform(-0.3, 0.3, (100, 3))]))
+        eps, min_points = rng.uniform(0.005, 0.02), int(rng.integers(3, 15))
+        cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(points))
+        np.testing.assert_array_equal(dbscan(points, eps, min_points), cloud.cluster_dbscan(eps, min_points))
+    # the border point at 2.0 mm is in reach of a core point of each cluster: it joins the one that
+    # comes first, either way round
+    line = np.array([[x, 0.0, 0.0] for x in (0.0, 0.4, 0.8, 1.2, 2.0, 2.8, 3.2, 3.6, 4.0)]) / 1000
+    for points in (line, line[::-1]):
+        np.testing.assert_array_equal(dbscan(points, 0.001, 4), [0, 0, 0, 0, 0, 1, 1, 1, 1])
+    assert dbscan(np.zeros((0, 3)), 0.01, 3).shape == (0,)

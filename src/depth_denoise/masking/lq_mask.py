@@ -23,7 +23,8 @@ import cv2
 import numpy as np
 
 from depth_denoise.geometry import Camera, rescale, unproject, valid_depth
-from depth_denoise.masking.mask import dbscan, fill_holes, keep_near_largest, support_plane, voxelize
+from depth_denoise.masking.dbscan import dbscan
+from depth_denoise.masking.mask import fill_holes, keep_near_largest, support_plane, voxelize
 from depth_denoise.params import Section, number
 
 

@@ -5,8 +5,8 @@
 2. Normals (Open3D) and normal-based region growing split it into smooth surfaces.
 3. Surfaces lying on the plane, or near configured background points, are rejected (fragments
    too small to form a surface, on sharply curved parts, only when they lie on the plane).
-4. DBSCAN (Open3D `cluster_dbscan`) keeps the largest cluster and those within `keep_within_m`
-   of kept ones; small clusters are outliers.
+4. DBSCAN (`masking.dbscan`, with Open3D's labels) keeps the largest cluster and those within
+   `keep_within_m` of kept ones; small clusters are outliers.
 5. The kept HQ points give the HQ mask (enclosed holes filled); DBSCAN on the LQ cloud inside it
    gives the LQ mask: every pixel the LQ depth does not contradict (kept LQ points, and pixels
    without LQ depth, which the network is to fill); the mask is their intersection.
@@ -28,6 +28,7 @@ from scipy.spatial import cKDTree
 from depth_denoise.errors import InputError
 from depth_denoise.frames.store import Frame
 from depth_denoise.geometry import Camera, unproject, valid_depth
+from depth_denoise.masking.dbscan import dbscan
 from depth_denoise.masking.region_growing import region_growing
 from depth_denoise.params import Section, number
 
@@ -145,13 +146,6 @@ def keep_near_largest(points: np.ndarray, labels: np.ndarray, min_points: int, w
                 candidates.remove(cluster)
                 grown = True
     return np.isin(labels, kept)
-
-
-def dbscan(points: np.ndarray, eps: float, min_points: int) -> np.ndarray:
-    """Open3D DBSCAN labels (N,), -1 for noise."""
-    if points.shape[0] == 0:
-        return np.zeros(0, dtype=int)
-    return np.asarray(_cloud(points).cluster_dbscan(eps, min_points))
 
 
 def hq_object_points(points: np.ndarray, params: MaskParams) -> np.ndarray:
