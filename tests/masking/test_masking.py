@@ -5,7 +5,7 @@ import open3d as o3d
 import pytest
 from scipy.ndimage import binary_fill_holes
 
-from depth_denoise.masking import MaskParams, object_mask, region_growing
+from depth_denoise.masking import LqMaskParams, MaskParams, lq_object_mask, object_mask, region_growing
 from depth_denoise.masking.dbscan import dbscan
 from depth_denoise.masking.mask import fill_holes
 from tests.helpers import CAMERA, box, parameters, render, sphere
@@ -84,6 +84,10 @@ def test_bad_mask_parameters_are_named():
         MaskParams.from_params({k: v for k, v in mask.items() if k != "region_angle_deg"})
     with pytest.raises(ValueError, match="min_height_m must be below"):
         MaskParams.from_params({**mask, "min_height_m": 0.5})
+    lq_mask = parameters("dataset")["lq_mask"]
+    for name in ("voxel_m", "plane_distance_m", "dbscan_eps_m"):  # a grid, a distance, a radius: none can be 0
+        with pytest.raises(ValueError, match=f"dataset.lq_mask.{name} must be a number > 0"):
+            LqMaskParams.from_params({**lq_mask, name: 0})
 
 
 def test_the_support_plane_is_refit_to_its_inliers_and_reproducible(params):
@@ -103,8 +107,6 @@ def test_the_support_plane_is_refit_to_its_inliers_and_reproducible(params):
 
 
 def test_the_lq_only_mask_finds_the_objects_without_the_hq_frame():
-    from depth_denoise.masking import LqMaskParams, lq_object_mask
-
     frame, labels = render([box((0.08, 0.06, 0.05), (0.05, 0.0, 0.0)), sphere(0.04, (-0.08, 0.02, 0.04))])
     noisy = frame.lq_depth + np.random.default_rng(0).normal(0, 1.0, frame.lq_depth.shape).astype(np.float32)
     noisy[np.random.default_rng(1).random(noisy.shape) < 0.05] = np.nan  # D435-like holes on the objects
@@ -119,7 +121,6 @@ def test_a_frame_wider_than_lq_mask_width_px_is_masked_at_that_width():
 
     from depth_denoise.errors import InputError
     from depth_denoise.geometry import rescale
-    from depth_denoise.masking import LqMaskParams, lq_object_mask
 
     frame, labels = render([box((0.08, 0.06, 0.05), (0.05, 0.0, 0.0)), sphere(0.04, (-0.08, 0.02, 0.04))])
     values = parameters("dataset")["lq_mask"]

@@ -35,13 +35,13 @@ class LqMaskParams(Section):
     SECTION = "dataset.lq_mask"
 
     width_px: int | None = number(minimum=1)  # the mask is computed at most this wide (None: at the frame's size)
-    voxel_m: float
-    plane_distance_m: float
+    voxel_m: float = number(above=0)
+    plane_distance_m: float = number(above=0)
     plane_iterations: int
     plane_stride: int  # every n-th LQ point enters the support plane's RANSAC
     min_height_m: float
     max_height_m: float
-    dbscan_eps_m: float
+    dbscan_eps_m: float = number(above=0)
     dbscan_min_points: int
     keep_within_m: float
     min_cluster_points: int
