@@ -1,8 +1,8 @@
 """Benchmark of training: throughput, and residual against absolute depth prediction.
 
-1. Throughput: training samples per second at image scale 0.5 of full-size frames (960x540
-   network input) for conf/base's model and the paper's (32 channels), on this machine's CPU
-   (and GPU when there is one).
+1. Throughput: training samples per second on full-size 1920x1080 frames, each model at its own
+   image scale (conf/base's 0.25 with its refinement head, the paper's 0.5 with 32 channels), on
+   this machine's CPU (and GPU when there is one).
 2. Residual vs absolute: both trained the same way on the data that `kedro run` left in data/
    (run it first); each one's validation L1, which chooses (the test split is never looked at).
 3. Seeds: conf/base trained with seeds 0, 1, 2 on that data: the spread training adds.
@@ -18,6 +18,7 @@ import json
 import sys
 import tempfile
 import time
+import warnings
 from dataclasses import replace
 from pathlib import Path
 
@@ -43,24 +44,37 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def throughput(record: Record) -> None:
+    """Training steps (`DenoiseModule.training_step`, as Lightning runs them) of conf/base's model
+    and the paper's on random full-size 1920x1080 frames, each at its own image scale; a
+    refinement head learns on the loss region's box, here a centred one of 14 % of the frame
+    (the median head window of bench/predict.py's frames)."""
     base = parameters("train")
     device = "cuda" if torch.cuda.is_available() else "cpu"
     name = torch.cuda.get_device_name() if device == "cuda" else f"CPU, {torch.get_num_threads()} threads"
+    height, width = 1080, 1920
     for label, section in (("conf/base", base), ("paper", parameters("train", "paper"))):
         model_params, channel = section["model"], mask_channel(section)
         model = DenoiseModule(**model_params, mask_channel=channel).to(device)
         optimizer = model.configure_optimizers()["optimizer"]
-        batch = base["batch_size"]
-        x = torch.rand(batch, input_channels(model_params["valid_channel"], channel), 540, 960, device=device)
-        target = torch.rand(batch, 1, 540, 960, device=device) * 1000
-        mask = torch.ones_like(target, dtype=torch.bool)
+        batch, scale = base["batch_size"], section["image_scale"]
+        size = (round(height * scale), round(width * scale))
+        inputs = {"input": torch.rand(batch, input_channels(model_params["valid_channel"], channel), *size,
+                                      device=device)}
+        if model.network.refines:
+            inputs["full"] = torch.rand(batch, input_channels(False, channel), height, width, device=device)
+            size = (height, width)
+        inputs["target"] = torch.rand(batch, 1, *size, device=device) * 1000
+        inputs["mask"] = torch.zeros_like(inputs["target"], dtype=torch.bool)
+        top, left = round(0.31 * size[0]), round(0.31 * size[1])
+        inputs["mask"][..., top:size[0] - top, left:size[1] - left] = True
         scaler = torch.amp.GradScaler(enabled=device == "cuda")
         steps, start = 0, None
         for step in range(6 if device == "cpu" else 30):
             if step == 1:
                 start = time.perf_counter()  # the first step warms up
-            with torch.autocast(device, enabled=device == "cuda"):
-                loss = ((model(x) - target).abs() * mask).mean()
+            with torch.autocast(device, enabled=device == "cuda"), warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # self.log without a Trainer
+                loss = model.training_step(inputs, step)
             optimizer.zero_grad()
             scaler.scale(loss).backward()
             scaler.step(optimizer)
@@ -69,8 +83,9 @@ def throughput(record: Record) -> None:
         if device == "cuda":
             torch.cuda.synchronize()
         rate = steps * batch / (time.perf_counter() - start)
-        record.add(f"training, {label} model ({model_params['channels']} channels), 960x540 input, batch {batch}, "
-                   f"{name}", rate, "samples/s")
+        head = f", a {model_params['refine_channels']}-channel head" if model.network.refines else ""
+        record.add(f"training, {label} model ({model_params['channels']} channels{head}), image scale {scale} of a "
+                   f"1920x1080 frame, batch {batch}, {name}", rate, "samples/s")
 
 
 def trained(changes: dict) -> dict:
