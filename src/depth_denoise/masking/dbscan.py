@@ -13,6 +13,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from depth_denoise.masking.grid import cell_keys
+
 
 def dbscan(points: np.ndarray, eps: float, min_points: int) -> np.ndarray:
     """Labels (N,) int64 of points (N,3) m: clusters numbered from 0, -1 for noise; a point is a
@@ -20,14 +22,11 @@ def dbscan(points: np.ndarray, eps: float, min_points: int) -> np.ndarray:
     if len(points) == 0:
         return np.zeros(0, dtype=np.int64)
     points = np.asarray(points, dtype=np.float64)
-    cells = np.floor(points / eps).astype(np.int64)
-    cells -= cells.min(axis=0) - 1  # a margin of one cell: the 27 around any cell have keys
-    span = cells.max(axis=0) + 2
-    keys = (cells[:, 0] * span[1] + cells[:, 1]) * span[2] + cells[:, 2]
+    keys, span = cell_keys(points, eps, margin=1)  # a margin of one cell: the 27 around any cell have keys
     order = np.argsort(keys, kind="stable")
-    cell_keys, counts = np.unique(keys[order], return_counts=True)
+    cells, counts = np.unique(keys[order], return_counts=True)
     cell_starts = np.concatenate([[0], np.cumsum(counts)])
-    starts, neighbours = _neighbours(np.ascontiguousarray(points[order]), float(eps), cell_keys, cell_starts, span)
+    starts, neighbours = _neighbours(np.ascontiguousarray(points[order]), float(eps), cells, cell_starts, span)
     position = np.empty(len(order), dtype=np.int64)
     position[order] = np.arange(len(order))
     return _clusters(starts, neighbours, position, min_points)

@@ -29,6 +29,7 @@ from depth_denoise.errors import InputError
 from depth_denoise.frames.store import Frame
 from depth_denoise.geometry import Camera, unproject, valid_depth
 from depth_denoise.masking.dbscan import dbscan
+from depth_denoise.masking.grid import cell_keys
 from depth_denoise.masking.region_growing import region_growing
 from depth_denoise.params import Section, number
 
@@ -75,10 +76,8 @@ def voxelize(points: np.ndarray, voxel: float) -> tuple[np.ndarray, np.ndarray]:
     """Centroids (M,3) of the occupied voxels and each point's voxel (N,)."""
     if not len(points):
         return np.zeros((0, 3)), np.zeros(0, dtype=np.intp)
-    keys = np.floor(points / voxel).astype(np.int64)
-    keys -= keys.min(axis=0)
-    flat = np.ravel_multi_index(keys.T, keys.max(axis=0) + 1)  # one int64 per voxel: a 1-D unique
-    _, inverse, counts = np.unique(flat, return_inverse=True, return_counts=True)
+    keys, _ = cell_keys(points, voxel)  # one int64 per voxel: a 1-D unique
+    _, inverse, counts = np.unique(keys, return_inverse=True, return_counts=True)
     centroids = np.stack([np.bincount(inverse, weights=points[:, k]) for k in range(3)], axis=1)
     return centroids / counts[:, None], inverse
 
