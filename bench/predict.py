@@ -7,7 +7,8 @@ depend on the weights), PyTorch and onnxruntime, one and two threads. The head's
 the objects' box: the frame timed is the one of median box among the rig's first FRAMES, and
 the chain with the head on the whole frame (`predict.mask none`) is timed too. Median of REPEATS
 runs after one warm-up; the whole chain is timed as `depth-denoise predict` runs it
-(`denoise_lq_frame`)."""
+(`denoise_lq_frame`: with onnxruntime, a refined model's coarse part runs on one thread fewer
+while another computes the LQ-only mask)."""
 
 from __future__ import annotations
 
@@ -20,7 +21,7 @@ import torch
 
 from common import Record, mask_channel, median_ms, parameters, untrained_checkpoint
 from depth_denoise.deploy import Denoiser, denoise_lq_frame
-from depth_denoise.deploy.export import export, input_names, network_size
+from depth_denoise.deploy.export import export, network_size
 from depth_denoise.geometry import objects_box
 from depth_denoise.masking import LqMaskParams, lq_object_mask
 from depth_denoise.model.refine import REACH_PX
@@ -81,8 +82,9 @@ def frame_latency(record: Record, size: float, trains: dict[str, dict], lq_param
 def model_latency(train: dict, threads: int, rgb: np.ndarray, depth: np.ndarray, mask: np.ndarray, camera,
                   lq_params: LqMaskParams) -> dict[str, float]:
     """The network's (with a refinement head, the head too, on the inputs the chain gives it) and
-    the whole chain's milliseconds with PyTorch and onnxruntime, by part; with a head also the
-    whole chain with `predict.mask none` (the head on the whole frame)."""
+    the whole chain's milliseconds with PyTorch and onnxruntime, by part; with a head also
+    onnxruntime's coarse part alone (which the chain runs while it computes the LQ-only mask) and
+    the whole chain with `predict.mask none` (the head on the whole frame)."""
     scale = train["image_scale"]
     with tempfile.TemporaryDirectory() as tmp:
         checkpoint = untrained_checkpoint(train, Path(tmp) / "model.ckpt")
@@ -91,26 +93,50 @@ def model_latency(train: dict, threads: int, rgb: np.ndarray, depth: np.ndarray,
         onnx = export(torch_chain.network, camera, scale, Path(tmp) / "denoiser.onnx", "onnx")
         onnx_chain = Denoiser(checkpoint, scale, backend="onnx", exported=onnx, detail_threshold_mm=threshold,
                               threads=threads)
-        forward, given = onnx_chain._forward, []
-        onnx_chain._forward = lambda *inputs: given.append(inputs) or forward(*inputs)  # what the chain feeds it
-        onnx_chain(rgb, depth, mask)
-        inputs, onnx_chain._forward = given[0], forward
-        with torch.no_grad():
-            network_torch = median_ms(lambda: torch_chain.network(*inputs), REPEATS)
-        feeds = {name: x.numpy() for name, x in zip(input_names(torch_chain.network), inputs, strict=True)}
-        network_onnx = median_ms(lambda: onnx_chain._session.run(None, feeds), REPEATS)
-        figures = {"network, PyTorch": network_torch, "network, onnxruntime": network_onnx}
-        for backend, chain in (("PyTorch", torch_chain), ("onnxruntime", onnx_chain)):
+        chains = {"PyTorch": torch_chain, "onnxruntime": onnx_chain}
+        figures, calls = {}, {backend: network_calls(chain, rgb, depth, mask) for backend, chain in chains.items()}
+        for backend, chain in chains.items():
+            with torch.no_grad():
+                figures[f"network, {backend}"] = median_ms(lambda c=chain, k=calls[backend]: run_calls(c, k), REPEATS)
+        calls = calls["onnxruntime"]
+        if torch_chain.network.refines:
+            coarse_threads = onnx_chain._coarse_session.get_session_options().intra_op_num_threads
+            figures[f"the network's coarse part alone, onnxruntime on {coarse_threads} thread(s)"] = median_ms(
+                lambda: onnx_chain._coarse(*calls["_coarse"]), REPEATS)
+        for backend, chain in chains.items():
             figures[f"whole chain, {backend}"] = median_ms(
                 lambda c=chain: denoise_lq_frame(rgb, depth, camera, c, lq_params, "lq"), REPEATS)
         if torch_chain.network.refines:
             figures["whole chain, onnxruntime, predict.mask none (the head on the whole frame)"] = median_ms(
                 lambda: denoise_lq_frame(rgb, depth, camera, onnx_chain, lq_params, "none"), REPEATS)
-        output = forward(*inputs)
-        onnx_chain._forward = lambda *_: output  # the chain less its network: the input and the upsampling
+        for name, output in {name: getattr(onnx_chain, name)(*args) for name, args in calls.items()}.items():
+            setattr(onnx_chain, name, lambda *_, held=output: held)  # the chain less its network
         figures["input and upsampling (network output held)"] = median_ms(lambda: onnx_chain(rgb, depth, mask),
                                                                           REPEATS)
     return figures
+
+
+def network_calls(chain: Denoiser, rgb: np.ndarray, depth: np.ndarray, mask: np.ndarray) -> dict[str, tuple]:
+    """The calls of the network that `chain` makes on this frame, in order, with their arguments:
+    `Denoiser._forward`, or a refined model's `_coarse` and `_head`."""
+    calls: dict[str, tuple] = {}
+
+    def recorded(name: str):
+        method = getattr(chain, name)
+        return lambda *args: calls.setdefault(name, args) and method(*args)
+
+    for name in ("_forward", "_coarse", "_head"):
+        setattr(chain, name, recorded(name))
+    chain(rgb, depth, mask)
+    for name in ("_forward", "_coarse", "_head"):
+        delattr(chain, name)
+    return calls
+
+
+def run_calls(chain: Denoiser, calls: dict[str, tuple]) -> None:
+    """The network's `calls` (`network_calls`) again."""
+    for name, args in calls.items():
+        getattr(chain, name)(*args)
 
 
 if __name__ == "__main__":

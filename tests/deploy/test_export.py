@@ -1,5 +1,7 @@
 """The exported network gives what the PyTorch module gives."""
 
+import threading
+from concurrent.futures import Future
 from pathlib import Path
 
 import numpy as np
@@ -16,16 +18,18 @@ from tests.helpers import made_once, save_checkpoint
 CAMERA = Camera(width=96, height=64, fx=80.0, fy=80.0, cx=48.0, cy=32.0)
 
 
-def _exported(tmp_path_factory: pytest.TempPathFactory, refine_channels: int) -> tuple[Path, Path, Path]:
+def _exported(tmp_path_factory: pytest.TempPathFactory, refine_channels: int,
+              mask_channel: bool = True) -> tuple[Path, Path, Path]:
     """A residual model's checkpoint with a head of `refine_channels` (0: none; a correction that
     is not zero, a head that is not the fixed chain) and its ONNX and TorchScript exports, made
     once per run for every test worker (an export takes seconds); ONNX exported into a folder."""
-    with made_once(tmp_path_factory, f"exported_{refine_channels}") as (folder, make):
+    with made_once(tmp_path_factory, f"exported_{refine_channels}_{mask_channel}") as (folder, make):
         checkpoint, models = folder / "best.ckpt", folder / "models"
         if make:
             models.mkdir(parents=True)
             torch.manual_seed(0)
-            module = DenoiseModule(channels=4, residual=True, refine_channels=refine_channels, detail_threshold_mm=2.0)
+            module = DenoiseModule(channels=4, residual=True, refine_channels=refine_channels, detail_threshold_mm=2.0,
+                                   mask_channel=mask_channel)
             torch.nn.init.normal_(module.network.net.out.weight, std=0.01)
             if refine_channels:
                 torch.nn.init.normal_(module.network.head.out.weight, std=0.1)
@@ -48,7 +52,8 @@ def test_onnx_and_torchscript_agree_with_pytorch_within_a_hundredth_of_a_millime
     depth = (700 + rng.normal(0, 5, CAMERA.shape)).astype(np.float32)
     onnx_chain = Denoiser(checkpoint, 0.5, backend="onnx", exported=onnx)
     one_thread = Denoiser(checkpoint, 0.5, backend="onnx", exported=onnx, threads=1)
-    assert one_thread._session.get_session_options().intra_op_num_threads == 1
+    sessions = (one_thread._session, one_thread._coarse_session) if refine_channels else (one_thread._session,)
+    assert [session.get_session_options().intra_op_num_threads for session in sessions] == [1] * len(sessions)
     for rows, columns in ((slice(10, 50), slice(20, 80)), (slice(25, 35), slice(40, 47))):  # two windows' sizes
         mask = np.zeros(CAMERA.shape, bool)
         mask[rows, columns] = True
@@ -64,12 +69,61 @@ def test_onnx_and_torchscript_agree_with_pytorch_within_a_hundredth_of_a_millime
         np.testing.assert_allclose(traced(*x).detach().numpy(), network(*x).detach().numpy(), atol=1e-4)
 
 
-def test_an_exported_file_of_another_model_or_version_is_refused_naming_it(tmp_path_factory):
+def test_onnxruntime_runs_a_refined_model_s_coarse_part_before_it_waits_for_the_mask(tmp_path_factory):
+    """Without a mask channel the coarse part (cut from the exported file) does not read the
+    mask: given the mask's `Future`, the chain runs it first, on one thread fewer, and gives the
+    depth it gives with the mask at hand, the same as PyTorch's (which waits for the mask)."""
+    checkpoint, onnx, _ = _exported(tmp_path_factory, 4, mask_channel=False)
+    rng = np.random.default_rng(1)
+    rgb = rng.integers(0, 255, (*CAMERA.shape, 3), dtype=np.uint8)
+    depth = (700 + rng.normal(0, 5, CAMERA.shape)).astype(np.float32)
+    mask = np.zeros(CAMERA.shape, bool)
+    mask[10:50, 20:80] = True
+    chain = Denoiser(checkpoint, 0.5, backend="onnx", exported=onnx, threads=2)
+    assert [session.get_session_options().intra_op_num_threads
+            for session in (chain._coarse_session, chain._session)] == [1, 2]
+    pending, done_at_coarse, coarse = Future(), [], chain._coarse
+
+    def give_mask():
+        if not pending.done():
+            pending.set_result(mask)
+
+    def recorded(x):
+        done_at_coarse.append(pending.done())
+        give_mask()
+        return coarse(x)
+
+    late = threading.Timer(5.0, give_mask)  # were it waited for first
+
+    chain._coarse = recorded
+    late.start()
+    try:
+        given_later = chain(rgb, depth, pending)
+    finally:
+        late.cancel()
+    del chain._coarse
+    assert done_at_coarse == [False]
+    np.testing.assert_array_equal(given_later, chain(rgb, depth, mask))
+    reference = Denoiser(checkpoint, 0.5)(rgb, depth, mask)
+    assert np.isfinite(reference).sum() == mask.sum() and np.nanmax(np.abs(given_later - reference)) < 0.01
+
+
+def test_an_exported_file_of_another_model_or_version_is_refused_naming_it(tmp_path_factory, tmp_path):
     """A refined model's Denoiser given an export with the coarse model's one input (as an older
-    version, without the window, also differs) says which inputs it expected."""
+    version, without the window, also differs) says which inputs it expected; one with the inputs
+    but only the depth as output (before the coarse terms were outputs too), which outputs."""
+    import onnx
+
+    checkpoint, exported, _ = _exported(tmp_path_factory, 4)
     with pytest.raises(InputError, match="denoiser.onnx: its inputs are input but this model's are input, full, "
                                          "window .* export it again"):
-        Denoiser(_exported(tmp_path_factory, 4)[0], 0.5, backend="onnx", exported=_exported(tmp_path_factory, 0)[1])
+        Denoiser(checkpoint, 0.5, backend="onnx", exported=_exported(tmp_path_factory, 0)[1])
+    older = onnx.load(str(exported))
+    del older.graph.output[1:]
+    onnx.save(older, tmp_path / "older.onnx")
+    with pytest.raises(InputError, match="older.onnx: its outputs are depth but this model's are depth, base, "
+                                         "correction .* export it again"):
+        Denoiser(checkpoint, 0.5, backend="onnx", exported=tmp_path / "older.onnx")
 
 
 def test_the_exported_model_is_one_file_that_loads_from_anywhere(tmp_path_factory, tmp_path):

@@ -4,6 +4,7 @@ elsewhere; frame by frame."""
 from __future__ import annotations
 
 from collections.abc import Callable, Iterator
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import Literal
 
@@ -27,11 +28,14 @@ class PredictParams(Section):
     previews: int = number(minimum=0)  # side-by-side PNGs of the first frames
 
 
+#: the thread the chain computes the LQ-only mask on
+_MASKING = ThreadPoolExecutor(max_workers=1, thread_name_prefix="lq-mask")
+
 
 def deployed_depth(denoiser: Callable[..., np.ndarray], rgb: np.ndarray, depth: np.ndarray,
-                   mask: np.ndarray) -> np.ndarray:
-    """(H,W) float32 mm: `denoiser`'s depth where it gives one (inside `mask`), the LQ `depth`
-    unchanged elsewhere: what the chain on a D435 alone returns."""
+                   mask: np.ndarray | Future) -> np.ndarray:
+    """(H,W) float32 mm: `denoiser`'s depth where it gives one (inside `mask`, or its `Future`),
+    the LQ `depth` unchanged elsewhere: what the chain on a D435 alone returns."""
     return with_lq_depth(denoiser(rgb, depth, mask), depth)
 
 
@@ -52,9 +56,10 @@ def denoise_lq_frame(rgb: np.ndarray, depth: np.ndarray, camera: Camera, denoise
                          "channel): use predict.mask lq")
     if mask_mode == "none" or not denoiser.uses_mask:
         mask = np.ones(depth.shape, dtype=bool)
-    else:
-        mask = lq_object_mask(rgb, depth, camera, lq_params)
-    return deployed_depth(denoiser, rgb, depth, mask), mask
+        return deployed_depth(denoiser, rgb, depth, mask), mask
+    # computed on another thread while the network runs what does not read it (`Denoiser`)
+    mask = _MASKING.submit(lq_object_mask, rgb, depth, camera, lq_params)
+    return deployed_depth(denoiser, rgb, depth, mask), mask.result()
 
 
 def denoise_lq_file(frames: LqFrames, frame_id: str, camera: Camera, denoiser: Denoiser, lq_params: LqMaskParams,

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+from concurrent.futures import Future
 from pathlib import Path
 from typing import Any, Literal, get_args
 
@@ -10,11 +12,11 @@ import numpy as np
 import torch
 from scipy import ndimage
 
-from depth_denoise.deploy.export import input_names
+from depth_denoise.deploy.export import INPUTS, OUTPUTS, input_names, output_names
 from depth_denoise.errors import InputError
 from depth_denoise.geometry import box_mask, objects_box, rescale
 from depth_denoise.model.inputs import network_input
-from depth_denoise.model.network import load_network
+from depth_denoise.model.network import DenoiseNetwork, load_network
 from depth_denoise.model.refine import REACH_PX
 from depth_denoise.params import check_choice, check_number
 
@@ -46,32 +48,31 @@ class Denoiser:
         check_number(detail_threshold_mm, "train.detail_threshold_mm", minimum=0)
         self.detail_threshold_mm = float(detail_threshold_mm)
         check_choice(backend, ("torch", "onnx"), "backend")
-        self._session = None
+        self._session = self._coarse_session = None  # onnxruntime's (`_sessions`)
         if backend == "onnx":
-            import onnxruntime
+            self._session, self._coarse_session = _sessions(exported, self.network, threads)
 
-            if exported is None or not Path(exported).is_file():
-                raise InputError(f"{exported}: no exported model: `depth-denoise export --format onnx` writes it")
-            options = onnxruntime.SessionOptions()
-            options.intra_op_num_threads = threads or 0
-            # the chain runs the LQ-only mask and the rest between two networks: threads that spin
-            # for work after a run take those cores (conf/base's 1280x720 chain, run for run on
-            # this project's 2-core machine: 66-102 ms without spinning, 72-112 with it)
-            options.add_session_config_entry("session.intra_op.allow_spinning", "0")
-            self._session = onnxruntime.InferenceSession(str(exported), options, providers=["CPUExecutionProvider"])
-            given, expected = tuple(x.name for x in self._session.get_inputs()), input_names(self.network)
-            if given != expected:
-                raise InputError(f"{exported}: its inputs are {', '.join(given)} but this model's are "
-                                 f"{', '.join(expected)} (exported by an older version, or of another model): "
-                                 "export it again with `depth-denoise export --format onnx`")
-
-    def _forward(self, *inputs: torch.Tensor) -> np.ndarray:
-        """The network's depth (h,w) mm for input (1,C,h,w) (and a refined model's full-size
-        input (1,C',H',W') and its window (4,): then (H',W')), by the chosen backend."""
+    def _forward(self, x: torch.Tensor) -> np.ndarray:
+        """A model's without a refinement head: its depth (h,w) mm for input (1,C,h,w), by the
+        chosen backend."""
         if self._session is None:
-            return self.network(*inputs)[0, 0].float().cpu().numpy()
-        feeds = {name: x.numpy() for name, x in zip(input_names(self.network), inputs, strict=True)}
-        return self._session.run(None, feeds)[0][0, 0]
+            return self.network(x)[0, 0].float().cpu().numpy()
+        return self._session.run(None, {"input": x.numpy()})[0][0, 0]
+
+    def _coarse(self, x: torch.Tensor) -> tuple[Any, Any]:
+        """A refined model's coarse terms (`DenoiseNetwork.coarse`) of input (1,C,h,w): tensors,
+        or onnxruntime's arrays."""
+        if self._coarse_session is None:
+            return self.network.coarse(x)
+        return tuple(self._coarse_session.run(None, {"input": x.numpy()}))
+
+    def _head(self, x: torch.Tensor, coarse: tuple[Any, Any], full: torch.Tensor, window: torch.Tensor) -> np.ndarray:
+        """A refined model's depth (H',W') mm on the `window` of the frame that `full` (1,C',H',W')
+        covers, from its `coarse` terms of input `x`, by the chosen backend."""
+        if self._session is None:
+            return self.network.refined(x, full, window=window, coarse=coarse)[0, 0].float().cpu().numpy()
+        feeds = dict(zip((*INPUTS, *OUTPUTS[1:]), (x, full, window, *coarse), strict=True))
+        return self._session.run(None, {name: np.asarray(value) for name, value in feeds.items()})[0][0, 0]
 
     @classmethod
     def from_summary(cls, summary: dict[str, Any], models_dir: Path) -> Denoiser:
@@ -113,12 +114,15 @@ class Denoiser:
         return self.needs_mask or self.network.refines
 
     @torch.no_grad()
-    def __call__(self, lq_rgb: np.ndarray, lq_depth: np.ndarray, mask: np.ndarray | None = None,
+    def __call__(self, lq_rgb: np.ndarray, lq_depth: np.ndarray, mask: np.ndarray | Future | None = None,
                  ablation: Ablation | None = None) -> np.ndarray:
         """(H,W,3) uint8 RGB, (H,W) depth mm (NaN missing), (H,W) bool objects → (H,W) float32
         denoised depth in mm inside the mask (holes filled), NaN outside; a model without a mask
         channel denoises the whole frame (`mask` is ignored), or with a refinement head the
-        mask's bounding box (the whole frame without a mask). A residual model's `ablation`
+        mask's bounding box (the whole frame without a mask). `mask` may be a `Future` of it (the
+        mask being computed on another thread): onnxruntime runs a refined model's coarse part
+        without a mask channel before waiting for it, on one thread fewer (PyTorch's threads,
+        which spin after their work, would compete with the mask's). A residual model's `ablation`
         takes a part away: `fine_band_only` the network's correction (its output is the LQ depth
         at its scale), `network_no_band` the fine band; a refined model's ablations also take its
         head away, and `no_refinement` only the head (the fixed chain with this coarse network)."""
@@ -134,6 +138,8 @@ class Denoiser:
                              f"{lq_depth.shape[1]}x{lq_depth.shape[0]} size" + (", at that size in its refinement head"
                                                                                  if self.network.refines else ""))
         network, scale = self.network, self.image_scale
+        if isinstance(mask, Future) and (self.needs_mask or self._coarse_session is None):
+            mask = mask.result()
         if mask is None and self.needs_mask:
             raise InputError("this model was trained with a mask channel (train.input_mask hq or lq): give it a mask")
         if mask is None or not self.uses_mask:
@@ -161,12 +167,15 @@ class Denoiser:
             full = np.where(np.isfinite(lq_depth), full + detail, full)
         return np.where(mask, full, np.nan).astype(np.float32)
 
-    def _refined(self, x: torch.Tensor, lq_rgb: np.ndarray, lq_depth: np.ndarray, mask: np.ndarray,
+    def _refined(self, x: torch.Tensor, lq_rgb: np.ndarray, lq_depth: np.ndarray, mask: np.ndarray | Future,
                  ablation: Ablation | None) -> np.ndarray:
         """A refined model's (H,W) float32 depth mm inside `mask` (a model without a mask channel:
         inside its bounding box), NaN elsewhere, for the network's input `x`. Its full-size part
         runs on that region's bounding box `REACH_PX` wider only: there the terms, and the head's
-        output in the region, are the whole frame's (`DenoiseNetwork.refined_terms`)."""
+        output in the region, are the whole frame's (`DenoiseNetwork.refined_terms`). Its coarse
+        part runs first, then it waits for a `Future` mask (`__call__`)."""
+        coarse = self._coarse(x) if ablation is None else None
+        mask = mask.result() if isinstance(mask, Future) else mask
         depth = np.full(lq_depth.shape, np.nan, np.float32)
         if not mask.any():
             return depth
@@ -179,11 +188,50 @@ class Denoiser:
         full = torch.from_numpy(full)[None].to(device)
         window = torch.tensor([top, left, *lq_depth.shape], device=device)
         if ablation is None:
-            inside = self._forward(x, full, window)
+            inside = self._head(x, coarse, full, window)
         else:
             inside = network.refined(x, full, REFINED_ABLATIONS[ablation], window)[0, 0].float().cpu().numpy()
         depth[box] = np.where(region, inside, np.nan)
         return depth
+
+
+def _sessions(exported: Path | None, network: DenoiseNetwork, threads: int | None) -> tuple[Any, Any]:
+    """onnxruntime's sessions of the ONNX model `exported` (`depth-denoise export --format onnx`)
+    of `network`, on `threads` threads (None: one per core): the whole network's, or a refined
+    model's rest and its coarse part (`DenoiseNetwork.coarse`, cut from the same file), which
+    runs on one thread fewer where it does not read the mask (the chain computes the mask
+    meanwhile); its names checked against `network`'s."""
+    import onnx
+    import onnxruntime
+    from onnx.utils import Extractor
+
+    if exported is None or not Path(exported).is_file():
+        raise InputError(f"{exported}: no exported model: `depth-denoise export --format onnx` writes it")
+    model = onnx.load(str(exported), load_external_data=network.refines)  # a refined model's is cut in two
+    for kind, given, expected in (("inputs", model.graph.input, input_names(network)),
+                                  ("outputs", model.graph.output, output_names(network))):
+        if tuple(x.name for x in given) != expected:
+            raise InputError(f"{exported}: its {kind} are {', '.join(x.name for x in given)} but this model's are "
+                             f"{', '.join(expected)} (exported by an older version, or of another model): export it "
+                             "again with `depth-denoise export --format onnx`")
+
+    def session(part: str | bytes, count: int | None) -> Any:
+        options = onnxruntime.SessionOptions()
+        options.intra_op_num_threads = count or 0
+        # the chain runs the LQ-only mask and the rest between two networks: threads that spin
+        # for work after a run take those cores (conf/base's 1280x720 chain, run for run on
+        # this project's 2-core machine: 66-102 ms without spinning, 72-112 with it)
+        options.add_session_config_entry("session.intra_op.allow_spinning", "0")
+        return onnxruntime.InferenceSession(part, options, providers=["CPUExecutionProvider"])
+
+    if not network.refines:
+        return session(str(exported), threads), None
+    parts = Extractor(model)
+    cores = threads or os.cpu_count() or 1
+    coarse = parts.extract_model([INPUTS[0]], list(OUTPUTS[1:]))
+    rest = parts.extract_model([*INPUTS, *OUTPUTS[1:]], [OUTPUTS[0]])
+    return (session(rest.SerializeToString(), threads),
+            session(coarse.SerializeToString(), cores if network.mask_channel else max(1, cores - 1)))
 
 
 def _upsample(image: np.ndarray, size: tuple[int, int]) -> np.ndarray:

@@ -79,6 +79,12 @@ class DenoiseNetwork(nn.Module):
         bound = self.max_correction_mm / self.depth_scale_mm
         return bound * torch.tanh(correction / bound)
 
+    def coarse(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """A refined model's coarse terms at the network's scale, (B,1,h,w) each in the network's
+        unit: the `residual_base` and the `correction` (all that reads the UNet; what a refined
+        model's full-size part starts from, `refined_terms`)."""
+        return self.residual_base(x), self.correction(x)
+
     def residual_base(self, x: torch.Tensor) -> torch.Tensor:
         """(B,1,H,W): the LQ depth channel, its holes inside the mask filled with the mean LQ
         depth of the image's objects (what the correction starts from)."""
@@ -91,8 +97,8 @@ class DenoiseNetwork(nn.Module):
         return torch.where(mask & ~valid, masked_mean(depth, valid), depth)
 
     def refined_terms(self, x: torch.Tensor, full: torch.Tensor, head: bool = True,
-                      region: torch.Tensor | None = None,
-                      window: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
+                      region: torch.Tensor | None = None, window: torch.Tensor | None = None,
+                      coarse: tuple[torch.Tensor, torch.Tensor] | None = None) -> dict[str, torch.Tensor]:
         """The (B,1,H',W') terms of a refined model's depth, in the network's unit: `base` (the
         coarse base, `residual_base`, upsampled within the mask) and `REFINED_PARTS`: the
         network's `correction` upsampled so, the fine `band` (the full-size LQ depth less that
@@ -101,15 +107,16 @@ class DenoiseNetwork(nn.Module):
         around `region` (B,1,H',W') bool where one is given (`RefineHead.within`). `full` is the
         whole frame, or its `window` (4,) int64 (top, left, frame height, frame width) of
         `full`'s size: the terms there are the whole frame's, and the head's too at the pixels
-        `REACH_PX` or more inside the window's sides that are not the frame's."""
+        `REACH_PX` or more inside the window's sides that are not the frame's. `coarse`: `coarse(x)`
+        when it has been computed already."""
         unit = BAND_UNIT_MM / self.depth_scale_mm
         small_mask = x[:, MASK_CHANNEL:MASK_CHANNEL + 1] if self.mask_channel else torch.ones_like(x[:, :1])
         full_mask = full[:, MASK_CHANNEL:MASK_CHANNEL + 1] if self.mask_channel else torch.ones_like(full[:, :1])
-        base = self.residual_base(x)
+        base, correction = self.coarse(x) if coarse is None else coarse
         objects_mean = masked_mean(base, small_mask)
         size = (full.shape[-2], full.shape[-1])
         base = masked_upsample(base, small_mask, size, objects_mean, window)
-        correction = masked_upsample(self.correction(x), small_mask, size, torch.zeros_like(objects_mean), window)
+        correction = masked_upsample(correction, small_mask, size, torch.zeros_like(objects_mean), window)
         depth = full[:, DEPTH_CHANNEL:DEPTH_CHANNEL + 1]
         valid = (depth > 0).to(depth.dtype)
         band = (depth - base) * valid
@@ -122,10 +129,11 @@ class DenoiseNetwork(nn.Module):
         return terms
 
     def refined(self, x: torch.Tensor, full: torch.Tensor, parts: tuple[str, ...] = REFINED_PARTS,
-                window: torch.Tensor | None = None) -> torch.Tensor:
+                window: torch.Tensor | None = None,
+                coarse: tuple[torch.Tensor, torch.Tensor] | None = None) -> torch.Tensor:
         """(B,1,H',W') mm: the coarse base plus the `parts` of `refined_terms` (of the whole frame
-        or of its `window`)."""
-        terms = self.refined_terms(x, full, head="head" in parts, window=window)
+        or of its `window`; from `coarse` terms computed already)."""
+        terms = self.refined_terms(x, full, head="head" in parts, window=window, coarse=coarse)
         return self.output(terms["base"] + sum(terms[part] for part in parts))
 
     def output(self, depth: torch.Tensor) -> torch.Tensor:
