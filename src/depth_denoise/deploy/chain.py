@@ -28,10 +28,6 @@ class PredictParams(Section):
     previews: int = number(minimum=0)  # side-by-side PNGs of the first frames
 
 
-#: the thread the chain computes the LQ-only mask on
-_MASKING = ThreadPoolExecutor(max_workers=1, thread_name_prefix="lq-mask")
-
-
 def deployed_depth(denoiser: Callable[..., np.ndarray], rgb: np.ndarray, depth: np.ndarray,
                    mask: np.ndarray | Future) -> np.ndarray:
     """(H,W) float32 mm: `denoiser`'s depth where it gives one (inside `mask`, or its `Future`),
@@ -57,9 +53,10 @@ def denoise_lq_frame(rgb: np.ndarray, depth: np.ndarray, camera: Camera, denoise
     if mask_mode == "none" or not denoiser.uses_mask:
         mask = np.ones(depth.shape, dtype=bool)
         return deployed_depth(denoiser, rgb, depth, mask), mask
-    # computed on another thread while the network runs what does not read it (`Denoiser`)
-    mask = _MASKING.submit(lq_object_mask, rgb, depth, camera, lq_params)
-    return deployed_depth(denoiser, rgb, depth, mask), mask.result()
+    # on a thread of its own for this frame, while the network runs what does not read it (`Denoiser`)
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="lq-mask") as masking:
+        mask = masking.submit(lq_object_mask, rgb, depth, camera, lq_params)
+        return deployed_depth(denoiser, rgb, depth, mask), mask.result()
 
 
 def denoise_lq_file(frames: LqFrames, frame_id: str, camera: Camera, denoiser: Denoiser, lq_params: LqMaskParams,
