@@ -59,10 +59,10 @@ def export(network: DenoiseNetwork, camera: Camera, image_scale: float, out: Pat
     model's inputs `input`, `full` (1,C',H',W') of a window of the camera's frame and `window`
     (4,) int64 (its top, left, the frame's height, width) → (1,1,H',W'); its ONNX model also
     gives the coarse terms, `OUTPUTS`) as `kind` (onnx or torchscript) to `out` (a folder:
-    `FORMATS[kind]` inside it). An ONNX model is one
-    self-contained file below ONNX's 2 GB limit, above it with its weights beside it in
-    `<name>.data`. Written in a hidden folder first and moved into place (the model last), so a
-    failed export leaves no file; a path that cannot be written is one error naming it."""
+    `FORMATS[kind]` inside it). An ONNX model is one self-contained file below ONNX's 2 GB
+    limit, above it with its weights beside it in `<name>.data`. Written in a hidden folder
+    first and moved into place (the model last), so a failed export leaves no file; a path that
+    cannot be written is one error naming it."""
     if kind not in FORMATS:
         raise InputError(f"--format must be one of {tuple(FORMATS)}, got {kind!r}")
     mask_channel = network.mask_channel
