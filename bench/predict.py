@@ -98,18 +98,18 @@ def model_latency(train: dict, threads: int, rgb: np.ndarray, depth: np.ndarray,
         for backend, chain in chains.items():
             with torch.no_grad():
                 figures[f"network, {backend}"] = median_ms(lambda c=chain, k=calls[backend]: run_calls(c, k), REPEATS)
-        calls = calls["onnxruntime"]
+        onnx_calls = calls["onnxruntime"]
         if torch_chain.network.refines:
             coarse_threads = onnx_chain._coarse_session.get_session_options().intra_op_num_threads
             figures[f"the network's coarse part alone, onnxruntime on {coarse_threads} thread(s)"] = median_ms(
-                lambda: onnx_chain._coarse(*calls["_coarse"]), REPEATS)
+                lambda: onnx_chain._coarse(*onnx_calls["_coarse"]), REPEATS)
         for backend, chain in chains.items():
             figures[f"whole chain, {backend}"] = median_ms(
                 lambda c=chain: denoise_lq_frame(rgb, depth, camera, c, lq_params, "lq"), REPEATS)
         if torch_chain.network.refines:
             figures["whole chain, onnxruntime, predict.mask none (the head on the whole frame)"] = median_ms(
                 lambda: denoise_lq_frame(rgb, depth, camera, onnx_chain, lq_params, "none"), REPEATS)
-        for name, output in {name: getattr(onnx_chain, name)(*args) for name, args in calls.items()}.items():
+        for name, output in {name: getattr(onnx_chain, name)(*args) for name, args in onnx_calls.items()}.items():
             setattr(onnx_chain, name, lambda *_, held=output: held)  # the chain less its network
         figures["input and upsampling (network output held)"] = median_ms(lambda: onnx_chain(rgb, depth, mask),
                                                                           REPEATS)

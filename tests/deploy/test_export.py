@@ -40,6 +40,13 @@ def _exported(tmp_path_factory: pytest.TempPathFactory, refine_channels: int,
     return checkpoint, models / "denoiser.onnx", folder / "denoiser.pt"
 
 
+def _frame(seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """A random RGB (H,W,3) uint8 and depth (H,W) mm about 700 of CAMERA's size."""
+    rng = np.random.default_rng(seed)
+    return (rng.integers(0, 255, (*CAMERA.shape, 3), dtype=np.uint8),
+            (700 + rng.normal(0, 5, CAMERA.shape)).astype(np.float32))
+
+
 @pytest.mark.parametrize("refine_channels", [0, 4])
 def test_onnx_and_torchscript_agree_with_pytorch_within_a_hundredth_of_a_millimetre(tmp_path_factory, refine_channels):
     """The coarse model, and one with a refinement head (three inputs: the network's, the
@@ -47,9 +54,7 @@ def test_onnx_and_torchscript_agree_with_pytorch_within_a_hundredth_of_a_millime
     checkpoint, onnx, script = _exported(tmp_path_factory, refine_channels)
     torch_chain = Denoiser(checkpoint, 0.5)
     network = torch_chain.network
-    rng = np.random.default_rng(0)
-    rgb = rng.integers(0, 255, (*CAMERA.shape, 3), dtype=np.uint8)
-    depth = (700 + rng.normal(0, 5, CAMERA.shape)).astype(np.float32)
+    rgb, depth = _frame(0)
     onnx_chain = Denoiser(checkpoint, 0.5, backend="onnx", exported=onnx)
     one_thread = Denoiser(checkpoint, 0.5, backend="onnx", exported=onnx, threads=1)
     sessions = (one_thread._session, one_thread._coarse_session) if refine_channels else (one_thread._session,)
@@ -74,9 +79,7 @@ def test_onnxruntime_runs_a_refined_model_s_coarse_part_before_it_waits_for_the_
     mask: given the mask's `Future`, the chain runs it first, on one thread fewer, and gives the
     depth it gives with the mask at hand, the same as PyTorch's (which waits for the mask)."""
     checkpoint, onnx, _ = _exported(tmp_path_factory, 4, mask_channel=False)
-    rng = np.random.default_rng(1)
-    rgb = rng.integers(0, 255, (*CAMERA.shape, 3), dtype=np.uint8)
-    depth = (700 + rng.normal(0, 5, CAMERA.shape)).astype(np.float32)
+    rgb, depth = _frame(1)
     mask = np.zeros(CAMERA.shape, bool)
     mask[10:50, 20:80] = True
     chain = Denoiser(checkpoint, 0.5, backend="onnx", exported=onnx, threads=2)

@@ -48,6 +48,7 @@ class Denoiser:
         check_number(detail_threshold_mm, "train.detail_threshold_mm", minimum=0)
         self.detail_threshold_mm = float(detail_threshold_mm)
         check_choice(backend, ("torch", "onnx"), "backend")
+        self.backend = backend
         self._session = self._coarse_session = None  # onnxruntime's (`_sessions`)
         if backend == "onnx":
             self._session, self._coarse_session = _sessions(exported, self.network, threads)
@@ -138,7 +139,7 @@ class Denoiser:
                              f"{lq_depth.shape[1]}x{lq_depth.shape[0]} size" + (", at that size in its refinement head"
                                                                                  if self.network.refines else ""))
         network, scale = self.network, self.image_scale
-        if isinstance(mask, Future) and (self.needs_mask or self._coarse_session is None):
+        if isinstance(mask, Future) and (self.needs_mask or self.backend == "torch"):
             mask = mask.result()
         if mask is None and self.needs_mask:
             raise InputError("this model was trained with a mask channel (train.input_mask hq or lq): give it a mask")
