@@ -8,9 +8,11 @@ import ctypes
 import multiprocessing
 import os
 import signal
+import threading
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from functools import cache, partial
 from typing import Any, TypeVar
@@ -31,8 +33,8 @@ def resolve_workers(workers: int | None, parameter: str = "dataset.workers") -> 
 
 def die_with_parent(parent: int) -> None:
     """Ask the kernel to end this (worker) process when its parent (pid `parent`) dies, even by
-    SIGKILL (Linux's PR_SET_PDEATHSIG; elsewhere nothing), so a killed run leaves no workers
-    behind; and end now if the parent died already, while this worker was starting (the kernel
+    SIGKILL, or the parent's thread that started it ends (Linux's PR_SET_PDEATHSIG; elsewhere
+    nothing), so a killed run leaves no workers behind; and end now if the parent died already, while this worker was starting (the kernel
     would never signal it then, and its pool's queue would keep it waiting for ever)."""
     try:
         libc = ctypes.CDLL(None, use_errno=True)
@@ -44,28 +46,49 @@ def die_with_parent(parent: int) -> None:
 
 
 def ordered_map(function: Callable[[In], Out], items: Iterable[In], workers: int) -> Iterator[Out]:
-    """`map(function, items)` over `workers` processes, yielding in input order with at most
-    2 x workers results in flight, so memory stays bounded however many items there are.
-    `function` must be importable (module level); with one worker it runs in this process."""
+    """`map(function, items)` over `workers` spawned processes, yielding in input order with at
+    most 2 x workers results in flight, so memory stays bounded however many items there are.
+    `function` must be importable (module level); with one worker it runs in this process. The
+    workers are started by the first stage that needs them and kept for the stages after it (each
+    imports the project once per run, not once per stage; they end with this process: `_POOLS`).
+    Stopped early (an error), calls not yet started are dropped and running ones finish first."""
     if workers == 1:
         yield from map(function, items)
         return
-    context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=die_with_parent,
-                             initargs=(os.getpid(),)) as pool:
-        yield from _in_order(pool.submit, function, items, 2 * workers)
+    pools = vars(_POOLS)
+    key = (os.getpid(), workers, hash(frozenset(os.environ.items())))
+    if key not in pools:
+        pools[key] = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                                         initializer=die_with_parent, initargs=(os.getpid(),))
+    try:
+        yield from _in_order(pools[key].submit, function, items, 2 * workers, settle=wait)
+    except BrokenProcessPool:  # a worker died (killed, out of memory): the next stage starts new ones
+        del pools[key]
+        raise
 
 
-def _in_order(submit: Callable[..., Any], function: Callable[[In], Out], items: Iterable[In],
-              limit: int) -> Iterator[Out]:
-    """The results of `submit(function, item)` futures in input order, at most `limit` in flight."""
+#: this thread's worker pools, by process (a forked child starts its own), worker count and
+#: environment (workers see the environment of the stages they run); per thread, as a worker dies
+#: with the thread that started it (`die_with_parent`)
+_POOLS = threading.local()
+
+
+def _in_order(submit: Callable[..., Any], function: Callable[[In], Out], items: Iterable[In], limit: int,
+              settle: Callable[[Iterable[Any]], Any] = lambda futures: None) -> Iterator[Out]:
+    """The results of `submit(function, item)` futures in input order, at most `limit` in flight.
+    Stopped early, the futures left are cancelled and given to `settle` (to wait for the running)."""
     pending: deque[Any] = deque()
-    for item in items:
-        pending.append(submit(function, item))
-        if len(pending) >= limit:
+    try:
+        for item in items:
+            pending.append(submit(function, item))
+            if len(pending) >= limit:
+                yield pending.popleft().result()
+        while pending:
             yield pending.popleft().result()
-    while pending:
-        yield pending.popleft().result()
+    finally:
+        for future in pending:
+            future.cancel()
+        settle(pending)
 
 
 def check_cluster(cluster: str | None, parameter: str = "dataset.cluster") -> str | None:
