@@ -19,7 +19,7 @@ def test_results_come_back_in_input_order(workers):
     assert list(ordered_map(math.factorial, range(20), workers)) == [math.factorial(v) for v in range(20)]
 
 
-def test_stages_share_their_workers_and_a_dead_worker_or_a_new_environment_gets_new_ones(monkeypatch):
+def test_stages_share_their_workers_and_a_dead_worker_is_replaced():
     """Functions of the standard library, as above: `operator.call(os.getpid)` is the worker's pid."""
     first = set(ordered_map(operator.call, [os.getpid] * 8, 2))
     started = {child.pid for child in multiprocessing.active_children()}
@@ -29,8 +29,6 @@ def test_stages_share_their_workers_and_a_dead_worker_or_a_new_environment_gets_
         list(ordered_map(os._exit, [1, 1], 2))
     again = set(ordered_map(operator.call, [os.getpid] * 8, 2))
     assert again and not again & started
-    monkeypatch.setenv("DEPTH_DENOISE_TEST_STAGE", "next")
-    assert list(ordered_map(os.getenv, ["DEPTH_DENOISE_TEST_STAGE"] * 4, 2)) == ["next"] * 4
 
 
 def test_workers_are_checked():

@@ -56,7 +56,7 @@ def ordered_map(function: Callable[[In], Out], items: Iterable[In], workers: int
         yield from map(function, items)
         return
     pools = vars(_POOLS)
-    key = (os.getpid(), workers, hash(frozenset(os.environ.items())))
+    key = (os.getpid(), workers)
     if key not in pools:
         pools[key] = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
                                          initializer=die_with_parent, initargs=(os.getpid(),))
@@ -67,9 +67,9 @@ def ordered_map(function: Callable[[In], Out], items: Iterable[In], workers: int
         raise
 
 
-#: this thread's worker pools, by process (a forked child starts its own), worker count and
-#: environment (workers see the environment of the stages they run); per thread, as a worker dies
-#: with the thread that started it (`die_with_parent`)
+#: this thread's worker pools, by process (a forked child starts its own) and worker count; per
+#: thread, as a worker dies with the thread that started it (`die_with_parent`). As a Dask
+#: `local_cluster`'s, the workers keep the environment they started with.
 _POOLS = threading.local()
 
 
