@@ -83,18 +83,20 @@ def bootstrap() -> None:
     bootstrap_project(PROJECT)
 
 
-#: one figure of each kind where conf/base draws several (4 mask overlays, 3 augmentations, 3
-#: error maps; a PNG costs about 0.4 s): what `run` passes unless the test's own `params` set them
-ONE_FIGURE_EACH = {"dataset": {"mask_overlays": 1, "augmentation_figures": 1}, "evaluate": {"error_maps": 1}}
+#: what `run` passes unless the test's own `params` set it: one figure of each kind where conf/base
+#: draws several (4 mask overlays, 3 augmentations, 3 error maps; a PNG costs about 0.4 s), and the
+#: bilateral baseline's window 11 px wide, not 41 (a fifteenth of its time: about 0.4 s a frame of
+#: 480x270 on one thread)
+QUICK = {"dataset": {"mask_overlays": 1, "augmentation_figures": 1},
+         "evaluate": {"error_maps": 1, "baselines": {"bilateral": {"diameter_px": 11}}}}
 
 
 def run(project: Path, pipeline: str, params: dict | None = None, nodes: list[str] | None = None,
         to_outputs: list[str] | None = None) -> None:
     """`kedro run --pipeline <pipeline>` of `project` in this process, with the runtime `params`
-    over ONE_FIGURE_EACH."""
+    over QUICK."""
     params = params or {}
-    runtime = {**params, **{section: {**figures, **params.get(section, {})}
-                            for section, figures in ONE_FIGURE_EACH.items()}}
+    runtime = {**params, **{section: {**quick, **params.get(section, {})} for section, quick in QUICK.items()}}
     bootstrap()
     with KedroSession.create(project_path=project, runtime_params=runtime) as session:
         session.run(pipeline_name=pipeline, node_names=nodes, to_outputs=to_outputs)

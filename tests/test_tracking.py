@@ -10,6 +10,7 @@ from mlflow import MlflowClient
 
 from depth_denoise.commands import main
 from depth_denoise.frames import FrameStore
+from depth_denoise.model.network import load_network
 from depth_denoise.tracking import LOCAL_STORE
 from tests.helpers import SMALL_DATASET, bootstrap, run, tracked
 
@@ -44,19 +45,26 @@ def _artifacts(client: MlflowClient, run_id: str, folder: str = "") -> set[str]:
 
 
 @pytest.mark.slow
-def test_a_training_and_an_evaluation_are_runs_with_parameters_losses_figures_and_artifacts(tracked_project,
-                                                                                              capsys, monkeypatch):
-    project = tracked_project
-    run(project, "train", {**SMALL_DATASET, "train": TRAIN})
-    run(project, "evaluate", {**SMALL_DATASET, "train": TRAIN})
+def test_a_training_on_two_ddp_processes_and_an_evaluation_of_it_are_runs_with_parameters_losses_and_files(
+        tracked_project, capsys, monkeypatch):
+    """Two CPU processes (gloo, started by torchrun) train, rank 0 logging into the run; the
+    evaluation reads their checkpoint."""
+    project, models = tracked_project, tracked_project / "data" / "06_models"
+    ddp = {**TRAIN, "devices": 2, "strategy": "ddp"}
+    run(project, "train", {**SMALL_DATASET, "train": ddp})
+    run(project, "evaluate", {**SMALL_DATASET, "train": ddp})
     client, (trained, evaluated) = _runs(project)
+    summary = json.loads((models / "model.json").read_text())
+    assert summary["epochs"] == 2 and summary["train_samples"] == 3 and summary["test_l1_mm"] > 0
+    assert json.loads((models / "launch" / "request.json").read_text())["params"]["devices"] == 2
+    assert load_network(models / "best.ckpt")[0].channels == 4
 
     assert trained.info.status == "FINISHED" and trained.data.tags["kedro.pipeline"] == "train"
     assert trained.data.params["train.model.channels"] == "4" and trained.data.params["train.max_epochs"] == "2"
+    assert trained.data.params["train.devices"] == "2"
     assert "evaluate.bootstrap.samples" not in trained.data.params  # only the sections its pipeline reads
     for name, count in (("train/loss_epoch", 2), ("lr-Adam", 2), ("val/loss", 3)):  # per epoch; val/loss once
         assert len(client.get_metric_history(trained.info.run_id, name)) == count, name  # more: the best checkpoint
-    summary = json.loads((project / "data" / "06_models" / "model.json").read_text())
     assert summary["tracking_run"] == trained.info.run_id
     assert trained.data.metrics["train/best_val_loss"] == pytest.approx(summary["best_val_loss"])
     masked = FrameStore(project / "data" / "03_masked" / "frames.zarr")
@@ -65,6 +73,7 @@ def test_a_training_and_an_evaluation_are_runs_with_parameters_losses_figures_an
         client, trained.info.run_id)
 
     metrics = json.loads((project / "data" / "08_reporting" / "metrics.json").read_text())
+    assert metrics["prediction_target"]["l1"]["median"] > 0
     figures = evaluated.data.metrics
     assert figures["test/deployed/it_ot_percent"] == pytest.approx(metrics["deployed"]["it_ot_percent"])
     bilateral = "test/baselines/bilateral/it_ot_percent"

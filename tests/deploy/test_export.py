@@ -47,11 +47,13 @@ def _frame(seed: int) -> tuple[np.ndarray, np.ndarray]:
             (700 + rng.normal(0, 5, CAMERA.shape)).astype(np.float32))
 
 
-@pytest.mark.parametrize("refine_channels", [0, 4])
-def test_onnx_and_torchscript_agree_with_pytorch_within_a_hundredth_of_a_millimetre(tmp_path_factory, refine_channels):
-    """The coarse model, and one with a refinement head (three inputs: the network's, the
-    full-size one of a window of the frame, and that window; exported for windows of any size)."""
-    checkpoint, onnx, script = _exported(tmp_path_factory, refine_channels)
+@pytest.mark.parametrize("refine_channels, mask_channel", [(0, True), (4, False)])
+def test_onnx_and_torchscript_agree_with_pytorch_within_a_hundredth_of_a_millimetre(tmp_path_factory, refine_channels,
+                                                                                   mask_channel):
+    """The coarse model given the mask, and one with a refinement head and no mask channel, as
+    conf/base trains (three inputs: the network's, the full-size one of a window of the frame, and
+    that window; exported for windows of any size)."""
+    checkpoint, onnx, script = _exported(tmp_path_factory, refine_channels, mask_channel)
     torch_chain = Denoiser(checkpoint, 0.5)
     network = torch_chain.network
     rgb, depth = _frame(0)
@@ -67,10 +69,10 @@ def test_onnx_and_torchscript_agree_with_pytorch_within_a_hundredth_of_a_millime
         assert inside.sum() == mask.sum() and np.abs(reference[inside] - depth[inside]).max() > 0.01  # it corrects
         assert np.abs(exported_depth[inside] - reference[inside]).max() < 0.01
         np.testing.assert_allclose(one_thread(rgb, depth, mask), exported_depth, atol=1e-4)
-    traced = torch.jit.load(str(script))
+    traced, channels = torch.jit.load(str(script)), network.net.inc[0].in_channels  # 5 with the mask, 4 without
     for top, left, height, width in ((0, 0, *CAMERA.shape), (10, 20, 30, 40)):
-        x = (torch.rand(1, 5, 32, 48),) + ((torch.rand(1, 5, height, width), torch.tensor([top, left, *CAMERA.shape]))
-                                           if network.refines else ())
+        x = (torch.rand(1, channels, 32, 48),) + ((torch.rand(1, channels, height, width),
+                                                   torch.tensor([top, left, *CAMERA.shape])) if network.refines else ())
         np.testing.assert_allclose(traced(*x).detach().numpy(), network(*x).detach().numpy(), atol=1e-4)
 
 
@@ -117,7 +119,7 @@ def test_an_exported_file_of_another_model_or_version_is_refused_naming_it(tmp_p
     but only the depth as output (before the coarse terms were outputs too), which outputs."""
     import onnx
 
-    checkpoint, exported, _ = _exported(tmp_path_factory, 4)
+    checkpoint, exported, _ = _exported(tmp_path_factory, 4, mask_channel=False)
     with pytest.raises(InputError, match="denoiser.onnx: its inputs are input but this model's are input, full, "
                                          "window .* export it again"):
         Denoiser(checkpoint, 0.5, backend="onnx", exported=_exported(tmp_path_factory, 0)[1])

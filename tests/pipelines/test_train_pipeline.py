@@ -6,13 +6,11 @@ import cv2
 import numpy as np
 import optuna
 import pytest
-from mlflow import MlflowClient
 
 from depth_denoise.frames import FrameStore
 from depth_denoise.geometry import box_mask
 from depth_denoise.model.network import load_network
-from depth_denoise.tracking import LOCAL_STORE
-from tests.helpers import SMALL_DATASET, TINY, run, run_beside, tracked
+from tests.helpers import SMALL_DATASET, TINY, run, run_beside
 
 METRIC_MAP = {"l1", "l1_0_10", "l1_10_20", "l1_20_inf", "mse", "rmse"}
 
@@ -144,28 +142,6 @@ def test_online_augmentation_stores_no_frames_and_trains_on_as_many_drawn_in_the
     assert summary["train_samples"] == 3 * len(split["train"]) and summary["test_l1_mm"] > 0
     with pytest.raises(ValueError, match=r"holds no frames \(online\), but train.online_augmentation is false"):
         run(small_project, "train", {**params, "train": {**train, "online_augmentation": False}})
-
-
-@pytest.mark.slow
-def test_two_processes_train_with_ddp_and_evaluate_reads_their_checkpoint(small_dataset_project):
-    small_project = small_dataset_project
-    params = {
-        **SMALL_DATASET,
-        "train": {"max_epochs": 2, "loader_workers": 0, "batch_size": 2, "model": {"channels": 4},
-                  "devices": 2, "strategy": "ddp"},  # two CPU processes, gloo, started by torchrun
-    }
-    tracked(small_project)  # rank 0 logs into the run
-    run(small_project, "train", params)
-    run(small_project, "evaluate", params, to_outputs=["metrics"])  # no figures: the tests above draw them
-    models = small_project / "data" / "06_models"
-    summary = json.loads((models / "model.json").read_text())
-    assert summary["epochs"] == 2 and summary["train_samples"] == 3 and summary["test_l1_mm"] > 0
-    assert json.loads((models / "launch" / "request.json").read_text())["params"]["devices"] == 2
-    client = MlflowClient(f"sqlite:///{small_project / LOCAL_STORE}")
-    assert len(client.get_metric_history(summary["tracking_run"], "train/loss_epoch")) == 2  # once per epoch
-    assert load_network(models / "best.ckpt")[0].channels == 4
-    metrics = json.loads((small_project / "data" / "08_reporting" / "metrics.json").read_text())
-    assert metrics["prediction_target"]["l1"]["median"] > 0
 
 
 @pytest.mark.slow
