@@ -34,8 +34,9 @@ def resolve_workers(workers: int | None, parameter: str = "dataset.workers") -> 
 def die_with_parent(parent: int) -> None:
     """Ask the kernel to end this (worker) process when its parent (pid `parent`) dies, even by
     SIGKILL, or the parent's thread that started it ends (Linux's PR_SET_PDEATHSIG; elsewhere
-    nothing), so a killed run leaves no workers behind; and end now if the parent died already, while this worker was starting (the kernel
-    would never signal it then, and its pool's queue would keep it waiting for ever)."""
+    nothing), so a killed run leaves no workers behind; and end now if the parent died already,
+    while this worker was starting (the kernel would never signal it then, and its pool's queue
+    would keep it waiting for ever)."""
     try:
         libc = ctypes.CDLL(None, use_errno=True)
         libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
