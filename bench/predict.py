@@ -123,7 +123,11 @@ def network_calls(chain: Denoiser, rgb: np.ndarray, depth: np.ndarray, mask: np.
 
     def recorded(name: str):
         method = getattr(chain, name)
-        return lambda *args: calls.setdefault(name, args) and method(*args)
+
+        def call(*args):
+            calls.setdefault(name, args)  # the first call's: a method runs once per frame
+            return method(*args)
+        return call
 
     for name in ("_forward", "_coarse", "_head"):
         setattr(chain, name, recorded(name))
