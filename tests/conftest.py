@@ -18,8 +18,8 @@ import pytest  # noqa: E402
 
 from tests.helpers import (  # noqa: E402
     PROJECT,
+    SIMULATIONS,
     SMALL_DATASET,
-    TINY,
     TRACKING_OFF,
     made_once,
     parameters,
@@ -102,9 +102,6 @@ def project(tmp_path: Path) -> Path:
     """A copy of the project with empty data folders."""
     return copy_project(tmp_path / "project")
 
-
-#: the simulate parameters of the session's simulations, by fixture
-SIMULATIONS = {"tiny": TINY, "small": {**TINY, "num_frames": 6, "resolution_scale": 0.25}}
 
 
 def _simulated(tmp_path_factory: pytest.TempPathFactory, name: str) -> Path:

@@ -35,6 +35,8 @@ SMALL_IMAGERS = {"imager": {"width": 424, "height": 240, "fx": 212.0, "fy": 212.
                  "projector": {"dot_sigma_px": 0.7}, "matcher": {"num_disparities": 48, "block_size": 7}}
 TINY = {"num_frames": 3, "num_calibration_frames": 0, "num_unseen_frames": 0, "resolution_scale": 0.1, "workers": 1,
         "active_stereo": SMALL_IMAGERS}
+#: the simulate parameters of the session's simulations (`tiny_raw`, `small_raw` in conftest.py)
+SIMULATIONS = {"tiny": TINY, "small": {**TINY, "num_frames": 6, "resolution_scale": 0.25}}
 #: the dataset parameters of the session's small dataset (`small_dataset_project`): split, no augmentation
 SMALL_DATASET = {"dataset": {"workers": 1, "augment": {"num_augmentations": 0},
                              "split": {"fractions": [0.5, 0.17, 0.33]}}}
@@ -84,11 +86,11 @@ def bootstrap() -> None:
 
 
 #: what `run` passes unless the test's own `params` set it: one figure of each kind where conf/base
-#: draws several (4 mask overlays, 3 augmentations, 3 error maps; a PNG costs about 0.4 s), and the
+#: draws several (4 mask overlays, 3 augmentations, 3 error maps; a PNG costs about 0.4 s), the
 #: bilateral baseline's window 11 px wide, not 41 (a fifteenth of its time: about 0.4 s a frame of
-#: 480x270 on one thread)
+#: 480x270 on one thread), and 200 bootstrap resamples for the intervals, not 2000
 QUICK = {"dataset": {"mask_overlays": 1, "augmentation_figures": 1},
-         "evaluate": {"error_maps": 1, "baselines": {"bilateral": {"diameter_px": 11}}}}
+         "evaluate": {"error_maps": 1, "baselines": {"bilateral": {"diameter_px": 11}}, "bootstrap": {"samples": 200}}}
 
 
 def run(project: Path, pipeline: str, params: dict | None = None, nodes: list[str] | None = None,

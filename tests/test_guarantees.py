@@ -15,7 +15,7 @@ import pytest
 import torch
 from kedro.pipeline import node
 
-from depth_denoise.errors import InputError, StageInputError
+from depth_denoise.errors import InputError, StageInputError, user_error
 from depth_denoise.files import NpzStream, atomic_file, write_npz_folder
 from depth_denoise.frames import Frame, FrameStore, FrameStream, RawPair, load_raw_pair, save_raw_pair
 from depth_denoise.frames.raw import check_depth_range
@@ -28,7 +28,7 @@ from depth_denoise.model.params import TrainParams
 from depth_denoise.parallel import Parallel
 from depth_denoise.rig.configuration import rig_extrinsic
 from depth_denoise.rig.simulated import SimulatedRig
-from tests.helpers import TINY, parameters
+from tests.helpers import TINY, parameters, run
 
 CAMERA = Camera(width=8, height=6, fx=5.0, fy=5.0, cx=4.0, cy=3.0)
 KEDRO = Path(sys.executable).parent / "kedro"
@@ -49,16 +49,20 @@ def kedro(project: Path, *args: str, timeout: int = 300) -> subprocess.Completed
 # --- 1. one writer at a time ------------------------------------------------------------------
 
 def test_a_second_run_stops_at_once_naming_the_run_that_holds_data(project):
+    """This process holds the lock as another run would (`flock` locks an open file, so a second
+    open of it here is refused as another process's is); `kedro run` prints the error `user_error`
+    finds as one line (test_a_user_error_prints_as_one_line_with_the_node)."""
     lock = DataLock(project / "data")
     lock.acquire("kedro run --pipeline=dataset")
     try:
-        result = kedro(project, "--pipeline=simulate", "--params", "simulate.num_frames=1")
+        with pytest.raises(Exception) as raised:
+            run(project, "simulate", {"simulate": {"num_frames": 1}})
     finally:
         lock.release()
-    assert result.returncode != 0
-    assert f"is being written by pid {os.getpid()} (kedro run --pipeline=dataset)" in result.stderr + result.stdout
+    error = user_error(raised.value)
+    assert error is not None and "\n" not in str(error), repr(raised.value)
+    assert f"is being written by pid {os.getpid()} (kedro run --pipeline=dataset)" in str(error)
     assert not list((project / "data" / "01_raw").iterdir())  # nothing written
-    assert "Traceback" not in result.stderr + result.stdout  # one line, not a traceback
 
 
 def test_a_reader_notices_a_store_replaced_under_it(tmp_path):

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from depth_denoise.parallel import Parallel, ordered_map, resolve_workers
-from tests.helpers import TINY, run
+from tests.helpers import SIMULATIONS, SMALL_DATASET, run
 
 
 @pytest.mark.parametrize("workers", [1, 2])
@@ -49,19 +49,17 @@ def store_digest(path) -> str:
 
 
 @pytest.mark.slow
-def test_a_dask_local_cluster_writes_the_same_bytes_as_one_process(project):
-    here = {"simulate": {**TINY, "num_frames": 4, "resolution_scale": 0.25},
-            "dataset": {"workers": 1, "cluster": None, "split": {"fractions": [0.5, 0.25, 0.25]}}}
-    on_dask = {"simulate": {**here["simulate"], "workers": 2, "cluster": "local"},
-               "dataset": {**here["dataset"], "workers": 2, "cluster": "local"}}
-    data = project / "data"
+def test_a_dask_local_cluster_writes_the_same_bytes_as_one_process(small_dataset_project):
+    """The session's small simulation and its dataset (one process each: tests/conftest.py), made
+    again in the same project by two worker processes of a LocalCluster, each writing its frames
+    into the stores."""
+    data = small_dataset_project / "data"
     stores = [data / "01_raw" / "frames"] + [data / layer / "frames.zarr" for layer in ("02_aligned", "03_masked",
                                                                                         "04_augmented")]
-    run(project, "simulate", here)
-    run(project, "dataset", here)
     digests = [store_digest(store) for store in stores]
-    run(project, "simulate", on_dask)
-    run(project, "dataset", on_dask)  # two worker processes, each writing its frames into the stores
+    on_dask = {"workers": 2, "cluster": "local"}
+    run(small_dataset_project, "simulate", {"simulate": {**SIMULATIONS["small"], **on_dask}})
+    run(small_dataset_project, "dataset", {"dataset": {**SMALL_DATASET["dataset"], **on_dask}})
     assert [store_digest(store) for store in stores] == digests
 
 

@@ -309,23 +309,21 @@ def test_kedro_run_prints_a_user_error_raised_in_a_dataset_as_one_line(tiny_proj
 
 
 def test_a_full_disk_is_one_line_naming_what_was_written(tiny_project):
-    import os
+    """As the test above: the one line `kedro run` prints is the one `user_error` finds."""
     import subprocess
-    import sys
+
+    from depth_denoise.errors import user_error
+    from tests.helpers import run
 
     aligned = tiny_project / "data" / "02_aligned"
     mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(aligned)], capture_output=True)
     if mounted.returncode != 0:
         pytest.skip(f"a small tmpfs cannot be mounted here to fill ({mounted.stderr.decode().strip()})")
     try:
-        kedro = Path(sys.executable).with_name("kedro")
-        result = subprocess.run([str(kedro), "run", "--pipeline=dataset", "--to-outputs=aligned_frames", "--params",
-                                 "dataset.workers=1"],
-                                cwd=tiny_project, capture_output=True, text=True, timeout=300,
-                                env={**os.environ, "KEDRO_DISABLE_TELEMETRY": "true", "COLUMNS": "400"})
+        with pytest.raises(Exception) as raised:
+            run(tiny_project, "dataset", {"dataset": {"workers": 1}}, to_outputs=["aligned_frames"])
     finally:
         subprocess.run(["umount", str(aligned)], check=True)
-    output = result.stdout + result.stderr
-    errors = [line for line in output.splitlines() if line.startswith("Error: ")]
-    assert result.returncode != 0 and "Traceback" not in output, output[-3000:]
-    assert len(errors) == 1 and "No space left on device" in errors[0] and "02_aligned" in errors[0], output[-3000:]
+    error = user_error(raised.value)
+    assert error is not None and "\n" not in str(error), repr(raised.value)
+    assert "No space left on device" in str(error) and "02_aligned" in str(error)

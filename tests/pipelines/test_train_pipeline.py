@@ -159,7 +159,9 @@ def test_hyperparameter_search_is_resumable_and_writes_the_best(small_dataset_pr
     best = yaml.safe_load((project / "data" / "06_models" / "best_params.yml").read_text())
     assert best["trials"] == 2 and best["val_l1_mm"] > 0
     assert best["train"]["model"]["channels"] == 4 and best["train"]["image_scale"] == 0.25
-    assert (project / "data" / "06_models" / "hpo.db").stat().st_size > 0
+    database = project / "data" / "06_models" / "hpo.db"
+    resumed = optuna.load_study(study_name="depth_denoise", storage=f"sqlite:///{database}").trials
+    assert len({t.params["learning_rate"] for t in resumed}) == 2  # the second run drew a new point
 
     # two machines (here: a kedro run of one project copy and this process's run of another, at
     # once) add to one study in a shared journal file

@@ -65,7 +65,8 @@ def write_catalog(project: Path, urls: dict[str, str]) -> None:
 
 def dask_cluster(workers: int) -> tuple[str, list[subprocess.Popen]]:
     """A Dask scheduler and `workers` single-threaded workers, each its own process over TCP on
-    localhost (as on several machines); they inherit this environment's S3 credentials."""
+    localhost (as on several machines), without a nanny process each (one interpreter less to
+    start per worker); they inherit this environment's S3 credentials."""
     port = free_port()
     scheduler = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
                                   "--port", str(port), "--no-dashboard"], stdout=subprocess.DEVNULL,
@@ -75,7 +76,7 @@ def dask_cluster(workers: int) -> tuple[str, list[subprocess.Popen]]:
         pytest.skip("a Dask scheduler did not start on localhost")
     address = f"tcp://127.0.0.1:{port}"
     started = [scheduler] + [subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address,
-                                               "--nthreads", "1", "--no-dashboard"],
+                                               "--nthreads", "1", "--no-nanny", "--no-dashboard"],
                                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
                              for _ in range(workers)]
     from distributed import Client
@@ -166,12 +167,12 @@ def test_runs_started_at_once_add_distinct_trials_to_one_study_in_postgresql(sma
     shutil.copytree(project, copies[1])
     for copy in copies:
         (copy / "conf" / "local" / "parameters.yml").write_text(yaml.safe_dump(params))
-    run_beside(*copies, "hpo")  # a kedro run and this process's at once
-    run(project, "hpo", params)  # a third run resumes the study
+    run_beside(*copies, "hpo")  # a kedro run and this process's at once (a later run resumes a
+    # study as on the default storage: tests/pipelines/test_train_pipeline.py)
     trials = optuna.load_study(study_name="shared", storage=postgres).trials
-    assert sorted(t.number for t in trials) == [0, 1, 2]
+    assert sorted(t.number for t in trials) == [0, 1]
     assert all(t.state == optuna.trial.TrialState.COMPLETE for t in trials)
-    assert len({t.params["learning_rate"] for t in trials}) == 3  # each run drew its own point
+    assert len({t.params["learning_rate"] for t in trials}) == 2  # each run drew its own point
     assert not (project / "data" / "06_models" / "hpo.db").exists()  # nothing went to the local default
 
 
