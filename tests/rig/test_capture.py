@@ -147,6 +147,21 @@ def test_a_camera_lost_midway_keeps_the_pairs_taken_and_no_partial_file(recordin
     assert hidden == [".written_by"] and (tmp_path / "frames" / ".written_by").read_text() == "capture\n"
 
 
+def test_a_recording_ends_with_its_last_frame_not_after_the_timeout(recording):
+    """`stream` of a recording stops once its playback has stopped. Its `timeout_ms` here is an
+    hour: a stream that waited for it would still run when the test gives up (after 2 min)."""
+    import threading
+
+    lq = RealSenseCamera(playback=recording[0], timeout_ms=3_600_000)
+    lq.open()
+    frames: list = []
+    ended = threading.Event()
+    threading.Thread(target=lambda: (frames.extend(lq.stream()), ended.set()), daemon=True).start()
+    assert ended.wait(120), "the stream still waits after the recording's last frame"  # (left to its thread)
+    lq.close()
+    assert 1 <= len(frames) <= 10 and frames[0][1].shape == recording[1].shape[:2]
+
+
 def test_a_new_session_adds_after_the_existing_ids_and_refuses_other_cameras(tmp_path):
     assert next_ids(tmp_path / "none", 2, calibration=True) == ["calib_000", "calib_001"]
     capture_pairs(FakeZivid(), FakeZivid(), tmp_path / "frames", 2, wait=lambda prompt: None)

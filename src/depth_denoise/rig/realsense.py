@@ -13,6 +13,8 @@ from depth_denoise.errors import CaptureError
 from depth_denoise.geometry import Camera, DepthStream
 from depth_denoise.rig.device import Shot
 
+PLAYBACK_POLL_MS = 100  # how often `RealSenseCamera.stream` asks whether a recording has ended
+
 
 def intrinsics_of(camera: Camera) -> rs.intrinsics:
     """librealsense's intrinsics of a pinhole camera (no distortion)."""
@@ -53,6 +55,7 @@ class RealSenseCamera:
         self._pipeline = rs.pipeline()
         self._align = rs.align(rs.stream.color)
         self._depth_scale_mm = 1.0
+        self._playback: rs.playback | None = None
 
     def open(self) -> None:
         """Start the streams and read the color intrinsics (those of the aligned depth)."""
@@ -75,7 +78,8 @@ class RealSenseCamera:
                                f"({error})") from None
         device = profile.get_device()
         if device.is_playback():
-            device.as_playback().set_real_time(False)  # every recorded frame, none dropped
+            self._playback = device.as_playback()
+            self._playback.set_real_time(False)  # every recorded frame, none dropped
         self._depth_scale_mm = device.first_depth_sensor().get_depth_scale() * 1000.0
         color = profile.get_stream(rs.stream.color).as_video_stream_profile()
         depth = profile.get_stream(rs.stream.depth).as_video_stream_profile()
@@ -116,20 +120,31 @@ class RealSenseCamera:
     def stream(self) -> Iterator[tuple[np.ndarray, np.ndarray]]:
         """Every frame set from now on, as `capture` gives one (no warm-up): a recording's until
         it ends, a device's until the caller stops."""
-        while True:
-            try:
-                frames = self._align.process(self._pipeline.wait_for_frames(self.timeout_ms))
-            except RuntimeError:
-                if self.playback is not None:
-                    return  # the recording ended
-                raise CaptureError(f"RealSense camera lost: no frames for {self.timeout_ms} ms") from None
-            yield self._aligned(frames, self.playback or "RealSense")
+        while (frames := self._next()) is not None:
+            yield self._aligned(self._align.process(frames), self.playback or "RealSense")
+
+    def _next(self) -> rs.composite_frame | None:
+        """The next frame set, or None once a recording has ended: its playback says so as soon as
+        no frame comes within `PLAYBACK_POLL_MS`, rather than after `timeout_ms`. Raises when no
+        frame comes for `timeout_ms`."""
+        waited = 0
+        while waited < self.timeout_ms:
+            arrived, frames = self._pipeline.try_wait_for_frames(PLAYBACK_POLL_MS)
+            if arrived:
+                return frames
+            waited += PLAYBACK_POLL_MS
+            if self._playback is not None and self._playback.current_status() == rs.playback_status.stopped:
+                return None
+        if self._playback is not None:
+            return None  # a recording that sends nothing for timeout_ms has ended too
+        raise CaptureError(f"RealSense camera lost: no frames for {self.timeout_ms} ms")
 
     def _wait(self) -> rs.composite_frame:
-        try:
-            return self._pipeline.wait_for_frames(self.timeout_ms)
-        except RuntimeError as error:
-            raise CaptureError(f"RealSense camera lost: no frames for {self.timeout_ms} ms ({error})") from None
+        """The next frame set of a shot; raises when none comes (the camera lost, the recording ended)."""
+        frames = self._next()
+        if frames is None:
+            raise CaptureError(f"RealSense camera lost: the recording {self.playback} ended")
+        return frames
 
     def close(self) -> None:
         """Stop streaming (nothing to do when it never started)."""
