@@ -150,33 +150,39 @@ if __name__ == "__main__":
 
 @pytest.mark.slow
 def test_workers_end_with_their_parent_killed_at_any_moment_of_their_start(tmp_path):
-    """SIGKILL of a process at random moments of its pool's first second, five times: no worker
-    (nor multiprocessing's resource tracker) outlives it."""
+    """SIGKILL of a process at a random moment of its pool's first second, five processes at once
+    (each on its own thread here): no worker (nor multiprocessing's resource tracker) outlives it."""
     import os
     import random
     import signal
     import subprocess
     import sys
     import time
+    from concurrent.futures import ThreadPoolExecutor
 
     script = tmp_path / "stage.py"
     script.write_text(SCRIPT)
-    rng = random.Random(0)
-    for attempt in range(5):
-        marker = f"{tmp_path.name}_{attempt}"
-        process = subprocess.Popen([sys.executable, str(script)], env={**os.environ, "DD_ORPHAN_TEST": marker},
+
+    def outlived(attempt: int) -> int:
+        """How many processes outlived the stage started and killed for `attempt`."""
+        value = f"{tmp_path.name}_{attempt}"
+        process = subprocess.Popen([sys.executable, str(script)], env={**os.environ, "DD_ORPHAN_TEST": value},
                                    stdout=subprocess.PIPE, text=True)
+        marker = f"DD_ORPHAN_TEST={value}"
         assert process.stdout.readline() == "pool\n"
-        time.sleep(rng.uniform(0.0, 1.0))
+        time.sleep(random.Random(attempt).uniform(0.0, 1.0))
         os.kill(process.pid, signal.SIGKILL)
         process.wait()
         deadline = time.monotonic() + 20
-        while _marked(f"DD_ORPHAN_TEST={marker}") and time.monotonic() < deadline:
+        while _marked(marker) and time.monotonic() < deadline:
             time.sleep(0.2)
-        left = _marked(f"DD_ORPHAN_TEST={marker}")
+        left = _marked(marker)
         for pid in left:
             os.kill(pid, signal.SIGKILL)
-        assert not left, f"attempt {attempt}: {len(left)} processes outlived their parent"
+        return len(left)
+
+    with ThreadPoolExecutor(5) as attempts:
+        assert list(attempts.map(outlived, range(5))) == [0] * 5, "processes outlived their parent"
 
 
 def test_a_checkpoint_of_another_architecture_than_model_json_says_is_refused(tmp_path):

@@ -10,7 +10,7 @@ import pytest
 from depth_denoise.frames import FrameStore
 from depth_denoise.geometry import box_mask
 from depth_denoise.model.network import load_network
-from tests.helpers import SMALL_DATASET, TINY, run, run_beside
+from tests.helpers import SMALL_DATASET, TINY, run
 
 METRIC_MAP = {"l1", "l1_0_10", "l1_10_20", "l1_20_inf", "mse", "rmse"}
 
@@ -163,20 +163,20 @@ def test_hyperparameter_search_is_resumable_and_writes_the_best(small_dataset_pr
     resumed = optuna.load_study(study_name="depth_denoise", storage=f"sqlite:///{database}").trials
     assert len({t.params["learning_rate"] for t in resumed}) == 2  # the second run drew a new point
 
-    # two machines (here: a kedro run of one project copy and this process's run of another, at
-    # once) add to one study in a shared journal file
+    # two machines (here: two project copies, run one after the other; runs started at once share
+    # a study in tests/services/test_scale_out.py) add to one study in a shared journal file
     journal = project.parent / "shared" / "hpo.log"
     copies = [project, project.parent / "machine_b"]
     shutil.copytree(project, copies[1])
     local = {**params, "hpo": {**params["hpo"], "storage": f"journal:{journal}"}}
     for copy in copies:
         (copy / "conf" / "local" / "parameters.yml").write_text(yaml.safe_dump(local))
-    run_beside(*copies, "hpo")
+        run(copy, "hpo")
     storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(journal)))
     trials = optuna.load_study(study_name="depth_denoise", storage=storage).trials
     assert len(trials) == 2 and sorted(t.number for t in trials) == [0, 1]
     assert all(t.state == optuna.trial.TrialState.COMPLETE for t in trials)
-    assert len({t.params["learning_rate"] for t in trials}) == 2  # each machine drew its own point
+    assert len({t.params["learning_rate"] for t in trials}) == 2  # the second copy drew a new point
 
 
 @pytest.mark.slow
