@@ -103,7 +103,6 @@ def project(tmp_path: Path) -> Path:
     return copy_project(tmp_path / "project")
 
 
-
 def _simulated(tmp_path_factory: pytest.TempPathFactory, name: str) -> Path:
     """data/01_raw of one `kedro run --pipeline=simulate` with SIMULATIONS[name], made once per
     run for every test worker: tests copy it and never write into it."""

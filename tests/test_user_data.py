@@ -315,7 +315,8 @@ def test_kedro_run_prints_a_user_error_raised_in_a_dataset_as_one_line(tiny_proj
 
 
 def test_a_full_disk_is_one_line_naming_what_was_written(tiny_project):
-    """As the test above: the one line `kedro run` prints is the one `user_error` finds."""
+    """In this process, as test_every_user_error_is_one_message_naming_the_file_or_parameter: the
+    one line `kedro run` prints is the one `user_error` finds (a 64 KiB tmpfs over 02_aligned)."""
     import subprocess
 
     from depth_denoise.errors import user_error

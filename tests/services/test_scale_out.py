@@ -167,8 +167,9 @@ def test_runs_started_at_once_add_distinct_trials_to_one_study_in_postgresql(sma
     shutil.copytree(project, copies[1])
     for copy in copies:
         (copy / "conf" / "local" / "parameters.yml").write_text(yaml.safe_dump(params))
-    run_beside(*copies, "hpo")  # a kedro run and this process's at once (a later run resumes a
-    # study as on the default storage: tests/pipelines/test_train_pipeline.py)
+    # a kedro run and this process's at once (a later run resumes the study on the same code path as
+    # on the default storage: tests/pipelines/test_train_pipeline.py)
+    run_beside(*copies, "hpo")
     trials = optuna.load_study(study_name="shared", storage=postgres).trials
     assert sorted(t.number for t in trials) == [0, 1]
     assert all(t.state == optuna.trial.TrialState.COMPLETE for t in trials)
