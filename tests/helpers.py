@@ -24,6 +24,7 @@ from kedro.framework.session import KedroSession
 from kedro.framework.startup import bootstrap_project
 
 from depth_denoise.config import load_parameters
+from depth_denoise.errors import user_error
 from depth_denoise.frames import Frame
 from depth_denoise.geometry import Camera, look_at
 
@@ -102,6 +103,14 @@ def run(project: Path, pipeline: str, params: dict | None = None, nodes: list[st
     bootstrap()
     with KedroSession.create(project_path=project, runtime_params=runtime) as session:
         session.run(pipeline_name=pipeline, node_names=nodes, to_outputs=to_outputs)
+
+
+def one_line_user_error(raised: pytest.ExceptionInfo) -> str:
+    """The message of the user-facing error behind the exception `raised` (`errors.user_error`:
+    the one line `kedro run` prints of it), checked to be there and one line."""
+    error = user_error(raised.value)
+    assert error is not None and "\n" not in str(error), repr(raised.value)
+    return str(error)
 
 
 def run_beside(project: Path, other: Path, pipeline: str) -> None:

@@ -15,7 +15,7 @@ import pytest
 import torch
 from kedro.pipeline import node
 
-from depth_denoise.errors import InputError, StageInputError, user_error
+from depth_denoise.errors import InputError, StageInputError
 from depth_denoise.files import NpzStream, atomic_file, write_npz_folder
 from depth_denoise.frames import Frame, FrameStore, FrameStream, RawPair, load_raw_pair, save_raw_pair
 from depth_denoise.frames.raw import check_depth_range
@@ -28,7 +28,7 @@ from depth_denoise.model.params import TrainParams
 from depth_denoise.parallel import Parallel
 from depth_denoise.rig.configuration import rig_extrinsic
 from depth_denoise.rig.simulated import SimulatedRig
-from tests.helpers import TINY, parameters, run
+from tests.helpers import TINY, one_line_user_error, parameters, run
 
 CAMERA = Camera(width=8, height=6, fx=5.0, fy=5.0, cx=4.0, cy=3.0)
 KEDRO = Path(sys.executable).parent / "kedro"
@@ -59,9 +59,7 @@ def test_a_second_run_stops_at_once_naming_the_run_that_holds_data(project):
             run(project, "simulate", {"simulate": {"num_frames": 1}})
     finally:
         lock.release()
-    error = user_error(raised.value)
-    assert error is not None and "\n" not in str(error), repr(raised.value)
-    assert f"is being written by pid {os.getpid()} (kedro run --pipeline=dataset)" in str(error)
+    assert f"is being written by pid {os.getpid()} (kedro run --pipeline=dataset)" in one_line_user_error(raised)
     assert not list((project / "data" / "01_raw").iterdir())  # nothing written
 
 

@@ -12,7 +12,7 @@ from depth_denoise.commands import main
 from depth_denoise.frames import FrameStore
 from depth_denoise.model.network import load_network
 from depth_denoise.tracking import LOCAL_STORE
-from tests.helpers import QUICK, SMALL_DATASET, bootstrap, run, tracked
+from tests.helpers import QUICK, SMALL_DATASET, bootstrap, parameters, run, tracked
 
 TRAIN = {"max_epochs": 2, "loader_workers": 0, "batch_size": 2, "model": {"channels": 4}}
 
@@ -87,8 +87,7 @@ def test_a_training_on_two_ddp_processes_and_an_evaluation_of_it_are_runs_with_p
     assert evaluated.data.tags["store.masked_frames"] == masked.store_id
     assert evaluated.data.params["evaluate.bootstrap.samples"] == str(QUICK["evaluate"]["bootstrap"]["samples"])
     assert evaluated.data.params["evaluate.bootstrap.seed"] == str(
-        yaml.safe_load((project / "conf" / "base" / "parameters_evaluate.yml").read_text())["evaluate"]["bootstrap"][
-            "seed"])  # the run's parameters: conf/base's under the runtime ones
+        parameters("evaluate")["bootstrap"]["seed"])  # the run's parameters: conf/base's under the runtime ones
     assert {"08_reporting/metrics.json", "08_reporting/frame_metrics.csv", "08_reporting/box_plots/target.png",
             "08_reporting/sample.png"} <= _artifacts(client, evaluated.info.run_id)
 

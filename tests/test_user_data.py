@@ -286,14 +286,12 @@ def test_every_user_error_is_one_message_naming_the_file_or_parameter(tiny_proje
     wrong type, an unknown section, a resolution that cannot fit: `user_error` finds the one
     line (what `kedro run` prints, as the next test shows through the command itself and its
     worker processes; here one worker, so no pool's start is paid per case)."""
-    from depth_denoise.errors import user_error
-    from tests.helpers import run
+    from tests.helpers import one_line_user_error, run
 
     pipeline, params = _broken(tiny_project, case)
     with pytest.raises(Exception) as raised:
         run(tiny_project, pipeline, params, nodes=[NODES.get(case, "align")])
-    error = user_error(raised.value)
-    assert error is not None and CASES[case] in str(error) and "\n" not in str(error), repr(raised.value)
+    assert CASES[case] in one_line_user_error(raised), repr(raised.value)
 
 
 @pytest.mark.slow
@@ -319,8 +317,7 @@ def test_a_full_disk_is_one_line_naming_what_was_written(tiny_project):
     one line `kedro run` prints is the one `user_error` finds (a 64 KiB tmpfs over 02_aligned)."""
     import subprocess
 
-    from depth_denoise.errors import user_error
-    from tests.helpers import run
+    from tests.helpers import one_line_user_error, run
 
     aligned = tiny_project / "data" / "02_aligned"
     mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(aligned)], capture_output=True)
@@ -331,6 +328,5 @@ def test_a_full_disk_is_one_line_naming_what_was_written(tiny_project):
             run(tiny_project, "dataset", {"dataset": {"workers": 1}}, to_outputs=["aligned_frames"])
     finally:
         subprocess.run(["umount", str(aligned)], check=True)
-    error = user_error(raised.value)
-    assert error is not None and "\n" not in str(error), repr(raised.value)
-    assert "No space left on device" in str(error) and "02_aligned" in str(error)
+    message = one_line_user_error(raised)
+    assert "No space left on device" in message and "02_aligned" in message

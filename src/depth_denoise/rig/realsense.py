@@ -13,7 +13,7 @@ from depth_denoise.errors import CaptureError
 from depth_denoise.geometry import Camera, DepthStream
 from depth_denoise.rig.device import Shot
 
-PLAYBACK_POLL_MS = 100  # how often `RealSenseCamera.stream` asks whether a recording has ended
+PLAYBACK_POLL_MS = 100  # how often a `RealSenseCamera` waiting for a frame asks whether its recording has ended
 
 
 def intrinsics_of(camera: Camera) -> rs.intrinsics:
