@@ -160,3 +160,18 @@ def test_more_figures_than_one_mlflow_call_takes_all_arrive_and_a_failing_store_
     warnings = [record.getMessage() for record in caplog.records if record.name == "depth_denoise.tracking"]
     assert len(warnings) == 1 and "logging parameters failed" in warnings[0] and tracked.failed
     assert "late" not in MlflowClient(tracked.store).get_run(tracked.run_id).data.metrics
+
+
+def test_only_the_process_of_global_rank_zero_logs_the_training_to_the_run(tmp_path, monkeypatch):
+    """Another rank's MLflow logger would log nothing, yet import MLflow and open the store."""
+    from pytorch_lightning.loggers import CSVLogger, MLFlowLogger
+    from pytorch_lightning.utilities import rank_zero_only
+
+    from depth_denoise.model.training import training_loggers
+    from depth_denoise.tracking import TrackedRun
+
+    tracked = TrackedRun(store="http://127.0.0.1:9", run_id="0123", experiment_id="1")  # never reached here
+    for rank, kinds in ((1, [CSVLogger]), (0, [CSVLogger, MLFlowLogger])):
+        monkeypatch.setattr(rank_zero_only, "rank", rank)
+        assert [type(each) for each in training_loggers(tmp_path, tracked)] == kinds
+    assert [type(each) for each in training_loggers(tmp_path, None)] == [CSVLogger]

@@ -17,6 +17,7 @@ import pytorch_lightning as pl
 import torch
 from pytorch_lightning.callbacks import LearningRateMonitor, ModelCheckpoint
 from pytorch_lightning.loggers import CSVLogger, Logger, MLFlowLogger
+from pytorch_lightning.utilities import rank_zero_only
 
 from depth_denoise.errors import InputError, StageInputError
 from depth_denoise.files import atomic_file
@@ -63,10 +64,7 @@ def train(augmented: FrameStore, masked: FrameStore, split: dict[str, list[str]]
         shutil.rmtree(previous, ignore_errors=True)
     checkpoint = ModelCheckpoint(dirpath=models_dir / "checkpoints", filename="epoch{epoch:03d}", monitor="val/loss",
                                  mode="min", save_top_k=1, auto_insert_metric_name=False)
-    csv = CSVLogger(models_dir, name="logs", version=0)
-    loggers: list[Logger] = [csv]
-    if tracked is not None and not tracked.failed:
-        loggers.append(MLFlowLogger(tracking_uri=tracked.store, run_id=tracked.run_id))
+    loggers = training_loggers(models_dir, tracked)
     gpu = torch.cuda.is_available()
     trainer = pl.Trainer(max_epochs=params.max_epochs, accelerator="auto", devices=params.devices,
                          num_nodes=params.num_nodes, strategy=params.strategy, precision=str(params.precision),
@@ -102,7 +100,17 @@ def train(augmented: FrameStore, masked: FrameStore, split: dict[str, list[str]]
     }
     logger.info("Best checkpoint %s: val loss %.3f; test L1 %.2f mm (input %.2f mm)", best,
                 summary["best_val_loss"], summary["test_l1_mm"], summary["test_input_l1_mm"])
-    return Training(summary, Path(csv.log_dir) / "metrics.csv")
+    return Training(summary, Path(loggers[0].log_dir) / "metrics.csv")  # the CSV log
+
+
+def training_loggers(models_dir: Path, tracked: TrackedRun | None) -> list[Logger]:
+    """Lightning's per-epoch CSV log in `models_dir/logs`, and the MLflow run `tracked`'s logger in
+    the process of global rank 0 only: another rank's would log nothing, yet import MLflow and
+    open the store (seconds per process)."""
+    loggers: list[Logger] = [CSVLogger(models_dir, name="logs", version=0)]
+    if tracked is not None and not tracked.failed and rank_zero_only.rank == 0:
+        loggers.append(MLFlowLogger(tracking_uri=tracked.store, run_id=tracked.run_id))
+    return loggers
 
 
 def launch(augmented: FrameStore, masked: FrameStore, split: dict[str, list[str]], params: TrainParams,
