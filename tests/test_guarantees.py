@@ -305,3 +305,15 @@ def test_a_checkpoint_torch_refuses_is_a_clear_error(tmp_path):
     with pytest.raises(InputError, match="absent.ckpt: no checkpoint here") as absent:
         load_network(tmp_path / "absent.ckpt")
     assert with_rerun(absent.value).endswith("no checkpoint here: rerun kedro run --pipeline=train")
+
+
+def test_a_command_leaves_its_objects_out_of_the_last_garbage_collections_at_exit():
+    """`depth-denoise`, as `kedro run` and a training process (`entry.exit_without_collecting`),
+    exits without Python's final collections walking every object torch and Lightning made."""
+    script = ("import atexit, gc\n"
+              "atexit.register(lambda: print('frozen at exit:', gc.get_freeze_count()))\n"  # first: runs last
+              "from depth_denoise.commands import main\n"
+              "main(['--help'])\n")
+    result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert int(result.stdout.rsplit(":", 1)[1]) > 1000, result.stdout[-500:]

@@ -13,6 +13,7 @@ from typing import Any
 import click
 from kedro.framework.cli.project import run as kedro_run
 
+from depth_denoise.entry import exit_without_collecting
 from depth_denoise.errors import user_error
 from depth_denoise.hooks import failed_node
 
@@ -27,6 +28,7 @@ def cli() -> None:
 def run_with_short_errors(verbose: bool, **kwargs: Any) -> Any:
     """`kedro run`; a user-facing error (`errors.user_error`, however Kedro wrapped it) becomes
     one line and exit code 2."""
+    exit_without_collecting()
     try:
         return kedro_run.callback(**kwargs)
     except Exception as raised:

@@ -10,6 +10,7 @@ from typing import Any
 import click
 
 from depth_denoise.config import load_parameters
+from depth_denoise.entry import exit_without_collecting
 from depth_denoise.errors import FramesFailed, user_error
 from depth_denoise.hooks import with_rerun
 
@@ -130,6 +131,7 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of `depth-denoise`: 0, or exit code 2 with one line for a user-facing error, 1
     when some frames of a batch failed and the others were written (130 for Ctrl-C: what was
     captured so far is kept)."""
+    exit_without_collecting()
     try:
         depth_denoise.main(args=argv, prog_name="depth-denoise", standalone_mode=False)
     except click.exceptions.Abort:

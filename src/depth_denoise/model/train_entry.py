@@ -11,6 +11,7 @@ from pathlib import Path
 
 import torch.distributed
 
+from depth_denoise.entry import exit_without_collecting
 from depth_denoise.files import atomic_file
 from depth_denoise.frames import FrameStore
 from depth_denoise.model.params import TrainParams
@@ -19,6 +20,7 @@ from depth_denoise.tracking import TrackedRun
 
 
 def main(request_path: str) -> None:
+    exit_without_collecting()
     request_file = Path(request_path)
     request = json.loads(request_file.read_text())
     training = train(FrameStore(request["augmented"]), FrameStore(request["masked"]), request["split"],
