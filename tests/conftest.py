@@ -16,6 +16,7 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
+from depth_denoise.entry import exit_without_collecting  # noqa: E402
 from tests.helpers import (  # noqa: E402
     PROJECT,
     SIMULATIONS,
@@ -55,10 +56,13 @@ def extrinsic(rig_params: dict) -> np.ndarray:
 
 
 def pytest_configure(config: pytest.Config) -> None:
-    """Before the test workers start (and before any test copies the project, __pycache__
-    included): Numba's cached functions of the alignment and the mask compiled into src/. Without
-    them every process of a fresh clone's project copies (kedro run, a stage's spawned workers,
-    Dask's) compiles them again, about 5 CPU-s each."""
+    """This process (the controller or a test worker) exits as the project's commands do, without
+    Python's last garbage collections walking what the tests left: seconds with torch loaded,
+    at the end of the run. Before the test workers start (and before any test copies the
+    project, __pycache__ included): Numba's cached functions of the alignment and the mask
+    compiled into src/. Without them every process of a fresh clone's project copies (kedro run,
+    a stage's spawned workers, Dask's) compiles them again, about 5 CPU-s each."""
+    exit_without_collecting()
     if "PYTEST_XDIST_WORKER" in os.environ:
         return
     from depth_denoise.geometry import Camera
