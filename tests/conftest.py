@@ -77,10 +77,29 @@ def pytest_configure(config: pytest.Config) -> None:
     support_plane(points, MaskParams.from_params(parameters("dataset")["mask"]))
 
 
-def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
-    """The slow tests first: the workers of `pytest -n` then share the short ones at the end
-    instead of one worker finishing a long test alone."""
-    items.sort(key=lambda item: item.get_closest_marker("slow") is None)
+#: pytest's cache key of each test's duration in the last run that ran it (setup, call and
+#: teardown, s): the order of the next run
+DURATIONS = "depth_denoise/durations"
+_durations: dict[str, float] = {}
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """The slow tests first, the longest first where an earlier run here left its durations: the
+    workers of `pytest -n` then share the short ones at the end instead of one worker finishing
+    a long test alone (a fresh clone keeps the files' order)."""
+    last = config.cache.get(DURATIONS, {}) if getattr(config, "cache", None) else {}
+    items.sort(key=lambda item: (item.get_closest_marker("slow") is None, -last.get(item.nodeid, 0.0)))
+
+
+def pytest_runtest_logreport(report: pytest.TestReport) -> None:
+    _durations[report.nodeid] = _durations.get(report.nodeid, 0.0) + report.duration
+
+
+def pytest_sessionfinish(session: pytest.Session) -> None:
+    """The controller (which sees every worker's reports) keeps this run's durations."""
+    cache = getattr(session.config, "cache", None)
+    if cache is not None and "PYTEST_XDIST_WORKER" not in os.environ and _durations:
+        cache.set(DURATIONS, {**cache.get(DURATIONS, {}), **_durations})
 
 
 def copy_project(root: Path) -> Path:
