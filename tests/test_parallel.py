@@ -10,6 +10,7 @@ import pytest
 
 from depth_denoise.parallel import Parallel, ordered_map, resolve_workers
 from tests.helpers import SIMULATIONS, SMALL_DATASET, run
+from tests.workers import exits_without_collecting
 
 
 @pytest.mark.parametrize("workers", [1, 2])
@@ -29,6 +30,11 @@ def test_stages_share_their_workers_and_a_dead_worker_is_replaced():
         list(ordered_map(os._exit, [1, 1], 2))
     again = set(ordered_map(operator.call, [os.getpid] * 8, 2))
     assert again and not again & started
+
+
+def test_a_stage_s_workers_exit_without_the_last_garbage_collections():
+    """As the commands do: each worker called `entry.exit_without_collecting` as it started."""
+    assert set(ordered_map(operator.call, [exits_without_collecting] * 8, 2)) == {True}
 
 
 def test_workers_are_checked():

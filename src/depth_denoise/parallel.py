@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from functools import cache, partial
 from typing import Any, TypeVar
 
+from depth_denoise.entry import exit_without_collecting
 from depth_denoise.errors import InputError
 from depth_denoise.params import check_number
 
@@ -46,6 +47,14 @@ def die_with_parent(parent: int) -> None:
         os._exit(1)
 
 
+def start_worker(parent: int) -> None:
+    """A stage's pool worker as it starts: it ends with its parent (pid `parent`,
+    `die_with_parent`) and exits without Python's last garbage collections, as the commands do
+    (`entry.exit_without_collecting`: a pool's shutdown then takes a tenth of the time)."""
+    die_with_parent(parent)
+    exit_without_collecting()
+
+
 def ordered_map(function: Callable[[In], Out], items: Iterable[In], workers: int) -> Iterator[Out]:
     """`map(function, items)` over `workers` spawned processes, yielding in input order with at
     most 2 x workers results in flight, so memory stays bounded however many items there are.
@@ -60,7 +69,7 @@ def ordered_map(function: Callable[[In], Out], items: Iterable[In], workers: int
     key = (os.getpid(), workers)
     if key not in pools:
         pools[key] = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                                         initializer=die_with_parent, initargs=(os.getpid(),))
+                                         initializer=start_worker, initargs=(os.getpid(),))
     try:
         yield from _in_order(pools[key].submit, function, items, 2 * workers, settle=wait)
     except BrokenProcessPool:  # a worker died (killed, out of memory): the next stage starts new ones
