@@ -6,7 +6,8 @@ from __future__ import annotations
 import os
 
 os.environ["KEDRO_DISABLE_TELEMETRY"] = "true"
-if "PYTEST_XDIST_WORKER" in os.environ:  # one thread per test worker (and its children): the workers share the cores
+WORKER = "PYTEST_XDIST_WORKER" in os.environ  # a test worker of `pytest -n`, not its controller
+if WORKER:  # one thread per test worker (and its children): the workers share the cores
     for variable in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS", "NUMBA_NUM_THREADS"):
         os.environ.setdefault(variable, "1")
 
@@ -63,7 +64,7 @@ def pytest_configure(config: pytest.Config) -> None:
     compiled into src/. Without them every process of a fresh clone's project copies (kedro run,
     a stage's spawned workers, Dask's) compiles them again, about 5 CPU-s each."""
     exit_without_collecting()
-    if "PYTEST_XDIST_WORKER" in os.environ:
+    if WORKER:
         return
     from depth_denoise.geometry import Camera
     from depth_denoise.geometry.projection import warp_within
@@ -92,13 +93,15 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
 
 
 def pytest_runtest_logreport(report: pytest.TestReport) -> None:
-    _durations[report.nodeid] = _durations.get(report.nodeid, 0.0) + report.duration
+    """The controller (which sees every worker's reports) adds up each test's phases."""
+    if not WORKER:
+        _durations[report.nodeid] = _durations.get(report.nodeid, 0.0) + report.duration
 
 
 def pytest_sessionfinish(session: pytest.Session) -> None:
-    """The controller (which sees every worker's reports) keeps this run's durations."""
+    """The controller keeps this run's durations for the next run's order."""
     cache = getattr(session.config, "cache", None)
-    if cache is not None and "PYTEST_XDIST_WORKER" not in os.environ and _durations:
+    if cache is not None and _durations:
         cache.set(DURATIONS, {**cache.get(DURATIONS, {}), **_durations})
 
 

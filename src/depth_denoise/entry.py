@@ -1,5 +1,5 @@
-"""What the project's entry points (`kedro run`, `depth-denoise`, a training process) set up for
-the process they start."""
+"""What the project's entry points (`kedro run`, `depth-denoise`, a training process, a stage's
+pool worker) set up for the process they start."""
 
 from __future__ import annotations
 

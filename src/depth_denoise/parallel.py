@@ -50,7 +50,7 @@ def die_with_parent(parent: int) -> None:
 def start_worker(parent: int) -> None:
     """A stage's pool worker as it starts: it ends with its parent (pid `parent`,
     `die_with_parent`) and exits without Python's last garbage collections, as the commands do
-    (`entry.exit_without_collecting`: a pool's shutdown then takes a tenth of the time)."""
+    (`entry.exit_without_collecting`: a pool's shutdown then takes about a sixth of the time)."""
     die_with_parent(parent)
     exit_without_collecting()
 
