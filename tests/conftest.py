@@ -3,8 +3,10 @@ one tiny simulation per session that the tests reading raw frames copy."""
 
 from __future__ import annotations
 
+import gc
 import os
 
+gc.disable()  # until this process's imports are done (`freeze_imports`)
 os.environ["KEDRO_DISABLE_TELEMETRY"] = "true"
 WORKER = "PYTEST_XDIST_WORKER" in os.environ  # a test worker of `pytest -n`, not its controller
 if WORKER:  # one thread per test worker (and its children): the workers share the cores
@@ -65,7 +67,7 @@ def pytest_configure(config: pytest.Config) -> None:
     a stage's spawned workers, Dask's) compiles them again, about 5 CPU-s each."""
     exit_without_collecting()
     if WORKER:
-        return
+        return  # its imports go on while it collects the tests
     from depth_denoise.geometry import Camera
     from depth_denoise.geometry.projection import warp_within
     from depth_denoise.masking.mask import MaskParams, support_plane
@@ -76,6 +78,22 @@ def pytest_configure(config: pytest.Config) -> None:
         warp_within(depth, camera, camera, np.eye(4), colors)
     points = np.random.default_rng(0).uniform(0, 1, (50, 3)) * [1, 1, 0.01]
     support_plane(points, MaskParams.from_params(parameters("dataset")["mask"]))
+    freeze_imports()
+
+
+def pytest_collection_finish(session: pytest.Session) -> None:
+    """A test worker's imports end with its collection of the tests."""
+    freeze_imports()
+
+
+def freeze_imports() -> None:
+    """The objects this process's imports made (over a million in a test worker: torch, Lightning,
+    Kedro, MLflow, the test modules) stay out of the run's garbage collections, and the full
+    collections come a tenth as often: before, each walked them all, about 0.3 s, twenty times a
+    worker (twelve of them while it imported, with the collector now off until this call)."""
+    gc.freeze()
+    gc.set_threshold(700, 10, 100)
+    gc.enable()
 
 
 #: pytest's cache key of each test's duration in the last run that ran it (setup, call and
