@@ -64,7 +64,7 @@ def pytest_configure(config: pytest.Config) -> None:
     at the end of the run. Before the test workers start (and before any test copies the
     project, __pycache__ included): Numba's cached functions of the alignment and the mask
     compiled into src/. Without them every process of a fresh clone's project copies (kedro run,
-    a stage's spawned workers, Dask's) compiles them again, about 5 CPU-s each."""
+    a stage's pool server, Dask's workers) compiles them again, about 5 CPU-s each."""
     exit_without_collecting()
     if WORKER:
         return  # its imports go on while it collects the tests

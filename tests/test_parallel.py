@@ -10,13 +10,13 @@ import pytest
 
 from depth_denoise.parallel import Parallel, ordered_map, resolve_workers
 from tests.helpers import SIMULATIONS, SMALL_DATASET, run
-from tests.workers import exits_without_collecting
+from tests.workers import exits_without_collecting, stages_imported
 
 
 @pytest.mark.parametrize("workers", [1, 2])
 def test_results_come_back_in_input_order(workers):
-    # a function of the standard library: a spawned worker imports its module, and this file's
-    # imports (torch, Kedro) would cost each worker seconds
+    # a function of the standard library: a worker imports its module, and this file's imports
+    # (torch, Kedro) would cost each worker seconds
     assert list(ordered_map(math.factorial, range(20), workers)) == [math.factorial(v) for v in range(20)]
 
 
@@ -35,6 +35,14 @@ def test_stages_share_their_workers_and_a_dead_worker_is_replaced():
 def test_a_stage_s_workers_exit_without_the_last_garbage_collections():
     """As the commands do: each worker called `entry.exit_without_collecting` as it started."""
     assert set(ordered_map(operator.call, [exits_without_collecting] * 8, 2)) == {True}
+
+
+def test_a_stage_s_new_workers_start_with_the_stages_imported():
+    """Forked from the pool's server, which imported `parallel.STAGE_MODULES` once: a new worker's
+    first calls find them imported, though they import only tests/workers.py themselves."""
+    with pytest.raises(BrokenProcessPool):  # the workers so far end: the next ones are new
+        list(ordered_map(os._exit, [1, 1], 2))
+    assert set(ordered_map(operator.call, [stages_imported] * 2, 2)) == {True}
 
 
 def test_workers_are_checked():

@@ -137,21 +137,23 @@ SCRIPT = """
 import sys
 import time
 
-if __name__ == "__mp_main__":  # a spawned worker re-imports this file: a start as slow as a heavy import's
-    time.sleep(1.5)            # (kedro's, torch's: 1-2 s here), without its CPU
+import depth_denoise.parallel as parallel
 
-from depth_denoise.parallel import ordered_map
+if __name__ == "__mp_main__":  # the pools' fork server imports this file: a start as slow as its
+    time.sleep(1.5)            # imports of the stages (2-3 s here), without their CPU
+parallel.STAGE_MODULES = ()    # (which it then does not import)
 
 if __name__ == "__main__":
     print("pool", flush=True)
-    list(ordered_map(time.sleep, [0.05] * 400, 2))
+    list(parallel.ordered_map(time.sleep, [0.05] * 400, 2))
 """
 
 
 @pytest.mark.slow
 def test_workers_end_with_their_parent_killed_at_any_moment_of_their_start(tmp_path):
-    """SIGKILL of a process at a random moment of its pool's first second, five processes at once
-    (each on its own thread here): no worker (nor multiprocessing's resource tracker) outlives it."""
+    """SIGKILL of a process at a random moment of its pool's first 2.5 s (while the pool's fork
+    server starts, then while its workers start and run), five processes at once (each on its own
+    thread here): no worker (nor the fork server, nor multiprocessing's resource tracker) outlives it."""
     import os
     import random
     import signal
@@ -170,7 +172,7 @@ def test_workers_end_with_their_parent_killed_at_any_moment_of_their_start(tmp_p
                                    stdout=subprocess.PIPE, text=True)
         marker = f"DD_ORPHAN_TEST={value}"
         assert process.stdout.readline() == "pool\n"
-        time.sleep(random.Random(attempt).uniform(0.0, 1.0))
+        time.sleep(random.Random(attempt).uniform(0.0, 2.5))
         os.kill(process.pid, signal.SIGKILL)
         process.wait()
         deadline = time.monotonic() + 20

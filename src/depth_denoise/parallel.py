@@ -4,10 +4,8 @@ from __future__ import annotations
 
 import atexit
 import contextlib
-import ctypes
 import multiprocessing
 import os
-import signal
 import threading
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
@@ -21,7 +19,11 @@ from depth_denoise.entry import exit_without_collecting
 from depth_denoise.errors import InputError
 from depth_denoise.params import check_number
 
-PR_SET_PDEATHSIG = 1  # prctl option (linux/prctl.h)
+#: the modules of the per-frame work (the functions given to `Parallel.map`), which the fork
+#: server of a process's pools imports once: each worker is a fork of it, with them imported
+#: and their memory shared, not a new interpreter importing them again (2.7 s here, each)
+STAGE_MODULES = ("depth_denoise.frames.align", "depth_denoise.masking.stage", "depth_denoise.augmentation.augment",
+                 "depth_denoise.rig.simulated")
 In = TypeVar("In")
 Out = TypeVar("Out")
 
@@ -32,44 +34,46 @@ def resolve_workers(workers: int | None, parameter: str = "dataset.workers") -> 
     return (os.cpu_count() or 1) if workers is None else workers
 
 
-def die_with_parent(parent: int) -> None:
-    """Ask the kernel to end this (worker) process when its parent (pid `parent`) dies, even by
-    SIGKILL, or the parent's thread that started it ends (Linux's PR_SET_PDEATHSIG; elsewhere
-    nothing), so a killed run leaves no workers behind; and end now if the parent died already,
-    while this worker was starting (the kernel would never signal it then, and its pool's queue
-    would keep it waiting for ever)."""
-    try:
-        libc = ctypes.CDLL(None, use_errno=True)
-        libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
-    except (OSError, AttributeError):
-        pass
-    if os.getppid() != parent:
-        os._exit(1)
+def die_with_parent() -> None:
+    """End this (worker) process as soon as the process whose pool it belongs to ends, even by
+    SIGKILL: a thread of its own waits on multiprocessing's sentinel of that process, a pipe the
+    kernel closes when it ends (so also when it ended while this worker was starting). Then
+    the pool's fork server, which waits for that process and its workers, ends too: a killed run
+    leaves no process behind."""
+    owner = multiprocessing.parent_process()
+    if owner is not None:
+        threading.Thread(target=_exit_after, args=(owner,), name="die_with_parent", daemon=True).start()
 
 
-def start_worker(parent: int) -> None:
-    """A stage's pool worker as it starts: it ends with its parent (pid `parent`,
-    `die_with_parent`) and exits without Python's last garbage collections, as the commands do
+def _exit_after(owner: multiprocessing.process.BaseProcess) -> None:
+    owner.join()
+    os._exit(1)
+
+
+def start_worker() -> None:
+    """A stage's pool worker as it starts: it ends with the process whose pool it belongs to
+    (`die_with_parent`) and exits without Python's last garbage collections, as the commands do
     (`entry.exit_without_collecting`: a pool's shutdown then takes about a sixth of the time)."""
-    die_with_parent(parent)
+    die_with_parent()
     exit_without_collecting()
 
 
 def ordered_map(function: Callable[[In], Out], items: Iterable[In], workers: int) -> Iterator[Out]:
-    """`map(function, items)` over `workers` spawned processes, yielding in input order with at
-    most 2 x workers results in flight, so memory stays bounded however many items there are.
+    """`map(function, items)` over `workers` processes, yielding in input order with at most
+    2 x workers results in flight, so memory stays bounded however many items there are.
     `function` must be importable (module level); with one worker it runs in this process. The
-    workers are started by the first stage that needs them and kept for the stages after it (each
-    imports the project once per run, not once per stage; they end with this process: `_POOLS`).
-    Stopped early (an error), calls not yet started are dropped and running ones finish first."""
+    workers are started by the first stage that needs them and kept for the stages after it
+    (they end with this process: `_POOLS`), forked from a server that has imported
+    `STAGE_MODULES` (`worker_context`). Stopped early (an error), calls not yet started are
+    dropped and running ones finish first."""
     if workers == 1:
         yield from map(function, items)
         return
     pools = vars(_POOLS)
     key = (os.getpid(), workers)
     if key not in pools:
-        pools[key] = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                                         initializer=start_worker, initargs=(os.getpid(),))
+        pools[key] = ProcessPoolExecutor(max_workers=workers, mp_context=worker_context(),
+                                         initializer=start_worker)
     try:
         yield from _in_order(pools[key].submit, function, items, 2 * workers, settle=wait)
     except BrokenProcessPool:  # a worker died (killed, out of memory): the next stage starts new ones
@@ -77,10 +81,20 @@ def ordered_map(function: Callable[[In], Out], items: Iterable[In], workers: int
         raise
 
 
-#: this thread's worker pools, by process (a forked child starts its own) and worker count; per
-#: thread, as a worker dies with the thread that started it (`die_with_parent`). As a Dask
-#: `local_cluster`'s, the workers keep the environment they started with.
+#: this thread's worker pools, by process (a forked child starts its own) and worker count
 _POOLS = threading.local()
+
+
+def worker_context() -> multiprocessing.context.BaseContext:
+    """The start method of the pools' workers: multiprocessing's fork server, started by this
+    process's first pool with its main module (as multiprocessing does) and `STAGE_MODULES`
+    imported (the workers keep the environment it started with, as a Dask `local_cluster`'s
+    do); spawn where there is none (Windows)."""
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context("spawn")
+    context = multiprocessing.get_context("forkserver")
+    context.set_forkserver_preload(["__main__", *STAGE_MODULES])
+    return context
 
 
 def _in_order(submit: Callable[..., Any], function: Callable[[In], Out], items: Iterable[In], limit: int,
