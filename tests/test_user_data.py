@@ -205,7 +205,7 @@ def test_a_checkpoint_of_another_architecture_than_model_json_says_is_refused(tm
 def test_a_split_with_a_frame_in_two_lists_or_an_unknown_frame_is_refused(tmp_path):
     from depth_denoise.frames import FrameStore, FrameStream, write_frame_store
     from depth_denoise.frames.provenance import check_split_of
-    from tests.helpers import CAMERA, render, sphere
+    from tests.scenes import CAMERA, render, sphere
 
     frame, _ = render([sphere(0.04, (0.0, 0.0, 0.04))])
     write_frame_store(tmp_path / "masked.zarr", FrameStream(["a", "b", "c"], CAMERA, np.eye(4), iter([frame] * 3)))
@@ -223,7 +223,7 @@ def test_a_store_with_a_missing_or_damaged_chunk_is_an_error_naming_the_frame(tm
     from dataclasses import replace
 
     from depth_denoise.frames import FrameStore, FrameStream, write_frame_store
-    from tests.helpers import CAMERA, render, sphere
+    from tests.scenes import CAMERA, render, sphere
 
     frame, _ = render([sphere(0.04, (0.0, 0.0, 0.04))])
     frame = replace(frame, mask=np.zeros(CAMERA.shape, bool))  # an all-fill-value chunk is written too

@@ -33,7 +33,7 @@ def _scored_store(tmp_path, lq_offset_mm: float):
     evaluation's per-frame table with the truth as ground truth."""
     from depth_denoise.evaluation.score import measure
     from depth_denoise.frames import Frame, FrameStream, write_frame_store
-    from tests.helpers import CAMERA, box, render
+    from tests.scenes import CAMERA, box, render
 
     frame, labels = render([box((0.1, 0.1, 0.1), (0.0, 0.0, 0.0))])
     mask = labels == 1
@@ -84,7 +84,7 @@ def test_the_evaluated_pixels_the_lq_mask_leaves_out_hold_the_deployed_chains_re
     lies there, as the `outside_lq_mask` shares say."""
     from depth_denoise.evaluation.score import BootstrapParams, headline, measure, report
     from depth_denoise.frames import Frame, FrameStore, FrameStream, write_frame_store
-    from tests.helpers import CAMERA, box, render
+    from tests.scenes import CAMERA, box, render
 
     rendered, labels = render([box((0.1, 0.1, 0.1), (0.0, 0.0, 0.0))])
     mask = labels == 1

@@ -14,7 +14,7 @@ from depth_denoise.geometry import (
     warp_checked,
     warp_surface,
 )
-from tests.helpers import box, cast_depth
+from tests.scenes import box, cast_depth
 
 CAMERA = Camera(width=64, height=48, fx=60.0, fy=62.0, cx=31.3, cy=23.6)
 

@@ -8,7 +8,8 @@ from scipy.ndimage import binary_fill_holes
 from depth_denoise.masking import LqMaskParams, MaskParams, lq_object_mask, object_mask, region_growing
 from depth_denoise.masking.dbscan import dbscan
 from depth_denoise.masking.mask import fill_holes
-from tests.helpers import CAMERA, box, parameters, render, sphere
+from tests.helpers import parameters
+from tests.scenes import CAMERA, box, render, sphere
 
 
 @pytest.fixture

@@ -4,7 +4,8 @@ import numpy as np
 
 from depth_denoise.frames import FrameStore, FrameStream, write_frame_store
 from depth_denoise.pipelines.dataset.nodes import mask_frames, mask_overlays
-from tests.helpers import CAMERA, parameters, render, sphere
+from tests.helpers import parameters
+from tests.scenes import CAMERA, render, sphere
 
 
 def test_a_frame_without_objects_is_flagged_not_fatal(tmp_path, caplog):
