@@ -5,13 +5,21 @@ key by key over it). The `depth-denoise` command, the benchmarks and the tests u
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 from typing import Any
 
 from kedro.config import OmegaConfigLoader
 
 from depth_denoise.errors import InputError
-from depth_denoise.settings import CONFIG_LOADER_ARGS
+
+#: the loader's arguments (settings.py gives them to Kedro): parameters of an environment
+#: (conf/paper, conf/local) override single keys, not whole sections
+CONFIG_LOADER_ARGS = {"base_env": "base", "default_run_env": "local", "merge_strategy": {"parameters": "soft"}}
+
+# Kedro 1.7 calls OmegaConf.register_new_resolver, which omegaconf 2.4 deprecates: the warning is
+# Kedro's to fix and says nothing about this project, so runs and commands stay quiet about it.
+warnings.filterwarnings("ignore", message=r"register_new_resolver\(\) is deprecated", category=UserWarning)
 
 
 def load_parameters(conf: Path = Path("conf"), env: str | None = None) -> dict[str, Any]:
