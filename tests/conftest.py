@@ -61,13 +61,20 @@ def extrinsic(rig_params: dict) -> np.ndarray:
 def pytest_configure(config: pytest.Config) -> None:
     """This process (the controller or a test worker) exits as the project's commands do, without
     Python's last garbage collections walking what the tests left: seconds with torch loaded,
-    at the end of the run. Before the test workers start (and before any test copies the
-    project, __pycache__ included): Numba's cached functions of the alignment and the mask
-    compiled into src/. Without them every process of a fresh clone's project copies (kedro run,
-    a stage's pool server, Dask's workers) compiles them again, about 5 CPU-s each."""
+    at the end of the run. The controller of `pytest -n` imports nothing more (its workers
+    start as soon as it is set up)."""
     exit_without_collecting()
-    if WORKER:
+    if WORKER or not config.getoption("numprocesses", None):
         return  # its imports go on while it collects the tests
+    freeze_imports()
+
+
+def pytest_collection_finish(session: pytest.Session) -> None:
+    """A process that runs tests has imported them all now. Before any test copies the project
+    (__pycache__ included): Numba's cached functions of the alignment and the mask compiled into
+    src/. Without them every process of a fresh clone's project copies (kedro run, a stage's pool
+    server, Dask's workers) compiles them again, about 5 CPU-s each. (Both test workers of a
+    fresh clone compile them at once; Numba writes its cache files under temporary names.)"""
     from depth_denoise.geometry import Camera
     from depth_denoise.geometry.projection import warp_within
     from depth_denoise.masking.mask import MaskParams, support_plane
@@ -78,11 +85,6 @@ def pytest_configure(config: pytest.Config) -> None:
         warp_within(depth, camera, camera, np.eye(4), colors)
     points = np.random.default_rng(0).uniform(0, 1, (50, 3)) * [1, 1, 0.01]
     support_plane(points, MaskParams.from_params(parameters("dataset")["mask"]))
-    freeze_imports()
-
-
-def pytest_collection_finish(session: pytest.Session) -> None:
-    """A test worker's imports end with its collection of the tests."""
     freeze_imports()
 
 
