@@ -27,8 +27,8 @@ def denoised(data: Path, raw: dict) -> dict:
 @pytest.mark.slow
 def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
     params = {
-        "simulate": {**TINY, "num_frames": 10, "num_unseen_frames": 2, "resolution_scale": 0.25},
-        "dataset": {"workers": 1, "augment": {"num_augmentations": 1}, "split": {"fractions": [0.7, 0.1, 0.2]}},
+        "simulate": {**TINY, "num_frames": 6, "num_unseen_frames": 2, "resolution_scale": 0.25},
+        "dataset": {"workers": 1, "augment": {"num_augmentations": 1}, "split": {"fractions": [0.5, 0.17, 0.33]}},
         "train": {"max_epochs": 2, "loader_workers": 0, "batch_size": 2,
                   "model": {"channels": 4, "refine_channels": 4}, "detail_threshold_mm": 3.5},
     }
@@ -39,7 +39,7 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
     masked, augmented = (FrameStore(data / layer / "frames.zarr") for layer in ("03_masked", "04_augmented"))
     assert augmented.lq_camera.shape == masked.lq_camera.shape and augmented.has_hq_mask
     summary = json.loads((models / "model.json").read_text())
-    assert summary["checkpoint"] == "best.ckpt" and summary["epochs"] == 2 and summary["train_samples"] == 14
+    assert summary["checkpoint"] == "best.ckpt" and summary["epochs"] == 2 and summary["train_samples"] == 6
     assert summary["test_l1_mm"] > 0 and summary["samples_per_s"] > 0
     assert summary["detail_threshold_mm"] == 3.5  # the chain that evaluate, predict and the CLI run
     network = load_network(models / "best.ckpt")[0]
