@@ -317,3 +317,18 @@ def test_a_command_leaves_its_objects_out_of_the_last_garbage_collections_at_exi
     result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
     assert result.returncode == 0, result.stderr[-2000:]
     assert int(result.stdout.rsplit(":", 1)[1]) > 1000, result.stdout[-500:]
+
+
+def test_an_entry_point_imports_with_the_collector_off_then_leaves_the_imports_out_of_it():
+    """A training process's imports (`entry.importing_without_collecting`): no collection runs
+    while they run, and the objects they made are frozen after them."""
+    script = ("import gc\n"
+              "from depth_denoise.entry import importing_without_collecting\n"
+              "with importing_without_collecting():\n"
+              "    off = not gc.isenabled()\n"
+              "    import depth_denoise.geometry\n"
+              "print(off, gc.isenabled(), gc.get_freeze_count())\n")
+    result = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stderr[-2000:]
+    off, on_after, frozen = result.stdout.split()
+    assert off == "True" and on_after == "True" and int(frozen) > 50000, result.stdout  # 6.6 k before, 91 k after

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import atexit
 import gc
+from collections.abc import Iterator
+from contextlib import contextmanager
 from functools import cache
 
 
@@ -16,3 +18,17 @@ def exit_without_collecting() -> None:
     objects still in reference cycles at exit are not finalized. For an entry point only: a
     program that imports the library keeps its own exit."""
     atexit.register(gc.freeze)
+
+
+@contextmanager
+def importing_without_collecting() -> Iterator[None]:
+    """Python's garbage collector off while an entry point imports what it runs, then the objects
+    those imports made (modules, classes, functions) frozen out of the process's later
+    collections: a training process's imports of torch and Lightning set off seven full
+    collections (0.85 s here), and each later one walked their 440 k objects again."""
+    gc.disable()
+    try:
+        yield
+    finally:
+        gc.freeze()
+        gc.enable()

@@ -9,18 +9,19 @@ import json
 import sys
 from pathlib import Path
 
-import torch.distributed
-
-from depth_denoise.entry import exit_without_collecting
-from depth_denoise.files import atomic_file
-from depth_denoise.frames import FrameStore
-from depth_denoise.model.params import TrainParams
-from depth_denoise.model.training import train
-from depth_denoise.tracking import TrackedRun
+from depth_denoise.entry import exit_without_collecting, importing_without_collecting
 
 
 def main(request_path: str) -> None:
     exit_without_collecting()
+    with importing_without_collecting():  # torch, Lightning: imported here, not above
+        import torch.distributed
+
+        from depth_denoise.files import atomic_file
+        from depth_denoise.frames import FrameStore
+        from depth_denoise.model.params import TrainParams
+        from depth_denoise.model.training import train
+        from depth_denoise.tracking import TrackedRun
     request_file = Path(request_path)
     request = json.loads(request_file.read_text())
     training = train(FrameStore(request["augmented"]), FrameStore(request["masked"]), request["split"],
