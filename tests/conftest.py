@@ -105,11 +105,17 @@ _durations: dict[str, float] = {}
 
 
 def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
-    """The slow tests first, the longest first where an earlier run here left its durations: the
-    workers of `pytest -n` then share the short ones at the end instead of one worker finishing
-    a long test alone (a fresh clone keeps the files' order)."""
+    """The slow tests first, the longest first: by the durations an earlier run here left, else
+    (a fresh clone) by their markers' `seconds`. The workers of `pytest -n` then share the short
+    ones at the end instead of one worker finishing a long test alone."""
     last = config.cache.get(DURATIONS, {}) if getattr(config, "cache", None) else {}
-    items.sort(key=lambda item: (item.get_closest_marker("slow") is None, -last.get(item.nodeid, 0.0)))
+    items.sort(key=lambda item: (item.get_closest_marker("slow") is None, -last.get(item.nodeid, _seconds(item))))
+
+
+def _seconds(item: pytest.Item) -> float:
+    """A slow test's expected duration here, from its marker (`slow(seconds=...)`); 0 for the rest."""
+    marker = item.get_closest_marker("slow")
+    return marker.kwargs.get("seconds", 0.0) if marker else 0.0
 
 
 def pytest_runtest_logreport(report: pytest.TestReport) -> None:

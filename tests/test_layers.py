@@ -47,7 +47,7 @@ def library_modules() -> list[str]:
                   if module.name.split(".")[1] not in EDGE)
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=10)
 def test_the_library_never_imports_kedro_and_the_deployed_chain_never_imports_lightning():
     """`depth-denoise predict`, `live` and `export` and the evaluation load a checkpoint by torch
     alone (`model.network.load_network`): Lightning is the training's."""

@@ -62,7 +62,7 @@ def store_digest(path) -> str:
     return digest.hexdigest()
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=15)
 def test_a_dask_local_cluster_writes_the_same_bytes_as_one_process(small_dataset_project):
     """The session's small simulation and its dataset (one process each: tests/conftest.py), made
     again in the same project by two worker processes of a LocalCluster, each writing its frames

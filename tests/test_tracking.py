@@ -44,7 +44,7 @@ def _artifacts(client: MlflowClient, run_id: str, folder: str = "") -> set[str]:
     return files
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=35)
 def test_a_training_on_two_ddp_processes_and_an_evaluation_of_it_are_runs_with_parameters_losses_and_files(
         tracked_project, capsys, monkeypatch):
     """Two CPU processes (gloo, started by torchrun) train, rank 0 logging into the run; the
@@ -102,7 +102,7 @@ def test_a_training_on_two_ddp_processes_and_an_evaluation_of_it_are_runs_with_p
     assert lines[2].startswith(trained.info.run_id[:8]) and f"{summary['best_val_loss']:.2f}" in lines[2]
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=5)
 def test_a_search_is_a_parent_run_with_a_child_run_per_trial(tracked_project):
     hpo = {"trials": 2, "max_epochs": 1, "space": {"channels": [4], "image_scale": [0.25]}}
     run(tracked_project, "hpo", {**SMALL_DATASET, "train": TRAIN, "hpo": hpo})
@@ -120,7 +120,7 @@ def test_a_search_is_a_parent_run_with_a_child_run_per_trial(tracked_project):
     assert parents[0].data.metrics["hpo/best_val_l1_mm"] == pytest.approx(best["val_l1_mm"])
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=5)
 def test_an_unreachable_tracking_server_is_one_warning_and_the_run_goes_on(tracked_project, caplog):
     params = {**SMALL_DATASET, "train": {**TRAIN, "max_epochs": 1},
               "tracking": {"uri": "http://127.0.0.1:9"}}  # nothing listens on the discard port

@@ -149,7 +149,7 @@ if __name__ == "__main__":
 """
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=5)
 def test_workers_end_with_their_parent_killed_at_any_moment_of_their_start(tmp_path):
     """SIGKILL of a process at a random moment of its pool's first 2.5 s (while the pool's fork
     server starts, then while its workers start and run), five processes at once (each on its own
@@ -296,7 +296,7 @@ def test_every_user_error_is_one_message_naming_the_file_or_parameter(tiny_proje
     assert CASES[case] in one_line_user_error(raised), repr(raised.value)
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=10)
 def test_kedro_run_prints_a_user_error_raised_in_a_dataset_as_one_line(tiny_project):
     import os
     import subprocess

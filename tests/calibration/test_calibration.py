@@ -38,7 +38,7 @@ def errors(rig: SimulatedRig, T: np.ndarray) -> tuple[float, float]:
     return rotation_angle_deg(E[:3, :3]), float(np.linalg.norm(E[:3, 3]) * 1000)
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=10)
 def test_board_pose_meets_the_bar_on_ten_rendered_captures(rendered):
     rig, captures, params = rendered
     assert len(captures) == 10

@@ -22,7 +22,7 @@ def aligned(project: Path) -> FrameStore:
     return FrameStore(project / "data" / "02_aligned" / "frames.zarr")
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=10)
 def test_simulate_then_dataset_aligns_hq_onto_lq(project):
     # at 480x270 a pixel spans ~2 mm of slanted table: resampling error stays below 1 mm
     simulate = {**TINY, **NOISE_FREE, "resolution_scale": 0.25, "num_calibration_frames": 3}
@@ -60,7 +60,7 @@ def test_simulate_then_dataset_aligns_hq_onto_lq(project):
     assert np.mean(errors < 5.0) > 0.85
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=5)
 def test_simulate_writes_the_data_contract_and_workers_do_not_change_the_bytes(project, tiny_raw):
     run(project, "simulate", {"simulate": {**TINY, "workers": 2, "num_calibration_frames": 1}})
     raw = project / "data" / "01_raw"
@@ -79,7 +79,7 @@ def test_simulate_writes_the_data_contract_and_workers_do_not_change_the_bytes(p
             np.testing.assert_array_equal(values, again[key])
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=5)
 def test_split_and_augmentation_keep_val_and_test_out_of_training(small_project):
     project = small_project  # 6 frames
     params = {"dataset": {"workers": 1, "augment": {"num_augmentations": 2}, "split": {"fractions": [0.5, 0.17, 0.33]}}}
@@ -178,7 +178,7 @@ def test_a_frame_without_the_native_depth_the_rig_records_names_the_file(tiny_pr
     assert not (tiny_project / "data" / "02_aligned" / "frames.zarr").exists()
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=5)
 def test_kedro_command_line_runs_the_pipelines(tiny_project):
     """`kedro run` itself, as a user types it (the README's `--to-outputs=aligned_frames`), on the
     session's simulation."""

@@ -24,7 +24,7 @@ def denoised(data: Path, raw: dict) -> dict:
     return written
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=20)
 def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
     params = {
         "simulate": {**TINY, "num_frames": 6, "num_unseen_frames": 2, "resolution_scale": 0.25},
@@ -127,7 +127,7 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
     assert (reporting / "predict" / "a.png").stat().st_size > 0
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=5)
 def test_online_augmentation_stores_no_frames_and_trains_on_as_many_drawn_in_the_loader(small_project):
     train = {"max_epochs": 1, "loader_workers": 1, "batch_size": 2, "model": {"channels": 4},
              "online_augmentation": True}
@@ -144,7 +144,7 @@ def test_online_augmentation_stores_no_frames_and_trains_on_as_many_drawn_in_the
         run(small_project, "train", {**params, "train": {**train, "online_augmentation": False}})
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=5)
 def test_hyperparameter_search_is_resumable_and_writes_the_best(small_dataset_project):
     import yaml
 
@@ -179,7 +179,7 @@ def test_hyperparameter_search_is_resumable_and_writes_the_best(small_dataset_pr
     assert len({t.params["learning_rate"] for t in trials}) == 2  # the second copy drew a new point
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=10)
 def test_the_network_can_see_a_mask_and_retraining_keeps_only_what_the_new_run_reports(small_dataset_project):
     """A model with the HQ mask's channel, then one with the LQ-only mask's, trained in the same
     project; conf/base's model without one (input_mask none) is the default pipeline's test's."""

@@ -12,7 +12,7 @@ STAGES = ["simulate_frames", "calibrate", "align", "mask", "split", "augment", "
           "report"]
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=15)
 def test_the_exported_graph_has_every_pipeline_layers_and_stages_in_order(project):
     kedro = Path(sys.executable).with_name("kedro")
     result = subprocess.run([str(kedro), "viz", "build"], cwd=project, capture_output=True, text=True, timeout=300,

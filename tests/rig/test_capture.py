@@ -218,7 +218,7 @@ def test_captured_pairs_and_rig_yml_run_through_the_dataset_pipeline_unchanged(r
     assert store.frame_ids == ["00000"] and store.lq_camera == lq.camera  # rig.yml over parameters_rig.yml
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=5)
 def test_predict_denoises_a_recording_and_png_pairs_and_live_reports_the_frame_rate(recording, project, tmp_path,
                                                                                    monkeypatch, capsys):
     from depth_denoise.commands import main

@@ -86,7 +86,7 @@ def dask_cluster(workers: int) -> tuple[str, list[subprocess.Popen]]:
     return address, started
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=20)
 def test_frame_stores_in_s3_written_by_dask_workers_read_back_byte_identical(small_dataset_project, s3):
     project = small_dataset_project  # 6 frames and the stores one process wrote of them (SMALL_DATASET)
     local = {name: local_digest(project / "data" / layer / "frames.zarr") for name, layer in STORES.items()}
@@ -103,7 +103,7 @@ def test_frame_stores_in_s3_written_by_dask_workers_read_back_byte_identical(sma
     assert {name: s3_digest(url) for name, url in urls.items()} == local
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=20)
 def test_a_run_killed_midway_leaves_an_s3_store_the_next_stage_refuses_and_a_rerun_completes(small_project, s3):
     import s3fs
 
@@ -154,7 +154,7 @@ def test_an_unreachable_bucket_is_one_line_naming_the_url_and_nothing_local_is_t
     assert sorted(p.relative_to(tiny_project) for p in (tiny_project / "data").rglob("*")) == before
 
 
-@pytest.mark.slow
+@pytest.mark.slow(seconds=15)
 def test_runs_started_at_once_add_distinct_trials_to_one_study_in_postgresql(small_dataset_project, postgres):
     project = small_dataset_project
     params = {
