@@ -21,7 +21,7 @@ from depth_denoise.params import check_number
 
 #: the modules of the per-frame work (the functions given to `Parallel.map`), which the fork
 #: server of a process's pools imports once: each worker is a fork of it, with them imported
-#: and their memory shared, not a new interpreter importing them again (2.7 s here, each)
+#: and their memory shared, not a new interpreter importing them again (2.7 s here for each)
 STAGE_MODULES = ("depth_denoise.frames.align", "depth_denoise.masking.stage", "depth_denoise.augmentation.augment",
                  "depth_denoise.rig.simulated")
 In = TypeVar("In")
@@ -46,6 +46,7 @@ def die_with_parent() -> None:
 
 
 def _exit_after(owner: multiprocessing.process.BaseProcess) -> None:
+    """End this process once `owner` (the pool's process) has ended."""
     owner.join()
     os._exit(1)
 
