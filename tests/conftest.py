@@ -6,7 +6,7 @@ from __future__ import annotations
 import gc
 import os
 
-gc.disable()  # until this process's imports are done (`freeze_imports`)
+gc.disable()  # until this process's imports are done (`_imported`)
 os.environ["KEDRO_DISABLE_TELEMETRY"] = "true"
 WORKER = "PYTEST_XDIST_WORKER" in os.environ  # a test worker of `pytest -n`, not its controller
 if WORKER:  # one thread per test worker (and its children): the workers share the cores
@@ -19,7 +19,7 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from depth_denoise.entry import exit_without_collecting  # noqa: E402
+from depth_denoise.entry import exit_without_collecting, freeze_imports  # noqa: E402
 from tests.helpers import (  # noqa: E402
     PROJECT,
     SIMULATIONS,
@@ -66,7 +66,7 @@ def pytest_configure(config: pytest.Config) -> None:
     exit_without_collecting()
     if WORKER or not config.getoption("numprocesses", None):
         return  # its imports go on while it collects the tests
-    freeze_imports()
+    _imported()
 
 
 def pytest_collection_finish(session: pytest.Session) -> None:
@@ -85,17 +85,17 @@ def pytest_collection_finish(session: pytest.Session) -> None:
         warp_within(depth, camera, camera, np.eye(4), colors)
     points = np.random.default_rng(0).uniform(0, 1, (50, 3)) * [1, 1, 0.01]
     support_plane(points, MaskParams.from_params(parameters("dataset")["mask"]))
-    freeze_imports()
+    _imported()
 
 
-def freeze_imports() -> None:
+def _imported() -> None:
     """The objects this process's imports made (over a million in a test worker: torch, Lightning,
-    Kedro, MLflow, the test modules) stay out of the run's garbage collections, and the full
-    collections come a tenth as often: before, each walked them all, about 0.3 s, twenty times a
-    worker (twelve of them while it imported, with the collector now off until this call)."""
-    gc.freeze()
+    Kedro, MLflow, the test modules) stay out of the run's garbage collections
+    (`entry.freeze_imports`), and the full collections come a tenth as often: before, each walked
+    them all, about 0.3 s, twenty times a worker (twelve of them while it imported, with the
+    collector now off until this call)."""
     gc.set_threshold(700, 10, 100)
-    gc.enable()
+    freeze_imports()
 
 
 #: pytest's cache key of each test's duration in the last run that ran it (setup, call and
@@ -109,13 +109,14 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     (a fresh clone) by their markers' `seconds`. The workers of `pytest -n` then share the short
     ones at the end instead of one worker finishing a long test alone."""
     last = config.cache.get(DURATIONS, {}) if getattr(config, "cache", None) else {}
-    items.sort(key=lambda item: (item.get_closest_marker("slow") is None, -last.get(item.nodeid, _seconds(item))))
+    items.sort(key=lambda item: _order(item, last))
 
 
-def _seconds(item: pytest.Item) -> float:
-    """A slow test's expected duration here, from its marker (`slow(seconds=...)`); 0 for the rest."""
+def _order(item: pytest.Item, last: dict[str, float]) -> tuple[bool, float]:
+    """The sort key of `item`: not slow, then minus its duration (`last`'s, else its marker's `seconds`)."""
     marker = item.get_closest_marker("slow")
-    return marker.kwargs.get("seconds", 0.0) if marker else 0.0
+    expected = marker.kwargs.get("seconds", 0.0) if marker else 0.0
+    return marker is None, -last.get(item.nodeid, expected)
 
 
 def pytest_runtest_logreport(report: pytest.TestReport) -> None:

@@ -30,5 +30,11 @@ def importing_without_collecting() -> Iterator[None]:
     try:
         yield
     finally:
-        gc.freeze()
-        gc.enable()
+        freeze_imports()
+
+
+def freeze_imports() -> None:
+    """The objects this process has made so far (its imports', the collector having been off)
+    frozen out of its later garbage collections, and the collector on again."""
+    gc.freeze()
+    gc.enable()
