@@ -1,23 +1,22 @@
 """kedro-viz shows every pipeline, its datasets on layers, and the stages in order."""
 
 import json
-import os
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
+from kedro.framework.cli.cli import KedroCLI
 
 STAGES = ["simulate_frames", "calibrate", "align", "mask", "split", "augment", "train", "run_methods", "measure",
           "report"]
 
 
-@pytest.mark.slow(seconds=15)
-def test_the_exported_graph_has_every_pipeline_layers_and_stages_in_order(project):
-    kedro = Path(sys.executable).with_name("kedro")
-    result = subprocess.run([str(kedro), "viz", "build"], cwd=project, capture_output=True, text=True, timeout=300,
-                            env={**os.environ, "KEDRO_DISABLE_TELEMETRY": "true"})
-    assert result.returncode == 0, result.stdout + result.stderr
+def test_the_exported_graph_has_every_pipeline_layers_and_stages_in_order(project, monkeypatch, capsys):
+    """`kedro viz build` in the project's folder, through Kedro's command line in this process:
+    kedro-viz builds in a process it forks, which has the pipelines' modules imported already (a
+    new interpreter takes about 8 s to import them)."""
+    monkeypatch.chdir(project)
+    with pytest.raises(SystemExit) as exited:
+        KedroCLI(project_path=project).main(["viz", "build"])
+    assert exited.value.code == 0, capsys.readouterr()
     graph = json.loads((project / "build" / "api" / "main").read_text())
     assert {p["id"] for p in graph["pipelines"]} == {"simulate", "dataset", "train", "evaluate", "hpo", "predict",
                                                   "__default__"}
