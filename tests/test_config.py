@@ -7,7 +7,7 @@ import pytest
 from kedro.framework.project import pipelines
 
 from depth_denoise.commands import main
-from depth_denoise.config import load_parameters
+from depth_denoise.config import base_sections, load_parameters
 from depth_denoise.errors import InputError
 from depth_denoise.tracking import TrackingParams
 from tests.helpers import PROJECT, SMALL_RIG, bootstrap, lq_png_pair, trained_project
@@ -19,7 +19,22 @@ def test_conf_base_defines_the_sections_the_pipelines_read():
     pipelines.set_requested(None)
     read = {name.removeprefix("params:").split(".")[0] for pipeline in pipelines.values()
             for name in pipeline.all_inputs() if name.startswith("params:")}
-    assert set(load_parameters(PROJECT / "conf", env="base")) == read | {TrackingParams.SECTION}
+    assert base_sections(PROJECT / "conf") == set(load_parameters(PROJECT / "conf", env="base")) == read | {
+        TrackingParams.SECTION}
+
+
+def test_the_section_check_finds_the_files_kedro_reads_parameters_from(project):
+    """A folder of parameters, a nested file and a JSON file count; a hidden file does not."""
+    base = project / "conf" / "base"
+    (base / "parameters").mkdir()
+    (base / "parameters" / "extra.yml").write_text("extra: {a: 1}\n")
+    (base / "nested").mkdir()
+    (base / "nested" / "parameters_more.json").write_text('{"more": {"b": "${extra.a}"}}')
+    (base / ".parameters_hidden.yml").write_text("hidden: {c: 1}\n")
+    (base / "nested" / "notes.yml").write_text("notes: {d: 1}\n")
+    sections = base_sections(project / "conf")
+    assert sections == set(load_parameters(project / "conf", env="base"))
+    assert {"extra", "more"} <= sections and not {"hidden", "notes"} & sections
 
 
 def test_conf_local_overrides_single_keys_and_env_replaces_local(project):

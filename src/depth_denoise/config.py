@@ -9,6 +9,8 @@ import warnings
 from pathlib import Path
 from typing import Any
 
+import fsspec
+import yaml
 from kedro.config import OmegaConfigLoader
 
 from depth_denoise.errors import InputError
@@ -31,3 +33,16 @@ def load_parameters(conf: Path = Path("conf"), env: str | None = None) -> dict[s
         raise InputError(f"--env {env}: no folder {conf / env}")
     loader = OmegaConfigLoader(conf_source=str(conf), env=env, **CONFIG_LOADER_ARGS)
     return dict(loader["parameters"])
+
+
+def base_sections(conf: Path) -> set[str]:
+    """The parameter sections conf/base (in the configuration folder `conf`) defines: the top-level
+    keys of the files Kedro reads parameters from there (its patterns, globbed as Kedro globs
+    them), hidden ones left out as Kedro leaves them; parsed as plain YAML, not resolved: a tenth of
+    `load_parameters`' time (about 0.1 s here)."""
+    base, local = conf.resolve() / "base", fsspec.filesystem("file")
+    patterns = OmegaConfigLoader(conf_source=str(conf), env="base").config_patterns["parameters"]
+    files = {Path(found) for pattern in patterns for found in local.glob(f"{base.as_posix()}/{pattern}")}
+    files = {path for path in files if path.is_file() and path.suffix in (".yml", ".yaml", ".json")
+             and not any(part.startswith(".") for part in path.relative_to(base).parts)}
+    return {key for path in files for key in yaml.load(path.read_text(), Loader=yaml.CSafeLoader) or {}}

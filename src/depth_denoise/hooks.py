@@ -64,9 +64,9 @@ class SectionHooks:
 
     @hook_impl
     def after_catalog_created(self, parameters: dict[str, Any]) -> None:
-        from depth_denoise.config import load_parameters  # it reads settings.py, which imports this module
+        from depth_denoise.config import base_sections  # it reads settings.py, which imports this module
 
-        known = sorted(load_parameters(self._conf, env="base"))
+        known = sorted(base_sections(self._conf))
         for section in parameters["parameters"]:
             if section not in known:
                 raise InputError(f"parameter {section} is not known{did_you_mean(section, known)}")
