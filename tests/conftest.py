@@ -71,20 +71,25 @@ def pytest_configure(config: pytest.Config) -> None:
 
 def pytest_collection_finish(session: pytest.Session) -> None:
     """A process that runs tests has imported them all now. Before any test copies the project
-    (__pycache__ included): Numba's cached functions of the alignment and the mask compiled into
-    src/. Without them every process of a fresh clone's project copies (kedro run, a stage's pool
-    server, Dask's workers) compiles them again, about 5 CPU-s each. (Both test workers of a
-    fresh clone compile them at once; Numba writes its cache files under temporary names.)"""
+    (__pycache__ included): Numba's cached functions of the alignment (its warps and its surface
+    renderer), the augmentation's hole filling and the mask (its support plane and DBSCAN)
+    compiled into src/. Without them every process of a fresh clone's project copies (kedro run,
+    a stage's pool server, Dask's workers) compiles them again, about 14 CPU-s each. (Both test
+    workers of a fresh clone compile them at once; Numba writes its cache files under temporary
+    names.)"""
     from depth_denoise.geometry import Camera
-    from depth_denoise.geometry.projection import warp_within
+    from depth_denoise.geometry.projection import warp_checked, warp_within
+    from depth_denoise.masking.dbscan import dbscan
     from depth_denoise.masking.mask import MaskParams, support_plane
 
     camera = Camera(width=8, height=6, fx=8.0, fy=8.0, cx=3.5, cy=2.5)
     depth = np.full(camera.shape, 500.0, np.float32)
     for colors in (np.zeros((*camera.shape, 3), np.uint8), None):
-        warp_within(depth, camera, camera, np.eye(4), colors)
+        for warp in (warp_within, warp_checked):
+            warp(depth, camera, camera, np.eye(4), colors)
     points = np.random.default_rng(0).uniform(0, 1, (50, 3)) * [1, 1, 0.01]
     support_plane(points, MaskParams.from_params(parameters("dataset")["mask"]))
+    dbscan(points, 0.1, 3)
     _imported()
 
 
