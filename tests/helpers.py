@@ -58,6 +58,25 @@ def tracked(project: Path) -> Path:
     return project
 
 
+def tracked_runs(project: Path) -> tuple[Any, list]:
+    """An `MlflowClient` of the tracked `project`'s local store and its runs, oldest first."""
+    from mlflow import MlflowClient  # imported here: the controller of `pytest -n` runs no test
+
+    from depth_denoise.tracking import LOCAL_STORE
+
+    client = MlflowClient(f"sqlite:///{project / LOCAL_STORE}")
+    experiment = client.get_experiment_by_name("depth_denoise")
+    return client, client.search_runs([experiment.experiment_id], order_by=["attributes.start_time ASC"])
+
+
+def run_artifacts(client: Any, run_id: str, folder: str = "") -> set[str]:
+    """The paths of every file the run `run_id` of `client`'s store holds under `folder`."""
+    files = set()
+    for entry in client.list_artifacts(run_id, folder or None):
+        files |= run_artifacts(client, run_id, entry.path) if entry.is_dir else {entry.path}
+    return files
+
+
 def with_small_imagers(simulate: dict) -> dict:
     """The simulate parameters `simulate` with the D435's IR pair of SMALL_IMAGERS."""
     stereo = simulate["active_stereo"]

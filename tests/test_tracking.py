@@ -12,7 +12,7 @@ from depth_denoise.commands import main
 from depth_denoise.frames import FrameStore
 from depth_denoise.model.network import load_network
 from depth_denoise.tracking import LOCAL_STORE
-from tests.helpers import QUICK, SMALL_DATASET, bootstrap, parameters, run, tracked
+from tests.helpers import SMALL_DATASET, bootstrap, run, run_artifacts, tracked, tracked_runs
 
 TRAIN = {"max_epochs": 2, "loader_workers": 0, "batch_size": 2, "model": {"channels": 4}}
 
@@ -31,29 +31,14 @@ def tracked_project(small_dataset_project) -> Path:
     return tracked(small_dataset_project)
 
 
-def _runs(project: Path) -> tuple[MlflowClient, list]:
-    client = MlflowClient(f"sqlite:///{project / LOCAL_STORE}")
-    experiment = client.get_experiment_by_name("depth_denoise")
-    return client, client.search_runs([experiment.experiment_id], order_by=["attributes.start_time ASC"])
-
-
-def _artifacts(client: MlflowClient, run_id: str, folder: str = "") -> set[str]:
-    files = set()
-    for entry in client.list_artifacts(run_id, folder or None):
-        files |= _artifacts(client, run_id, entry.path) if entry.is_dir else {entry.path}
-    return files
-
-
-@pytest.mark.slow(seconds=35)
-def test_a_training_on_two_ddp_processes_and_an_evaluation_of_it_are_runs_with_parameters_losses_and_files(
-        tracked_project, capsys, monkeypatch):
-    """Two CPU processes (gloo, started by torchrun) train, rank 0 logging into the run; the
-    evaluation reads their checkpoint."""
+@pytest.mark.slow(seconds=25)
+def test_a_training_on_two_ddp_processes_is_a_run_with_parameters_losses_and_files(tracked_project, capsys,
+                                                                                   monkeypatch):
+    """Two CPU processes (gloo, started by torchrun) train, rank 0 logging into the run (a tracked
+    evaluation: the default pipeline's test, tests/pipelines/test_train_pipeline.py)."""
     project, models = tracked_project, tracked_project / "data" / "06_models"
-    ddp = {**TRAIN, "devices": 2, "strategy": "ddp"}
-    run(project, "train", {**SMALL_DATASET, "train": ddp})
-    run(project, "evaluate", {**SMALL_DATASET, "train": ddp})
-    client, (trained, evaluated) = _runs(project)
+    run(project, "train", {**SMALL_DATASET, "train": {**TRAIN, "devices": 2, "strategy": "ddp"}})
+    client, (trained,) = tracked_runs(project)
     summary = json.loads((models / "model.json").read_text())
     assert summary["epochs"] == 2 and summary["train_samples"] == 3 and summary["test_l1_mm"] > 0
     assert json.loads((models / "launch" / "request.json").read_text())["params"]["devices"] == 2
@@ -69,44 +54,24 @@ def test_a_training_on_two_ddp_processes_and_an_evaluation_of_it_are_runs_with_p
     assert trained.data.metrics["train/best_val_loss"] == pytest.approx(summary["best_val_loss"])
     masked = FrameStore(project / "data" / "03_masked" / "frames.zarr")
     assert trained.data.tags["store.masked_frames"] == masked.store_id
-    assert {"06_models/best.ckpt", "06_models/model.json", "08_reporting/loss_curve.png"} <= _artifacts(
+    assert {"06_models/best.ckpt", "06_models/model.json", "08_reporting/loss_curve.png"} <= run_artifacts(
         client, trained.info.run_id)
-
-    metrics = json.loads((project / "data" / "08_reporting" / "metrics.json").read_text())
-    assert metrics["prediction_target"]["l1"]["median"] > 0
-    figures = evaluated.data.metrics
-    assert figures["test/deployed/it_ot_percent"] == pytest.approx(metrics["deployed"]["it_ot_percent"])
-    bilateral = "test/baselines/bilateral/it_ot_percent"
-    assert [figures[f"{bilateral}_low"], figures[f"{bilateral}_high"]] == pytest.approx(
-        metrics["baselines"]["bilateral"]["it_ot_ci95"])
-    assert "test/ablations/fine_band_only/it_ot_percent" in figures
-    whole = metrics["ground_truth_full_mask"]["deployed"]  # against the truth over the whole true mask
-    assert figures["test/true_mask/deployed/it_ot_percent"] == pytest.approx(whole["it_ot_percent"])
-    assert figures["test/true_mask/deployed/vs/no_refinement/mse_diff_mean_mm2_high"] == pytest.approx(
-        whole["vs"]["no_refinement"]["mse_diff_ci95"][1])
-    assert evaluated.data.tags["store.masked_frames"] == masked.store_id
-    assert evaluated.data.params["evaluate.bootstrap.samples"] == str(QUICK["evaluate"]["bootstrap"]["samples"])
-    assert evaluated.data.params["evaluate.bootstrap.seed"] == str(
-        parameters("evaluate")["bootstrap"]["seed"])  # the run's parameters: conf/base's under the runtime ones
-    assert {"08_reporting/metrics.json", "08_reporting/frame_metrics.csv", "08_reporting/box_plots/target.png",
-            "08_reporting/sample.png"} <= _artifacts(client, evaluated.info.run_id)
 
     monkeypatch.chdir(project)  # the commands work in the project's folder
     assert main(["export", "--format", "torchscript"]) == 0  # ONNX's export takes seconds more: test_export's
-    assert "06_models/denoiser.pt" in _artifacts(client, trained.info.run_id)
+    assert "06_models/denoiser.pt" in run_artifacts(client, trained.info.run_id)
     capsys.readouterr()
     assert main(["runs"]) == 0
     lines = capsys.readouterr().out.splitlines()
-    assert lines[0].split()[:4] == ["run", "started", "pipeline", "status"] and len(lines) == 3
-    assert lines[1].startswith(evaluated.info.run_id[:8]) and f"{metrics['deployed']['it_ot_percent']:.2f}" in lines[1]
-    assert lines[2].startswith(trained.info.run_id[:8]) and f"{summary['best_val_loss']:.2f}" in lines[2]
+    assert lines[0].split()[:4] == ["run", "started", "pipeline", "status"] and len(lines) == 2
+    assert lines[1].startswith(trained.info.run_id[:8]) and f"{summary['best_val_loss']:.2f}" in lines[1]
 
 
 @pytest.mark.slow(seconds=5)
 def test_a_search_is_a_parent_run_with_a_child_run_per_trial(tracked_project):
     hpo = {"trials": 2, "max_epochs": 1, "space": {"channels": [4], "image_scale": [0.25]}}
     run(tracked_project, "hpo", {**SMALL_DATASET, "train": TRAIN, "hpo": hpo})
-    client, runs = _runs(tracked_project)
+    client, runs = tracked_runs(tracked_project)
     parents = [r for r in runs if "mlflow.parentRunId" not in r.data.tags]
     children = [r for r in runs if r.data.tags.get("mlflow.parentRunId") == parents[0].info.run_id]
     assert len(parents) == 1 and len(children) == 2 and len(runs) == 3

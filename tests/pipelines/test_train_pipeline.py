@@ -7,10 +7,11 @@ import numpy as np
 import optuna
 import pytest
 
+from depth_denoise.commands import main
 from depth_denoise.frames import FrameStore
 from depth_denoise.geometry import box_mask
 from depth_denoise.model.network import load_network
-from tests.helpers import SMALL_DATASET, TINY, run
+from tests.helpers import QUICK, SMALL_DATASET, TINY, parameters, run, run_artifacts, tracked, tracked_runs
 
 METRIC_MAP = {"l1", "l1_0_10", "l1_10_20", "l1_20_inf", "mse", "rmse"}
 
@@ -25,14 +26,16 @@ def denoised(data: Path, raw: dict) -> dict:
 
 
 @pytest.mark.slow(seconds=20)
-def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
+def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project, monkeypatch, capsys):
+    """`kedro run` as conf/base has it, tracked: one MLflow run of the training and the evaluation
+    (tests/test_tracking.py: a training on two processes, a search)."""
     params = {
         "simulate": {**TINY, "num_frames": 6, "num_unseen_frames": 2, "resolution_scale": 0.25},
         "dataset": {"workers": 1, "augment": {"num_augmentations": 1}, "split": {"fractions": [0.5, 0.17, 0.33]}},
         "train": {"max_epochs": 2, "loader_workers": 0, "batch_size": 2,
                   "model": {"channels": 4, "refine_channels": 4}, "detail_threshold_mm": 3.5},
     }
-    run(project, "__default__", params)
+    run(tracked(project), "__default__", params)
     data, models = project / "data", project / "data" / "06_models"
     # conf/base's refinement head: the augment stage writes full-size frames with the unrefined HQ
     # mask the trusted loss region is made of
@@ -112,6 +115,38 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project):
     figures = {p.relative_to(reporting).as_posix() for p in reporting.rglob("*.png")}
     assert {"sample.png", "box_plots/target.png", "box_plots/ground_truth.png",
             f"error_maps/{split['test'][0]}.png"} <= figures
+
+    client, (tracked_run,) = tracked_runs(project)  # the training's losses and the evaluation's figures
+    assert tracked_run.info.status == "FINISHED" and tracked_run.data.tags["kedro.pipeline"] == "__default__"
+    assert summary["tracking_run"] == tracked_run.info.run_id
+    assert len(client.get_metric_history(tracked_run.info.run_id, "train/loss_epoch")) == 2
+    figures = tracked_run.data.metrics
+    assert figures["train/best_val_loss"] == pytest.approx(summary["best_val_loss"])
+    assert figures["test/deployed/it_ot_percent"] == pytest.approx(deployed["it_ot_percent"])
+    assert figures["unseen/deployed/it_ot_percent"] == pytest.approx(metrics["unseen"]["deployed"]["it_ot_percent"])
+    bilateral = "test/baselines/bilateral/it_ot_percent"
+    assert [figures[f"{bilateral}_low"], figures[f"{bilateral}_high"]] == pytest.approx(
+        metrics["baselines"]["bilateral"]["it_ot_ci95"])
+    assert "test/ablations/fine_band_only/it_ot_percent" in figures
+    whole = metrics["ground_truth_full_mask"]["deployed"]  # against the truth over the whole true mask
+    assert figures["test/true_mask/deployed/it_ot_percent"] == pytest.approx(whole["it_ot_percent"])
+    assert figures["test/true_mask/deployed/vs/no_refinement/mse_diff_mean_mm2_high"] == pytest.approx(
+        whole["vs"]["no_refinement"]["mse_diff_ci95"][1])
+    assert tracked_run.data.tags["store.masked_frames"] == masked.store_id
+    assert tracked_run.data.params["train.model.refine_channels"] == "4"
+    assert tracked_run.data.params["evaluate.bootstrap.samples"] == str(QUICK["evaluate"]["bootstrap"]["samples"])
+    assert tracked_run.data.params["evaluate.bootstrap.seed"] == str(
+        parameters("evaluate")["bootstrap"]["seed"])  # the run's parameters: conf/base's under the runtime ones
+    assert {"06_models/best.ckpt", "08_reporting/metrics.json", "08_reporting/frame_metrics.csv",
+            "08_reporting/box_plots/target.png", "08_reporting/sample.png"} <= run_artifacts(
+        client, tracked_run.info.run_id)
+    monkeypatch.chdir(project)  # `depth-denoise runs` in the project's folder
+    capsys.readouterr()
+    assert main(["runs"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert len(lines) == 2 and lines[1].startswith(tracked_run.info.run_id[:8])
+    assert all(f"{value:.2f}" in lines[1] for value in (summary["best_val_loss"], deployed["it_ot_percent"],
+                                                       metrics["unseen"]["deployed"]["it_ot_percent"]))
 
     # kedro run --pipeline=predict on PNG pairs as RealSense tools save them, no HQ at all, the head
     # on the whole frame (predict.mask none: the model takes no mask)
