@@ -14,6 +14,10 @@ if WORKER:  # one thread per test worker (and its children): the workers share t
         os.environ.setdefault(variable, "1")
 
 import shutil  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
@@ -58,39 +62,46 @@ def extrinsic(rig_params: dict) -> np.ndarray:
     return np.array(rig_params["extrinsic"], dtype=float)
 
 
+#: the environment variable naming the file `tests.kernels` writes once Numba's kernels are compiled
+KERNELS = "DEPTH_DENOISE_TEST_KERNELS"
+_compiling: list[subprocess.Popen] = []
+
+
 def pytest_configure(config: pytest.Config) -> None:
     """This process (the controller or a test worker) exits as the project's commands do, without
     Python's last garbage collections walking what the tests left: seconds with torch loaded,
-    at the end of the run. The controller of `pytest -n` imports nothing more (its workers
-    start as soon as it is set up)."""
+    at the end of the run. The controller of `pytest -n` starts a process compiling Numba's
+    kernels (`tests.kernels`) while its workers import the tests, and imports nothing more (its
+    workers start as soon as it is set up)."""
     exit_without_collecting()
     if WORKER or not config.getoption("numprocesses", None):
-        return  # its imports go on while it collects the tests
+        return
+    marker = Path(tempfile.mkdtemp(prefix="depth_denoise_kernels_")) / "compiled"
+    os.environ[KERNELS] = str(marker)  # the workers it starts next inherit it
+    _compiling.append(subprocess.Popen([sys.executable, "-m", "tests.kernels", str(marker)], cwd=PROJECT))
     _imported()
 
 
 def pytest_collection_finish(session: pytest.Session) -> None:
-    """A process that runs tests has imported them all now. Before any test copies the project
-    (__pycache__ included): Numba's cached functions of the alignment (its warps and its surface
-    renderer), the augmentation's hole filling and the mask (its support plane and DBSCAN)
-    compiled into src/. Without them every process of a fresh clone's project copies (kedro run,
-    a stage's pool server, Dask's workers) compiles them again, about 14 CPU-s each. (Both test
-    workers of a fresh clone compile them at once; Numba writes its cache files under temporary
-    names.)"""
-    from depth_denoise.geometry import Camera
-    from depth_denoise.geometry.projection import warp_checked, warp_within
-    from depth_denoise.masking.dbscan import dbscan
-    from depth_denoise.masking.mask import MaskParams, support_plane
+    """A process that runs tests has imported them all now. Before any test copies the project,
+    Numba's kernels are in src/'s cache (`tests.kernels`): compiled once, beside the two test
+    workers of `pytest -n` as they import the tests (before, each compiled them, both at once);
+    here where this process runs every test, or where that process failed."""
+    from tests.kernels import compile_kernels  # here: the controller of `pytest -n` does not import it
 
-    camera = Camera(width=8, height=6, fx=8.0, fy=8.0, cx=3.5, cy=2.5)
-    depth = np.full(camera.shape, 500.0, np.float32)
-    for colors in (np.zeros((*camera.shape, 3), np.uint8), None):
-        for warp in (warp_within, warp_checked):
-            warp(depth, camera, camera, np.eye(4), colors)
-    points = np.random.default_rng(0).uniform(0, 1, (50, 3)) * [1, 1, 0.01]
-    support_plane(points, MaskParams.from_params(parameters("dataset")["mask"]))
-    dbscan(points, 0.1, 3)
+    marker, deadline = Path(os.environ.get(KERNELS, "") if WORKER else ""), time.monotonic() + 300
+    while marker.name and not marker.exists() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    if not (marker.name and marker.exists() and marker.read_text() == "ok"):
+        compile_kernels()
     _imported()
+
+
+def pytest_unconfigure(config: pytest.Config) -> None:
+    """The controller's kernel process has ended (long before); its marker's folder goes."""
+    for process in _compiling:
+        process.wait()
+        shutil.rmtree(Path(os.environ[KERNELS]).parent, ignore_errors=True)
 
 
 def _imported() -> None:
