@@ -222,6 +222,21 @@ def small_data(tmp_path_factory: pytest.TempPathFactory, small_raw: Path) -> Pat
     return folder / "project" / "data"
 
 
+@pytest.fixture(scope="session")
+def empty_store(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """An MLflow store (SQLite) with its tables and no experiment, as a project's first tracked
+    run makes it before it adds its experiment, made once per run for every test worker: MLflow
+    creates the tables in about 2.8 s. (The test of a training on two processes tracks into a
+    store its run makes: tests/test_tracking.py.)"""
+    from mlflow import MlflowClient
+
+    with made_once(tmp_path_factory, "empty_store") as (folder, make):
+        if make:
+            folder.mkdir()
+            MlflowClient(f"sqlite:///{folder / 'mlflow.db'}").search_experiments()
+    return folder / "mlflow.db"
+
+
 @pytest.fixture
 def small_dataset_project(project: Path, small_data: Path) -> Path:
     """A project copy whose data/ holds the small simulation and its dataset (SMALL_DATASET)."""

@@ -7,6 +7,7 @@ import copy
 import fcntl
 import json
 import os
+import shutil
 import subprocess
 import sys
 import time
@@ -52,9 +53,22 @@ NOISE_FREE = {
 TRACKING_OFF = Path("conf") / "local" / "parameters_tracking.yml"
 
 
-def tracked(project: Path) -> Path:
-    """`project`, a `conftest.copy_project` copy, with its runs tracked as conf/base configures."""
+def tracked(project: Path, store: Path | None = None) -> Path:
+    """`project`, a `conftest.copy_project` copy, with its runs tracked as conf/base configures,
+    into a copy of the MLflow store `store` (conftest's `empty_store`), else into one its first
+    tracked run makes."""
     (project / TRACKING_OFF).unlink()
+    if store is not None:
+        with_store(project, store)
+    return project
+
+
+def with_store(project: Path, store: Path) -> Path:
+    """`project`'s local MLflow store (`tracking.LOCAL_STORE`) a copy of `store`."""
+    from depth_denoise.tracking import LOCAL_STORE
+
+    (project / LOCAL_STORE).parent.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(store, project / LOCAL_STORE)
     return project
 
 

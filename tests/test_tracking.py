@@ -12,7 +12,7 @@ from depth_denoise.commands import main
 from depth_denoise.frames import FrameStore
 from depth_denoise.model.network import load_network
 from depth_denoise.tracking import LOCAL_STORE
-from tests.helpers import SMALL_DATASET, bootstrap, run, run_artifacts, tracked, tracked_runs
+from tests.helpers import SMALL_DATASET, bootstrap, run, run_artifacts, tracked, tracked_runs, with_store
 
 TRAIN = {"max_epochs": 2, "loader_workers": 0, "batch_size": 2, "model": {"channels": 4}}
 
@@ -68,7 +68,8 @@ def test_a_training_on_two_ddp_processes_is_a_run_with_parameters_losses_and_fil
 
 
 @pytest.mark.slow(seconds=5)
-def test_a_search_is_a_parent_run_with_a_child_run_per_trial(tracked_project):
+def test_a_search_is_a_parent_run_with_a_child_run_per_trial(tracked_project, empty_store):
+    with_store(tracked_project, empty_store)
     hpo = {"trials": 2, "max_epochs": 1, "space": {"channels": [4], "image_scale": [0.25]}}
     run(tracked_project, "hpo", {**SMALL_DATASET, "train": TRAIN, "hpo": hpo})
     client, runs = tracked_runs(tracked_project)
@@ -103,10 +104,11 @@ def test_an_unreachable_tracking_server_is_one_warning_and_the_run_goes_on(track
     assert not (tracked_project / LOCAL_STORE).exists()
 
 
-def test_more_figures_than_one_mlflow_call_takes_all_arrive_and_a_failing_store_warns_once(tmp_path, caplog):
+def test_more_figures_than_one_mlflow_call_takes_all_arrive_and_a_failing_store_warns_once(tmp_path, caplog,
+                                                                                          empty_store):
     from depth_denoise.tracking import TrackingParams, end_run, start_run
 
-    tracked = start_run(TrackingParams(), tmp_path, "batches", {})
+    tracked = start_run(TrackingParams(), with_store(tmp_path, empty_store), "batches", {})
     params = {f"p{index}": index for index in range(250)}  # MLflow takes 100 parameters per call ...
     metrics = {f"m{index}": index / 2 for index in range(1200)}  # ... and 1000 metrics
     tracked.log_params(params)

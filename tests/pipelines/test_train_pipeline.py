@@ -26,7 +26,7 @@ def denoised(data: Path, raw: dict) -> dict:
 
 
 @pytest.mark.slow(seconds=20)
-def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project, monkeypatch, capsys):
+def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project, empty_store, monkeypatch, capsys):
     """`kedro run` as conf/base has it, tracked: one MLflow run of the training and the evaluation
     (tests/test_tracking.py: a training on two processes, a search)."""
     params = {
@@ -35,7 +35,7 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project, monk
         "train": {"max_epochs": 2, "loader_workers": 0, "batch_size": 2,
                   "model": {"channels": 4, "refine_channels": 4}, "detail_threshold_mm": 3.5},
     }
-    run(tracked(project), "__default__", params)
+    run(tracked(project, empty_store), "__default__", params)
     data, models = project / "data", project / "data" / "06_models"
     # conf/base's refinement head: the augment stage writes full-size frames with the unrefined HQ
     # mask the trusted loss region is made of
