@@ -84,8 +84,8 @@ def pytest_configure(config: pytest.Config) -> None:
 
 def pytest_collection_finish(session: pytest.Session) -> None:
     """A process that runs tests has imported them all now. Before any test copies the project,
-    Numba's kernels are in src/'s cache (`tests.kernels`): compiled once, beside the two test
-    workers of `pytest -n` as they import the tests (before, each compiled them, both at once);
+    Numba's kernels are in src/'s cache (`tests.kernels`): compiled once, by the controller's
+    process beside the test workers of `pytest -n` as they import the tests, not by each worker;
     here where this process runs every test, or where that process failed."""
     from tests.kernels import compile_kernels  # here: the controller of `pytest -n` does not import it
 

@@ -19,7 +19,7 @@ from depth_denoise.geometry.projection import warp_checked, warp_within
 from depth_denoise.masking.dbscan import dbscan
 from depth_denoise.masking.mask import MaskParams, support_plane
 
-PROJECT = Path(__file__).resolve().parents[1]
+PROJECT = Path(__file__).resolve().parents[1]  # tests.helpers' too: importing it would import Kedro's session
 
 
 def compile_kernels() -> None:

@@ -38,8 +38,8 @@ def load_parameters(conf: Path = Path("conf"), env: str | None = None) -> dict[s
 def base_sections(conf: Path) -> set[str]:
     """The parameter sections conf/base (in the configuration folder `conf`) defines: the top-level
     keys of the files Kedro reads parameters from there (its patterns, globbed as Kedro globs
-    them), hidden ones left out as Kedro leaves them; parsed as plain YAML, not resolved: a tenth of
-    `load_parameters`' time (about 0.1 s here)."""
+    them), hidden ones left out as Kedro leaves them; parsed as plain YAML, not resolved (about
+    0.01 s here, `load_parameters` 0.1 s)."""
     base, local = conf.resolve() / "base", fsspec.filesystem("file")
     patterns = OmegaConfigLoader(conf_source=str(conf), env="base").config_patterns["parameters"]
     files = {Path(found) for pattern in patterns for found in local.glob(f"{base.as_posix()}/{pattern}")}
