@@ -64,7 +64,7 @@ def extrinsic(rig_params: dict) -> np.ndarray:
 
 #: the environment variable naming the file `tests.kernels` writes once Numba's kernels are compiled
 KERNELS = "DEPTH_DENOISE_TEST_KERNELS"
-_compiling: list[subprocess.Popen] = []
+_compiling: list[subprocess.Popen] = []  # the controller's kernel process
 
 
 def pytest_configure(config: pytest.Config) -> None:
@@ -89,18 +89,19 @@ def pytest_collection_finish(session: pytest.Session) -> None:
     here where this process runs every test, or where that process failed."""
     from tests.kernels import compile_kernels  # here: the controller of `pytest -n` does not import it
 
-    marker, deadline = Path(os.environ.get(KERNELS, "") if WORKER else ""), time.monotonic() + 300
-    while marker.name and not marker.exists() and time.monotonic() < deadline:
+    marker = Path(os.environ[KERNELS]) if WORKER and KERNELS in os.environ else None
+    deadline = time.monotonic() + 300
+    while marker is not None and not marker.exists() and time.monotonic() < deadline:
         time.sleep(0.05)
-    if not (marker.name and marker.exists() and marker.read_text() == "ok"):
+    if marker is None or not marker.exists() or marker.read_text() != "ok":
         compile_kernels()
     _imported()
 
 
 def pytest_unconfigure(config: pytest.Config) -> None:
     """The controller's kernel process has ended (long before); its marker's folder goes."""
-    for process in _compiling:
-        process.wait()
+    if _compiling:
+        _compiling[0].wait()
         shutil.rmtree(Path(os.environ[KERNELS]).parent, ignore_errors=True)
 
 

@@ -25,6 +25,7 @@ from kedro.framework.startup import bootstrap_project
 
 from depth_denoise.config import load_parameters
 from depth_denoise.errors import user_error
+from depth_denoise.tracking import LOCAL_STORE
 
 PROJECT = Path(__file__).resolve().parents[1]
 
@@ -65,8 +66,6 @@ def tracked(project: Path, store: Path | None = None) -> Path:
 
 def with_store(project: Path, store: Path) -> Path:
     """`project`'s local MLflow store (`tracking.LOCAL_STORE`) a copy of `store`."""
-    from depth_denoise.tracking import LOCAL_STORE
-
     (project / LOCAL_STORE).parent.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(store, project / LOCAL_STORE)
     return project
@@ -75,8 +74,6 @@ def with_store(project: Path, store: Path) -> Path:
 def tracked_runs(project: Path) -> tuple[Any, list]:
     """An `MlflowClient` of the tracked `project`'s local store and its runs, oldest first."""
     from mlflow import MlflowClient  # imported here: the controller of `pytest -n` runs no test
-
-    from depth_denoise.tracking import LOCAL_STORE
 
     client = MlflowClient(f"sqlite:///{project / LOCAL_STORE}")
     experiment = client.get_experiment_by_name("depth_denoise")

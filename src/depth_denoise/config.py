@@ -41,7 +41,7 @@ def base_sections(conf: Path) -> set[str]:
     them), hidden ones left out as Kedro leaves them; parsed as plain YAML, not resolved (about
     0.01 s here, `load_parameters` 0.1 s)."""
     base, local = conf.resolve() / "base", fsspec.filesystem("file")
-    patterns = OmegaConfigLoader(conf_source=str(conf), env="base").config_patterns["parameters"]
+    patterns = OmegaConfigLoader(conf_source=str(conf), env="base", **CONFIG_LOADER_ARGS).config_patterns["parameters"]
     files = {Path(found) for pattern in patterns for found in local.glob(f"{base.as_posix()}/{pattern}")}
     files = {path for path in files if path.is_file() and path.suffix in (".yml", ".yaml", ".json")
              and not any(part.startswith(".") for part in path.relative_to(base).parts)}

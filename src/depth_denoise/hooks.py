@@ -11,6 +11,7 @@ from typing import Any
 
 from kedro.framework.hooks import hook_impl
 
+from depth_denoise.config import base_sections
 from depth_denoise.errors import InputError, StageInputError
 from depth_denoise.frames.store import check_reachable, is_url
 from depth_denoise.locks import DataLock, remove_stale_partials
@@ -64,8 +65,6 @@ class SectionHooks:
 
     @hook_impl
     def after_catalog_created(self, parameters: dict[str, Any]) -> None:
-        from depth_denoise.config import base_sections  # it reads settings.py, which imports this module
-
         known = sorted(base_sections(self._conf))
         for section in parameters["parameters"]:
             if section not in known:
