@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from depth_denoise.parallel import Parallel, ordered_map, resolve_workers
+from depth_denoise.parallel import Parallel, local_cluster, ordered_map, resolve_workers
 from tests.helpers import SIMULATIONS, SMALL_DATASET, run
 from tests.workers import exits_without_collecting, stages_imported
 
@@ -72,8 +72,13 @@ def test_a_dask_local_cluster_writes_the_same_bytes_as_one_process(small_dataset
                                                                                         "04_augmented")]
     digests = [store_digest(store) for store in stores]
     on_dask = {"workers": 2, "cluster": "local"}
-    run(small_dataset_project, "simulate", {"simulate": {**SIMULATIONS["small"], **on_dask}})
-    run(small_dataset_project, "dataset", {"dataset": {**SMALL_DATASET["dataset"], **on_dask}})
+    try:
+        run(small_dataset_project, "simulate", {"simulate": {**SIMULATIONS["small"], **on_dask}})
+        run(small_dataset_project, "dataset", {"dataset": {**SMALL_DATASET["dataset"], **on_dask}})
+    finally:  # kept for the process's later stages (`local_cluster`): idle, its scheduler and two
+        if local_cluster.cache_info().currsize:  # workers would take ~0.13 CPU-s a second from the next tests
+            local_cluster(on_dask["workers"]).close()
+            local_cluster.cache_clear()
     assert [store_digest(store) for store in stores] == digests
 
 
