@@ -54,18 +54,15 @@ NOISE_FREE = {
 TRACKING_OFF = Path("conf") / "local" / "parameters_tracking.yml"
 
 
-def tracked(project: Path, store: Path | None = None) -> Path:
-    """`project`, a `conftest.copy_project` copy, with its runs tracked as conf/base configures,
-    into a copy of the MLflow store `store` (conftest's `empty_store`), else into one its first
-    tracked run makes."""
+def tracked(project: Path) -> Path:
+    """`project`, a `conftest.copy_project` copy, with its runs tracked as conf/base configures."""
     (project / TRACKING_OFF).unlink()
-    if store is not None:
-        with_store(project, store)
     return project
 
 
 def with_store(project: Path, store: Path) -> Path:
-    """`project`'s local MLflow store (`tracking.LOCAL_STORE`) a copy of `store`."""
+    """`project`'s local MLflow store (`tracking.LOCAL_STORE`) a copy of `store` (conftest's
+    `empty_store`), not one its first tracked run makes."""
     (project / LOCAL_STORE).parent.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(store, project / LOCAL_STORE)
     return project

@@ -7,13 +7,13 @@ project copies (kedro run, a stage's pool server, Dask's workers) compiles them 
 
 from __future__ import annotations
 
-import os
 import sys
 from pathlib import Path
 
 import numpy as np
 
 from depth_denoise.config import load_parameters
+from depth_denoise.files import atomic_file
 from depth_denoise.geometry import Camera
 from depth_denoise.geometry.projection import warp_checked, warp_within
 from depth_denoise.masking.dbscan import dbscan
@@ -41,9 +41,8 @@ def main(marker: Path) -> None:
         outcome = "ok"
     except Exception as error:  # the test processes compile them, and show the error
         outcome = repr(error)
-    partial = marker.with_name(marker.name + ".partial")
-    partial.write_text(outcome)
-    os.replace(partial, marker)
+    with atomic_file(marker) as file:
+        file.write(outcome.encode())
 
 
 if __name__ == "__main__":

@@ -11,7 +11,7 @@ from depth_denoise.commands import main
 from depth_denoise.frames import FrameStore
 from depth_denoise.geometry import box_mask
 from depth_denoise.model.network import load_network
-from tests.helpers import QUICK, SMALL_DATASET, TINY, parameters, run, run_artifacts, tracked, tracked_runs
+from tests.helpers import QUICK, SMALL_DATASET, TINY, parameters, run, run_artifacts, tracked, tracked_runs, with_store
 
 METRIC_MAP = {"l1", "l1_0_10", "l1_10_20", "l1_20_inf", "mse", "rmse"}
 
@@ -35,7 +35,7 @@ def test_the_default_pipeline_trains_a_checkpoint_and_evaluates_it(project, empt
         "train": {"max_epochs": 2, "loader_workers": 0, "batch_size": 2,
                   "model": {"channels": 4, "refine_channels": 4}, "detail_threshold_mm": 3.5},
     }
-    run(tracked(project, empty_store), "__default__", params)
+    run(with_store(tracked(project), empty_store), "__default__", params)
     data, models = project / "data", project / "data" / "06_models"
     # conf/base's refinement head: the augment stage writes full-size frames with the unrefined HQ
     # mask the trusted loss region is made of
